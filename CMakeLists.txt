@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.18)
+project(wetgrain VERSION 0.1.0 LANGUAGES CXX)
+
+# wetgrain: discrete model of unsaturated granular soils (Gili & Alonso 2002).
+# Dependencies are Debian packages; scripts/install-deps.sh installs them.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+option(WETGRAIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(WETGRAIN_WERROR "Treat warnings as errors" ON)
+
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunmatrixsparse sunlinsolklu)
+find_package(KLU REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.70 REQUIRED COMPONENTS program_options)
+find_package(Catch2 2 REQUIRED)
+
+set(WETGRAIN_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(WETGRAIN_WERROR)
+  list(APPEND WETGRAIN_WARNINGS -Werror)
+endif()
+if(WETGRAIN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+file(GLOB_RECURSE WETGRAIN_CORE_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(FILTER WETGRAIN_CORE_SOURCES EXCLUDE REGEX "/src/app/")
+add_library(wetgrain_core STATIC ${WETGRAIN_CORE_SOURCES})
+target_include_directories(wetgrain_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_options(wetgrain_core PRIVATE ${WETGRAIN_WARNINGS})
+target_link_libraries(wetgrain_core PUBLIC Eigen3::Eigen
+  SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu KLU::KLU)
+
+file(GLOB WETGRAIN_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/app/*.cpp)
+add_executable(wetgrain ${WETGRAIN_APP_SOURCES})
+target_compile_options(wetgrain PRIVATE ${WETGRAIN_WARNINGS})
+target_link_libraries(wetgrain PRIVATE wetgrain_core Boost::program_options)
+
+enable_testing()
+file(GLOB_RECURSE WETGRAIN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)
+add_executable(wetgrain_tests ${WETGRAIN_TEST_SOURCES})
+target_compile_options(wetgrain_tests PRIVATE ${WETGRAIN_WARNINGS})
+target_link_libraries(wetgrain_tests PRIVATE wetgrain_core Catch2::Catch2)
+target_compile_definitions(wetgrain_tests PRIVATE
+  WETGRAIN_BINARY="$<TARGET_FILE:wetgrain>" WETGRAIN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+add_dependencies(wetgrain_tests wetgrain)
+include(${Catch2_DIR}/Catch.cmake OPTIONAL RESULT_VARIABLE CATCH_CMAKE)
+if(CATCH_CMAKE)
+  catch_discover_tests(wetgrain_tests)
+else()
+  add_test(NAME wetgrain_tests COMMAND wetgrain_tests)
+endif()
+
+file(GLOB WETGRAIN_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+foreach(src ${WETGRAIN_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${WETGRAIN_WARNINGS})
+  target_link_libraries(${name} PRIVATE wetgrain_core)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endforeach()

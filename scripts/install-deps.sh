@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Installs wetgrain's build and plotting dependencies from Debian's packages.
+# Idempotent: packages already present are left alone. Needs root (or sudo).
+#   libsundials-dev      CVODE (BDF/Newton), serial N_Vector, sparse matrix, KLU linear solver
+#   libsuitesparse-dev   KLU sparse direct LU (SUNDIALS' sunlinsolklu links it)
+#   libeigen3-dev        small dense linear algebra, AutoDiff for derivative checks
+#   libboost-program-options-dev  command line and scene (.ini) parsing
+#   catch2               unit-test framework (v2, header only)
+#   gnuplot-nox          charts (PNG/SVG), no X11 needed
+set -euo pipefail
+pkgs=(build-essential cmake pkg-config libsundials-dev libsuitesparse-dev libeigen3-dev
+      libboost-program-options-dev catch2 gnuplot-nox)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all dependencies present"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO=sudo
+echo "install-deps: installing ${missing[*]}"
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

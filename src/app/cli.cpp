@@ -1,0 +1,32 @@
+#include "cli.hpp"
+
+namespace po = boost::program_options;
+
+namespace wetgrain::app {
+
+double quantity_option(const po::variables_map& vm, const std::string& name,
+                       units::Dimension dimension) {
+  const std::string text = vm[name].as<std::string>();
+  try {
+    return units::parse_quantity(text, dimension);
+  } catch (const units::UnitError& e) {
+    throw CliError("--" + name + ": " + e.what());
+  }
+}
+
+void parse_options(int argc, char** argv, const po::options_description& options,
+                   po::variables_map& vm) {
+  try {
+    // Negative numbers ("--gap -0.2um") must read as values, not options.
+    po::store(po::command_line_parser(argc, argv)
+                  .options(options)
+                  .style(po::command_line_style::unix_style ^ po::command_line_style::allow_short)
+                  .run(),
+              vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    throw CliError(e.what());
+  }
+}
+
+}  // namespace wetgrain::app

@@ -1,0 +1,30 @@
+#pragma once
+// Shared pieces of the command-line program: the error type that maps to exit code 2, and
+// quantity options parsed with their units.
+#include <stdexcept>
+#include <string>
+
+#include <boost/program_options.hpp>
+
+#include "wetgrain/physics/units.hpp"
+
+namespace wetgrain::app {
+
+// A usage error: printed as one line "wetgrain <command>: <message>" and exit code 2.
+class CliError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The value of option --name parsed as a quantity of `dimension`; CliError naming the option.
+double quantity_option(const boost::program_options::variables_map& vm, const std::string& name,
+                       units::Dimension dimension);
+
+// Parses argv into vm; unknown options and malformed ones become CliError.
+void parse_options(int argc, char** argv, const boost::program_options::options_description& options,
+                   boost::program_options::variables_map& vm);
+
+int bridge_command(int argc, char** argv);
+int bridge_table_command(int argc, char** argv);
+
+}  // namespace wetgrain::app

@@ -1,0 +1,118 @@
+#include "wetgrain/physics/units.hpp"
+
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <utility>
+#include <vector>
+
+#include "wetgrain/physics/constants.hpp"
+
+namespace wetgrain::units {
+
+namespace {
+
+struct Suffix {
+  const char* name;
+  double factor;
+};
+
+const std::vector<Suffix>& suffixes(Dimension d) {
+  static const std::vector<Suffix> none{};
+  static const std::vector<Suffix> length{{"m", 1.0}, {"cm", 1e-2}, {"mm", 1e-3}, {"um", 1e-6},
+                                          {"\xC2\xB5m", 1e-6}, {"nm", 1e-9}};
+  static const std::vector<Suffix> pressure{{"Pa", 1.0}, {"kPa", 1e3}, {"MPa", 1e6}};
+  static const std::vector<Suffix> volume{{"m3", 1.0}, {"mm3", 1e-9}, {"um3", 1e-18},
+                                          {"\xC2\xB5m3", 1e-18}, {"L", 1e-3}};
+  static const std::vector<Suffix> angle{{"rad", 1.0}, {"deg", constants::pi / 180.0}};
+  static const std::vector<Suffix> time{{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6},
+                                        {"\xC2\xB5s", 1e-6}, {"ns", 1e-9}};
+  static const std::vector<Suffix> force{{"N", 1.0}, {"mN", 1e-3}, {"uN", 1e-6}, {"\xC2\xB5N", 1e-6},
+                                         {"nN", 1e-9}};
+  static const std::vector<Suffix> stiffness{{"N/m", 1.0}};
+  static const std::vector<Suffix> viscosity{{"Pa.s", 1.0}, {"N.s/m", 1.0}};
+  static const std::vector<Suffix> mass{{"kg", 1.0}, {"g", 1e-3}};
+  static const std::vector<Suffix> density{{"kg/m3", 1.0}};
+  switch (d) {
+    case Dimension::length: return length;
+    case Dimension::pressure: return pressure;
+    case Dimension::volume: return volume;
+    case Dimension::angle: return angle;
+    case Dimension::time: return time;
+    case Dimension::force: return force;
+    case Dimension::stiffness: return stiffness;
+    case Dimension::viscosity: return viscosity;
+    case Dimension::mass: return mass;
+    case Dimension::density: return density;
+    case Dimension::dimensionless: return none;
+  }
+  return none;
+}
+
+std::string trim(const std::string& s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+  return s.substr(a, b - a);
+}
+
+}  // namespace
+
+std::string dimension_name(Dimension d) {
+  switch (d) {
+    case Dimension::dimensionless: return "number";
+    case Dimension::length: return "length";
+    case Dimension::pressure: return "pressure";
+    case Dimension::volume: return "volume";
+    case Dimension::angle: return "angle";
+    case Dimension::time: return "time";
+    case Dimension::force: return "force";
+    case Dimension::stiffness: return "stiffness";
+    case Dimension::viscosity: return "viscosity";
+    case Dimension::mass: return "mass";
+    case Dimension::density: return "density";
+  }
+  return "quantity";
+}
+
+std::string accepted_suffixes(Dimension d) {
+  std::string out;
+  for (const Suffix& s : suffixes(d)) {
+    if (static_cast<unsigned char>(s.name[0]) >= 0x80) continue;  // list the ASCII spellings
+    if (!out.empty()) out += ", ";
+    out += s.name;
+  }
+  return out.empty() ? "no unit" : out;
+}
+
+double parse_quantity(const std::string& raw, Dimension dimension) {
+  const std::string text = trim(raw);
+  const std::string expected = "a " + dimension_name(dimension) +
+                               (suffixes(dimension).empty()
+                                    ? std::string(" (a plain number)")
+                                    : " (a number, SI or with a unit: " + accepted_suffixes(dimension) + ")");
+  if (text.empty()) throw UnitError("empty value; expected " + expected);
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  const double number = std::strtod(begin, &end);
+  if (end == begin) throw UnitError("'" + raw + "' is not a number; expected " + expected);
+  if (!std::isfinite(number)) throw UnitError("'" + raw + "' is not finite; expected " + expected);
+  const std::string unit = trim(std::string(end));
+  if (unit.empty()) return number;
+  for (const Suffix& s : suffixes(dimension)) {
+    if (unit == s.name) return number * s.factor;
+  }
+  // Tell a unit of the wrong dimension from a unit nobody knows.
+  for (Dimension other : {Dimension::length, Dimension::pressure, Dimension::volume, Dimension::angle,
+                          Dimension::time, Dimension::force, Dimension::stiffness,
+                          Dimension::viscosity, Dimension::mass, Dimension::density}) {
+    for (const Suffix& s : suffixes(other)) {
+      if (unit == s.name) {
+        throw UnitError("'" + raw + "' is a " + dimension_name(other) + "; expected " + expected);
+      }
+    }
+  }
+  throw UnitError("'" + raw + "' has an unknown unit '" + unit + "'; expected " + expected);
+}
+
+}  // namespace wetgrain::units
