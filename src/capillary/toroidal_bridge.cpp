@@ -14,6 +14,7 @@ namespace {
 
 using constants::pi;
 using D2 = math::Dual<2>;  // directions: 0 = psi1, 1 = gap
+using D1 = math::Dual<1>;  // direction 0 = psi1: all the iterations need
 constexpr int kPsi = 0;
 constexpr int kGap = 1;
 constexpr double kHalfPi = 0.5 * pi;
@@ -41,21 +42,37 @@ void overlap_lens(double r1, double r2, const T& d, double gap, T& radius_sq, T&
   lens = pi / 3.0 * (h1 * h1 * (3.0 * r1 - h1) + h2 * h2 * (3.0 * r2 - h2));
 }
 
+// The pair's constants, with the contact angle's sine and cosine computed once per solve rather
+// than once per iteration.
+struct Pair {
+  double r1, r2, th, cth, sth, sigma;
+  explicit Pair(const PairGeometry& g)
+      : r1(g.r1), r2(g.r2), th(g.contact_angle), cth(std::cos(g.contact_angle)),
+        sth(std::sin(g.contact_angle)), sigma(g.surface_tension) {}
+};
+
 template <typename T>
-Closed<T> closed_form(const PairGeometry& g, const T& psi1, const T& gap) {
-  using std::cos; using std::sin; using std::sqrt; using std::atan2; using std::asin;
-  using math::cos; using math::sin; using math::sqrt; using math::atan2; using math::asin;
+Closed<T> closed_form(const Pair& g, const T& psi1, const T& gap) {
+  using std::sin; using std::cos; using std::sqrt; using std::atan2;
+  using math::sin; using math::cos; using math::sqrt; using math::atan2;
   Closed<T> c;
-  const double r1 = g.r1, r2 = g.r2, th = g.contact_angle, sigma = g.surface_tension;
-  const double cth = std::cos(th), sth = std::sin(th);
+  const double r1 = g.r1, r2 = g.r2, th = g.th, sigma = g.sigma;
+  const double cth = g.cth, sth = g.sth;
+  if (math::value_of(psi1) >= kHalfPi) {
+    c.where = Where::above;
+    return c;
+  }
   const T d = r1 + r2 + gap;
-  const T beta1 = psi1 + th;
-  // r1^2 + d^2 - 2 r1 d cos(psi1) - r2^2, written without the cancellation of 1 - cos(psi1) at
-  // small filling angles (psi1 ~ 1e-5 at 1e12 Pa would lose all digits otherwise).
-  const T half_sin = sin(0.5 * psi1);
-  const T num = gap * (gap + 2.0 * r2) + 4.0 * r1 * d * half_sin * half_sin;
-  const T den = 2.0 * (r2 * cth + d * cos(beta1) - r1 * cth);
-  if (math::value_of(psi1) >= kHalfPi || math::value_of(den) <= 0.0) {
+  const T sp1 = sin(psi1), cp1 = cos(psi1);
+  // sin^2(psi/2) = (1 - cos psi)/2 without its cancellation at small angles (psi1 ~ 1e-5 at
+  // 1e12 Pa would lose every digit otherwise).
+  const T half_sq1 = sp1 * sp1 / (2.0 * (1.0 + cp1));
+  const T cb1 = cp1 * cth - sp1 * sth;  // beta1 = psi1 + theta_c
+  const T sb1 = sp1 * cth + cp1 * sth;
+  // r1^2 + d^2 - 2 r1 d cos(psi1) - r2^2, regrouped the same way.
+  const T num = gap * (gap + 2.0 * r2) + 4.0 * r1 * d * half_sq1;
+  const T den = 2.0 * ((r2 - r1) * cth + d * cb1);
+  if (math::value_of(den) <= 0.0) {
     c.where = Where::above;
     return c;
   }
@@ -65,49 +82,60 @@ Closed<T> closed_form(const PairGeometry& g, const T& psi1, const T& gap) {
     return c;
   }
   c.rho = num / den;
-  c.xc = r1 * cos(psi1) + c.rho * cos(beta1);
-  c.yc = r1 * sin(psi1) + c.rho * sin(beta1);
+  c.xc = r1 * cp1 + c.rho * cb1;
+  c.yc = r1 * sp1 + c.rho * sb1;
   c.neck = c.yc - c.rho;
   if (math::value_of(c.neck) <= 0.0) {  // the arc crosses the axis: the bridge has pinched off
     c.where = Where::below;
     return c;
   }
-  // Sphere 2: the arc centre lies at distance b from O2; the contact line is rotated from the
-  // direction O2->C by alpha2 (zero for a zero contact angle).
+  // Sphere 2: the arc centre C lies at distance b from O2, in direction phi2 from the axis; the
+  // contact line is rotated back from it by alpha2, sin(alpha2) = rho sin(theta_c) / b (zero for a
+  // zero contact angle). Sines and cosines by the addition formulas: one atan2 for the angle.
   const T dx2 = d - c.xc;
   const T b = sqrt(dx2 * dx2 + c.yc * c.yc);
-  c.psi2 = atan2(c.yc, dx2) - asin(c.rho * sth / b);
-  if (math::value_of(c.psi2) >= kHalfPi) {
+  const T cphi2 = dx2 / b, sphi2 = c.yc / b;
+  const T salpha2 = c.rho * sth / b;
+  const T calpha2 = sqrt(1.0 - salpha2 * salpha2);
+  const T cp2 = cphi2 * calpha2 + sphi2 * salpha2;  // psi2 = phi2 - alpha2
+  const T sp2 = sphi2 * calpha2 - cphi2 * salpha2;
+  if (math::value_of(cp2) <= 0.0) {
     c.where = Where::above;
     return c;
   }
-  const T beta2 = c.psi2 + th;
+  c.psi2 = atan2(sp2, cp2);
+  const T beta_sum = psi1 + c.psi2 + 2.0 * th;
+  const T cb2 = cp2 * cth - sp2 * sth;
+  const T sb2 = sp2 * cth + cp2 * sth;
+  const T half_sq2 = sp2 * sp2 / (2.0 * (1.0 + cp2));
   // Solid of revolution under the arc y = yc - sqrt(rho^2 - u^2), u = x - xc, between the contact
-  // lines u1 = -rho cos(beta1) and u2 = rho cos(beta2), written with the exact trigonometric
-  // forms of sqrt(rho^2 - u^2) and asin(u/rho) at the ends (no asin near +-1).
+  // lines u1 = -rho cos(beta1) and u2 = rho cos(beta2), with the exact trigonometric forms of
+  // sqrt(rho^2 - u^2) and asin(u/rho) at the ends (no asin near +-1):
+  //   V_rev / pi = (yc^2 + rho^2) rho (cb1 + cb2) - rho^3 (cb1^3 + cb2^3) / 3
+  //                - yc rho^2 (cb1 sb1 + cb2 sb2) - yc rho^2 (pi - beta1 - beta2)
   const T rho2 = c.rho * c.rho;
   const T k = c.yc * c.yc + rho2;
-  const T cb1 = cos(beta1), sb1 = sin(beta1), cb2 = cos(beta2), sb2 = sin(beta2);
-  const T g2 = k * (c.rho * cb2) - rho2 * c.rho * cb2 * cb2 * cb2 / 3.0 -
-               c.yc * (rho2 * cb2 * sb2 + rho2 * (kHalfPi - beta2));
-  const T g1 = k * (-c.rho * cb1) + rho2 * c.rho * cb1 * cb1 * cb1 / 3.0 -
-               c.yc * (-rho2 * cb1 * sb1 + rho2 * (beta1 - kHalfPi));
-  const T h1 = 2.0 * r1 * half_sin * half_sin;  // cap heights r (1 - cos psi)
-  const T half_sin2 = sin(0.5 * c.psi2);
-  const T h2 = 2.0 * r2 * half_sin2 * half_sin2;
+  const T v_rev = pi * (k * c.rho * (cb1 + cb2) - rho2 * c.rho * (cb1 * cb1 * cb1 + cb2 * cb2 * cb2) / 3.0 -
+                        c.yc * rho2 * (cb1 * sb1 + cb2 * sb2 + (pi - beta_sum)));
+  const T h1 = 2.0 * r1 * half_sq1;  // cap heights r (1 - cos psi)
+  const T h2 = 2.0 * r2 * half_sq2;
   const T caps = pi / 3.0 * (h1 * h1 * (3.0 * r1 - h1) + h2 * h2 * (3.0 * r2 - h2));
   T overlap_sq, lens;
   overlap_lens(r1, r2, d, math::value_of(gap), overlap_sq, lens);
-  c.volume = pi * (g2 - g1) - caps + lens;
-  c.area = 2.0 * pi * c.rho * (c.yc * (pi - beta1 - beta2) - c.rho * (cb1 + cb2));
-  c.suction = sigma * (1.0 / c.rho - 1.0 / c.neck);                        // eq 1
+  c.volume = v_rev - caps + lens;
+  c.area = 2.0 * pi * c.rho * (c.yc * (pi - beta_sum) - c.rho * (cb1 + cb2));
+  c.suction = sigma * (1.0 / c.rho - 1.0 / c.neck);                                      // eq 1
   c.force = 2.0 * pi * sigma * c.neck + pi * (c.neck * c.neck - overlap_sq) * c.suction;  // eq 18
   c.overlap_radius = std::sqrt(std::fmax(math::value_of(overlap_sq), 0.0));
   return c;
 }
 
-Closed<D2> closed_with_derivatives(const PairGeometry& g, double psi1) {
-  return closed_form(g, D2::variable(psi1, kPsi), D2::variable(g.gap, kGap));
+Closed<D2> closed_with_derivatives(const Pair& pair, double gap, double psi1) {
+  return closed_form(pair, D2::variable(psi1, kPsi), D2::variable(gap, kGap));
+}
+
+Closed<D1> closed_with_psi_derivative(const Pair& pair, double gap, double psi1) {
+  return closed_form(pair, D1::variable(psi1, kPsi), D1(gap));
 }
 
 BridgeState to_state(const Closed<D2>& c, double psi1) {
@@ -156,10 +184,14 @@ double psi_floor(const PairGeometry& g) {
   return std::acos(std::fmin(xr / g.r1, 1.0));
 }
 
-// Which side of the sought root a point lies on; Newton's f and f' when it is admissible.
+// Which side of the sought root a point lies on; Newton's f and f' = df/dpsi when admissible.
+// With `log_variable`, f is a logarithm (ln V or ln s) and the step is taken in
+// t = ln(psi - floor): near the floor the bridge quantities behave like powers of psi - floor, so
+// f is nearly linear in t and Newton converges in two or three steps from a rough start.
 struct Probe {
   bool left = true;  // the root lies to the right of this point
   bool newton_ok = false;
+  bool log_variable = false;
   double f = 0.0, df = 0.0;
 };
 
@@ -168,18 +200,26 @@ struct Probe {
 // root; the caller checks the residual.
 template <typename Classify>
 double bracketed_root(double lo, double hi, double guess, Classify&& classify) {
+  const double floor = lo;
   double x = (guess > lo && guess < hi) ? guess : 0.5 * (lo + hi);
   for (int iter = 0; iter < 200; ++iter) {
     const Probe p = classify(x);
     if (p.left) lo = x; else hi = x;
     double next = 0.5 * (lo + hi);
     if (p.newton_ok && p.df != 0.0) {
-      const double step = -p.f / p.df;
-      const double candidate = x + step;
-      if (std::fabs(step) <= 4.0 * std::numeric_limits<double>::epsilon() * std::fabs(x)) {
-        return candidate;
+      const double distance = x - floor;
+      // relative step: the Newton step as a fraction of the distance to the floor
+      double relative = -p.f / (p.df * distance);
+      double candidate = x + relative * distance;
+      if (p.log_variable) {
+        candidate = floor + distance * std::exp(std::fmax(std::fmin(relative, 5.0), -30.0));
       }
-      if (candidate > lo && candidate < hi) next = candidate;
+      // Newton converges quadratically: after a step of 1e-7 of the distance to the floor the
+      // remaining error is ~1e-14 of it (f''/f' ~ 1/(x - floor) for these functions), so the
+      // returned bridge matches its volume or suction to ~1e-13 relative or better.
+      const bool inside = candidate > lo && candidate < hi;
+      if (std::fabs(relative) <= 1e-7 && inside) return candidate;
+      if (inside) next = candidate;
     }
     if (hi - lo <= 4.0 * std::numeric_limits<double>::epsilon() * std::fabs(hi)) return 0.5 * (lo + hi);
     x = next;
@@ -193,20 +233,62 @@ double bracketed_root(double lo, double hi, double guess, Classify&& classify) {
   throw NoBridge(msg.str());
 }
 
-// Small-bridge estimate of psi1 for a target volume: the film between two paraboloids,
-// V ~ pi a^2 D + pi a^4 / (2 R_eff), a = r1 psi1. Only a starting point for the iteration.
+// Small-bridge estimate of psi1 for a target volume: the liquid film between two paraboloids,
+// gap h(r) = D + r^2 / R_eff, filled out to the contact radius a = r1 psi1:
+//   V ~ pi a^2 D + pi a^4 / (2 R_eff)            (D >= 0)
+//   V ~ pi (a^2 - r_c^2)^2 / (2 R_eff), r_c^2 = -D R_eff   (D < 0, outside the overlap disc)
+// Only a starting point for the iteration.
 double volume_guess(const PairGeometry& g, double volume) {
   const double reff = 2.0 * g.r1 * g.r2 / (g.r1 + g.r2);
-  const double qa = pi / (2.0 * reff), qb = pi * g.gap;
-  const double a2 = (-qb + std::sqrt(qb * qb + 4.0 * qa * volume)) / (2.0 * qa);
-  return std::sqrt(std::fmax(a2, 0.0)) / g.r1;
+  double a2 = 0.0;
+  if (g.gap < 0.0) {
+    a2 = -g.gap * reff + std::sqrt(2.0 * reff * volume / pi);
+  } else {
+    const double qa = pi / (2.0 * reff), qb = pi * g.gap;
+    a2 = (-qb + std::sqrt(qb * qb + 4.0 * qa * volume)) / (2.0 * qa);
+  }
+  // The concave meniscus holds less than the paraboloid film: the true angle is larger, by a factor
+  // close to 1 + psi/2 over the whole useful range (measured for 15-25 um grains, 5-200 kPa).
+  const double psi = std::sqrt(std::fmax(a2, 0.0)) / g.r1;
+  return psi * (1.0 + 0.5 * psi);
+}
+
+// Starting filling angle for a target suction: the same bridge between two equal spheres of the
+// pair's effective radius R_eff = 2 r1 r2 / (r1 + r2) (exact for equal spheres with a zero contact
+// angle), solved by a few Newton steps on ln s in closed form, mapped back through the contact
+// radius a = R_eff psi ~ r1 psi1. Only a starting point: the iteration proper corrects it.
+double suction_guess(const PairGeometry& g, double suction) {
+  using math::sin; using math::cos;
+  if (!(suction > 0.0)) return 1.0;
+  const double reff = 2.0 * g.r1 * g.r2 / (g.r1 + g.r2);
+  const double cth = std::cos(g.contact_angle);
+  // Small-bridge start: rho ~ sigma/s is the gap's half-width at the contact line.
+  double psi = std::sqrt(std::fmax(reff * (2.0 * cth * g.surface_tension / suction - g.gap), 0.0)) / reff;
+  psi = std::fmin(std::fmax(psi, 1e-6), 1.2);
+  const double log_target = std::log(suction);
+  for (int k = 0; k < 6; ++k) {
+    const D1 x = D1::variable(psi, 0);
+    const D1 rho = (0.5 * g.gap + reff * (1.0 - cos(x))) / (cos(x) * cth);
+    const D1 neck = reff * sin(x) - rho * (1.0 - sin(x));
+    if (!(neck.value > 0.0 && rho.value > 0.0)) {
+      psi *= 1.5;  // below the pinch: move out
+      continue;
+    }
+    const D1 s = g.surface_tension * (1.0 / rho - 1.0 / neck);
+    if (!(s.value > 0.0) || s.d(0) >= 0.0) break;
+    const double step = -(std::log(s.value) - log_target) / (s.d(0) / s.value);
+    psi = std::fmin(std::fmax(psi + step, 0.5 * psi), 1.2);
+    if (std::fabs(step) < 1e-3 * psi) break;
+  }
+  return psi * reff / g.r1;
 }
 
 }  // namespace
 
 BridgeState toroidal_from_filling_angle(const PairGeometry& geometry, double psi1) {
   geometry.validate();
-  const Closed<D2> c = closed_with_derivatives(geometry, psi1);
+  const Pair pair(geometry);
+  const Closed<D2> c = closed_with_derivatives(pair, geometry.gap, psi1);
   if (c.where != Where::valid) {
     no_bridge(geometry, "filling angle", psi1,
               c.where == Where::below ? "the meniscus neck closes (angle too small)"
@@ -218,24 +300,26 @@ BridgeState toroidal_from_filling_angle(const PairGeometry& geometry, double psi
 BridgeState toroidal_from_volume(const PairGeometry& geometry, double volume,
                                  BridgeDerivatives* derivatives) {
   geometry.validate();
+  const Pair pair(geometry);
   if (!(std::isfinite(volume) && volume > 0.0)) no_bridge(geometry, "volume", volume, "volume must be positive");
   const double log_target = std::log(volume);
   // V grows with psi1: Newton on ln V, which is nearly linear in psi1 over the useful range.
   const double psi = bracketed_root(psi_floor(geometry), kHalfPi, volume_guess(geometry, volume),
                                     [&](double x) {
     Probe p;
-    const Closed<D2> c = closed_with_derivatives(geometry, x);
+    const Closed<D1> c = closed_with_psi_derivative(pair, geometry.gap, x);
     if (c.where != Where::valid) {
       p.left = c.where == Where::below;
       return p;
     }
     p.left = c.volume.value < volume;
     p.newton_ok = true;
+    p.log_variable = false;
     p.f = std::log(c.volume.value) - log_target;
     p.df = c.volume.d(kPsi) / c.volume.value;
     return p;
   });
-  const Closed<D2> c = closed_with_derivatives(geometry, psi);
+  const Closed<D2> c = closed_with_derivatives(pair, geometry.gap, psi);
   if (c.where != Where::valid || std::fabs(c.volume.value - volume) > 1e-9 * volume) {
     const bool small = c.where == Where::below || c.volume.value < volume ? false : true;
     no_bridge(geometry, "volume", volume,
@@ -250,20 +334,14 @@ BridgeState toroidal_from_volume(const PairGeometry& geometry, double volume,
 BridgeState toroidal_from_suction(const PairGeometry& geometry, double suction,
                                   BridgeDerivatives* derivatives) {
   geometry.validate();
+  const Pair pair(geometry);
   if (!std::isfinite(suction)) no_bridge(geometry, "suction", suction, "suction must be finite");
-  // Start from the small-bridge estimate rho ~ sigma/s, the gap half-width at the contact line,
-  // which lies on the physical (large-volume) side of the root.
-  double guess = 1.0;
-  if (suction > 0.0) {
-    const double reff = 2.0 * geometry.r1 * geometry.r2 / (geometry.r1 + geometry.r2);
-    const double rho = geometry.surface_tension / suction;
-    guess = std::sqrt(std::fmax(reff * (2.0 * rho - geometry.gap), 0.0)) / geometry.r1;
-  }
+  const double guess = suction_guess(geometry, suction);
   // Physical branch: s decreases with psi1. A point is left of the root if the bridge is too small,
   // if s is still rising (left of the largest suction, on a quasi-contact), or if s is too high.
   const double psi = bracketed_root(psi_floor(geometry), kHalfPi, guess, [&](double x) {
     Probe p;
-    const Closed<D2> c = closed_with_derivatives(geometry, x);
+    const Closed<D1> c = closed_with_psi_derivative(pair, geometry.gap, x);
     if (c.where != Where::valid) {
       p.left = c.where == Where::below;
       return p;
@@ -275,11 +353,17 @@ BridgeState toroidal_from_suction(const PairGeometry& geometry, double suction,
     }
     p.left = c.suction.value > suction;
     p.newton_ok = true;
-    p.f = c.suction.value - suction;
-    p.df = slope;
+    if (suction > 0.0 && c.suction.value > 0.0) {  // s ~ (psi - floor)^-k at high suction
+      p.log_variable = true;
+      p.f = std::log(c.suction.value / suction);
+      p.df = slope / c.suction.value;
+    } else {
+      p.f = c.suction.value - suction;
+      p.df = slope;
+    }
     return p;
   });
-  const Closed<D2> c = closed_with_derivatives(geometry, psi);
+  const Closed<D2> c = closed_with_derivatives(pair, geometry.gap, psi);
   const double tolerance = 1e-9 * std::fmax(std::fabs(suction), geometry.surface_tension / geometry.r1);
   if (c.where != Where::valid || std::fabs(c.suction.value - suction) > tolerance) {
     if (c.where == Where::above || (c.where == Where::valid && c.suction.value > suction)) {
@@ -297,16 +381,17 @@ BridgeState toroidal_from_suction(const PairGeometry& geometry, double suction,
 
 double toroidal_max_suction(const PairGeometry& geometry) {
   geometry.validate();
+  const Pair pair(geometry);
   if (geometry.gap <= 0.0) return std::numeric_limits<double>::infinity();
   // Largest suction: where ds/dpsi1 changes sign on the admissible interval (bisection).
   double lo = 0.0, hi = kHalfPi;
   for (int iter = 0; iter < 200 && hi - lo > 1e-15 * hi; ++iter) {
     const double x = 0.5 * (lo + hi);
-    const Closed<D2> c = closed_with_derivatives(geometry, x);
+    const Closed<D1> c = closed_with_psi_derivative(pair, geometry.gap, x);
     const bool left = c.where == Where::below || (c.where == Where::valid && c.suction.d(kPsi) > 0.0);
     if (left) lo = x; else hi = x;
   }
-  const Closed<D2> c = closed_with_derivatives(geometry, 0.5 * (lo + hi));
+  const Closed<D2> c = closed_with_derivatives(pair, geometry.gap, 0.5 * (lo + hi));
   if (c.where != Where::valid) return -std::numeric_limits<double>::infinity();
   return c.suction.value;
 }
@@ -317,10 +402,10 @@ double pinch_volume(const PairGeometry& g) {
   double lo = 0.0, hi = kHalfPi;
   for (int iter = 0; iter < 200 && hi - lo > 1e-15 * hi; ++iter) {
     const double x = 0.5 * (lo + hi);
-    const Closed<double> c = closed_form(g, x, g.gap);
+    const Closed<double> c = closed_form(Pair(g), x, g.gap);
     if (c.where == Where::below) lo = x; else hi = x;
   }
-  const Closed<double> c = closed_form(g, hi, g.gap);
+  const Closed<double> c = closed_form(Pair(g), hi, g.gap);
   return c.where == Where::valid ? c.volume : std::numeric_limits<double>::infinity();
 }
 }  // namespace
