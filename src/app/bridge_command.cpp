@@ -2,6 +2,8 @@
 // `wetgrain bridge-table`: a sweep of them as CSV, the data behind the Figure-4 charts.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <utility>
 #include <iostream>
 #include <limits>
 #include <string>
@@ -67,23 +69,44 @@ const char* contact_kind(double gap) {
   return gap > 0.0 ? "quasi-contact" : (gap < 0.0 ? "over-contact" : "strict contact");
 }
 
+// The shortest decimal that reads back as the same double (15 to 17 significant digits).
+std::string json_number(double x) {
+  char buffer[32];
+  for (int precision = 15; precision <= 17; ++precision) {
+    std::snprintf(buffer, sizeof buffer, "%.*g", precision, x);
+    if (std::strtod(buffer, nullptr) == x) break;
+  }
+  return buffer;
+}
+
 void print_json(const PairOptions& p, const capillary::BridgeState& b, double rupture,
                 bool rupture_by_geometry, const capillary::BridgeDerivatives* d) {
-  std::printf("{\"model\": \"%s\", \"r1\": %.17g, \"r2\": %.17g, \"gap\": %.17g, \"contact_angle\": %.17g, "
-              "\"volume\": %.17g, \"suction\": %.17g, \"force\": %.17g, \"psi1\": %.17g, \"psi2\": %.17g, "
-              "\"meridian_radius\": %.17g, \"neck_radius\": %.17g, \"interface_area\": %.17g, "
-              "\"rupture_distance\": %.17g, \"rupture_criterion\": \"%s\"",
-              p.model.c_str(), p.geometry.r1, p.geometry.r2, p.geometry.gap, p.geometry.contact_angle,
-              b.volume, b.suction, b.force, b.psi1, b.psi2, b.meridian_radius, b.neck_radius,
-              b.interface_area, rupture, rupture_by_geometry ? "neck closes" : "Lian et al. 1993");
+  const std::pair<const char*, double> fields[] = {
+      {"r1", p.geometry.r1}, {"r2", p.geometry.r2}, {"gap", p.geometry.gap},
+      {"contact_angle", p.geometry.contact_angle}, {"volume", b.volume}, {"suction", b.suction},
+      {"force", b.force}, {"psi1", b.psi1}, {"psi2", b.psi2}, {"meridian_radius", b.meridian_radius},
+      {"neck_radius", b.neck_radius}, {"interface_area", b.interface_area},
+      {"rupture_distance", rupture}};
+  std::string out = "{\"model\": \"" + p.model + "\"";
+  for (const auto& [key, value] : fields) out += std::string(", \"") + key + "\": " + json_number(value);
+  out += std::string(", \"rupture_criterion\": \"") +
+         (rupture_by_geometry ? "neck closes" : "Lian et al. 1993") + "\"";
   if (d) {
-    std::printf(", \"derivatives\": {\"dforce_dgap_at_volume\": %.17g, \"dforce_dvolume\": %.17g, "
-                "\"dsuction_dgap_at_volume\": %.17g, \"dsuction_dvolume\": %.17g, "
-                "\"dforce_dgap_at_suction\": %.17g, \"dvolume_dgap_at_suction\": %.17g}",
-                d->dforce_dgap_at_volume, d->dforce_dvolume, d->dsuction_dgap_at_volume,
-                d->dsuction_dvolume, d->dforce_dgap_at_suction, d->dvolume_dgap_at_suction);
+    const std::pair<const char*, double> partials[] = {
+        {"dforce_dgap_at_volume", d->dforce_dgap_at_volume}, {"dforce_dvolume", d->dforce_dvolume},
+        {"dsuction_dgap_at_volume", d->dsuction_dgap_at_volume},
+        {"dsuction_dvolume", d->dsuction_dvolume},
+        {"dforce_dgap_at_suction", d->dforce_dgap_at_suction},
+        {"dvolume_dgap_at_suction", d->dvolume_dgap_at_suction}};
+    out += ", \"derivatives\": {";
+    bool first = true;
+    for (const auto& [key, value] : partials) {
+      out += std::string(first ? "" : ", ") + "\"" + key + "\": " + json_number(value);
+      first = false;
+    }
+    out += "}";
   }
-  std::printf("}\n");
+  std::printf("%s}\n", out.c_str());
 }
 
 void print_text(const PairOptions& p, const capillary::BridgeState& b, double rupture,

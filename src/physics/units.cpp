@@ -12,26 +12,30 @@ namespace wetgrain::units {
 
 namespace {
 
+// value_SI = number * factor, or number / divisor for the sub-units, so that "20um" is exactly
+// the double nearest 2e-5 (1e-6 is not representable; 1e6 is).
 struct Suffix {
   const char* name;
   double factor;
+  double divisor = 1.0;
+  double apply(double number) const { return number * factor / divisor; }
 };
 
 const std::vector<Suffix>& suffixes(Dimension d) {
   static const std::vector<Suffix> none{};
-  static const std::vector<Suffix> length{{"m", 1.0}, {"cm", 1e-2}, {"mm", 1e-3}, {"um", 1e-6},
-                                          {"\xC2\xB5m", 1e-6}, {"nm", 1e-9}};
+  static const std::vector<Suffix> length{{"m", 1.0}, {"cm", 1.0, 1e2}, {"mm", 1.0, 1e3}, {"um", 1.0, 1e6},
+                                          {"\xC2\xB5m", 1.0, 1e6}, {"nm", 1.0, 1e9}};
   static const std::vector<Suffix> pressure{{"Pa", 1.0}, {"kPa", 1e3}, {"MPa", 1e6}};
-  static const std::vector<Suffix> volume{{"m3", 1.0}, {"mm3", 1e-9}, {"um3", 1e-18},
-                                          {"\xC2\xB5m3", 1e-18}, {"L", 1e-3}};
+  static const std::vector<Suffix> volume{{"m3", 1.0}, {"mm3", 1.0, 1e9}, {"um3", 1.0, 1e18},
+                                          {"\xC2\xB5m3", 1.0, 1e18}, {"L", 1.0, 1e3}};
   static const std::vector<Suffix> angle{{"rad", 1.0}, {"deg", constants::pi / 180.0}};
-  static const std::vector<Suffix> time{{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6},
-                                        {"\xC2\xB5s", 1e-6}, {"ns", 1e-9}};
-  static const std::vector<Suffix> force{{"N", 1.0}, {"mN", 1e-3}, {"uN", 1e-6}, {"\xC2\xB5N", 1e-6},
-                                         {"nN", 1e-9}};
+  static const std::vector<Suffix> time{{"s", 1.0}, {"ms", 1.0, 1e3}, {"us", 1.0, 1e6},
+                                        {"\xC2\xB5s", 1.0, 1e6}, {"ns", 1.0, 1e9}};
+  static const std::vector<Suffix> force{{"N", 1.0}, {"mN", 1.0, 1e3}, {"uN", 1.0, 1e6}, {"\xC2\xB5N", 1.0, 1e6},
+                                         {"nN", 1.0, 1e9}};
   static const std::vector<Suffix> stiffness{{"N/m", 1.0}};
   static const std::vector<Suffix> viscosity{{"Pa.s", 1.0}, {"N.s/m", 1.0}};
-  static const std::vector<Suffix> mass{{"kg", 1.0}, {"g", 1e-3}};
+  static const std::vector<Suffix> mass{{"kg", 1.0}, {"g", 1.0, 1e3}};
   static const std::vector<Suffix> density{{"kg/m3", 1.0}};
   switch (d) {
     case Dimension::length: return length;
@@ -100,7 +104,7 @@ double parse_quantity(const std::string& raw, Dimension dimension) {
   const std::string unit = trim(std::string(end));
   if (unit.empty()) return number;
   for (const Suffix& s : suffixes(dimension)) {
-    if (unit == s.name) return number * s.factor;
+    if (unit == s.name) return s.apply(number);
   }
   // Tell a unit of the wrong dimension from a unit nobody knows.
   for (Dimension other : {Dimension::length, Dimension::pressure, Dimension::volume, Dimension::angle,
