@@ -27,7 +27,10 @@ if(WETGRAIN_WERROR)
   list(APPEND WETGRAIN_WARNINGS -Werror)
 endif()
 if(WETGRAIN_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # GCC 12 reports a false -Wmaybe-uninitialized inside libstdc++'s <regex> (pulled in by Catch2)
+  # when sanitizers instrument it; it is not in our code, so that one warning is off there.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+                      -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -1,0 +1,92 @@
+#pragma once
+// Contacts and menisci between grain pairs, and the contact law of MODEL.md section 5:
+// normal spring K_N on virgin loading and K_D on unloading/reloading (plastic overlap), tangential
+// spring K_S with the Coulomb limit on the *mechanical* normal force (eq 15), normal and
+// tangential dashpots, global damping; the capillary force of the pair's meniscus along the normal.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "wetgrain/geometry/neighbour_list.hpp"
+#include "wetgrain/model/materials.hpp"
+#include "wetgrain/model/particles.hpp"
+
+namespace wetgrain {
+
+// How much water physics a scene carries (MODEL.md section 7): each mode removes its states.
+enum class WaterMode { dry, uniform, liquid, full };
+WaterMode water_mode_by_name(const std::string& name);
+const char* water_mode_name(WaterMode mode);
+
+// One interacting pair (i < j): its history and the forces of the last evaluation.
+struct Contact {
+  int i = 0, j = 0;
+  // history
+  double tangential_displacement = 0.0;  // xi: elongation of the tangential spring [m]
+  double max_overlap = 0.0;              // delta_max: largest overlap since the solids touched [m]
+  bool has_meniscus = false;
+  bool sliding = false;                  // at the Coulomb limit in the last evaluation
+  // last evaluation (outputs, measures)
+  Vec2 normal;                 // unit, from i to j
+  double gap = 0.0;            // surface separation D [m] (negative: overlap)
+  double spring_force = 0.0;   // N_delta [N], >= 0
+  double damping_force = 0.0;  // N_eta [N]
+  double capillary_force = 0.0;  // F_w [N], attractive, >= 0
+  double tangential_force = 0.0; // T on grain i along perp(normal) [N]
+  double meniscus_volume = 0.0;  // [m^3]
+  double suction = 0.0;          // meniscus suction [Pa]
+
+  bool touching() const { return gap < 0.0; }
+  double mechanical_normal() const { return spring_force + damping_force; }
+  double total_normal() const { return spring_force + damping_force - capillary_force; }
+};
+
+// The settings of one force evaluation (some change along the loading path).
+struct ForceSettings {
+  ContactParameters law;
+  WaterMode water_mode = WaterMode::uniform;
+  double suction = 0.0;             // uniform suction [Pa]
+  double saturation_suction = 1e3;  // below it menisci are submerged: no capillary force [Pa]
+  double contact_angle = 0.0;       // [rad]
+  double surface_tension = constants::surface_tension;
+  double friction = 0.5;            // current mu
+};
+
+// Counts of discrete changes, for statistics.
+struct ContactEvents {
+  long contacts_made = 0, contacts_lost = 0, menisci_formed = 0, menisci_ruptured = 0;
+  long slips = 0;  // stick -> slip transitions
+};
+
+// Normal spring force of the hysteretic law (MODEL.md section 5): K_N delta on virgin loading
+// (delta >= delta_max), else K_D (delta - delta_max (1 - K_N/K_D)), never below 0.
+inline double normal_spring_force(const ContactParameters& law, double overlap, double max_overlap) {
+  if (overlap <= 0.0) return 0.0;
+  if (overlap >= max_overlap) return law.normal_stiffness * overlap;
+  const double plastic = max_overlap * (1.0 - law.normal_stiffness / law.unloading_stiffness);
+  const double f = law.unloading_stiffness * (overlap - plastic);
+  return f > 0.0 ? f : 0.0;
+}
+
+// Lian et al. (1993) rupture distance, (1 + theta/2) V^(1/3) (MODEL.md decision).
+double lian_rupture_distance(double volume, double contact_angle);
+
+// The largest surface gap at which a meniscus can exist at `suction` between the largest grains:
+// the neighbour list's reach. Zero in dry mode.
+double meniscus_reach(const ForceSettings& settings, double max_radius);
+
+// Merges the histories of `contacts` into the pairs of a freshly built neighbour list (both sorted),
+// keeping every pair of the list. A pair that still interacts is always in the list (the list's
+// reach covers every meniscus and contact), so no history is lost.
+void refresh_contacts(std::vector<Contact>& contacts, const NeighbourList& list);
+
+// One force evaluation for the explicit scheme: contact, capillary and global-damping forces on
+// every grain, from positions and (half-step) velocities, updating the contact histories by the
+// paper's incremental rules over dt: xi += v_t dt truncated at mu N / K_S, delta_max = max,
+// menisci formed on touching and ruptured beyond the rupture distance. force/torque are
+// overwritten (sized to the grain count).
+void explicit_contact_forces(const Particles& particles, std::vector<Contact>& contacts,
+                             const ForceSettings& settings, double dt, std::vector<Vec2>& force,
+                             std::vector<double>& torque, ContactEvents& events);
+
+}  // namespace wetgrain

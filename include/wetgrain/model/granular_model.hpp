@@ -1,0 +1,53 @@
+#pragma once
+// The mechanical model of a sample: grains, their contacts and menisci, the neighbour list, the
+// boundary and the stresses applied on it. Integrators step it; it knows nothing of time stepping.
+#include <string>
+#include <vector>
+
+#include "wetgrain/geometry/boundary.hpp"
+#include "wetgrain/geometry/neighbour_list.hpp"
+#include "wetgrain/model/contacts.hpp"
+#include "wetgrain/model/measures.hpp"
+#include "wetgrain/model/particles.hpp"
+
+namespace wetgrain {
+
+struct StressControl {
+  double p = 0.0;        // net mean stress (sigma1 + sigma2)/2 [Pa]
+  double phi_mob = 0.0;  // mobilised friction angle [rad], eq 19
+  double sigma_vertical() const { return p * (1.0 + std::sin(phi_mob)); }   // sigma1
+  double sigma_horizontal() const { return p * (1.0 - std::sin(phi_mob)); } // sigma2
+};
+
+class GranularModel {
+ public:
+  Particles particles;
+  std::vector<Contact> contacts;  // sorted by (i, j): one per neighbour-list pair
+  NeighbourList neighbours;
+  Boundary boundary;
+  ForceSettings settings;
+  StressControl stress;
+  double thickness = 0.0;   // out-of-plane thickness t of the boundary tractions [m]
+  double skin = 0.0;        // neighbour-list skin [m]; default: 5 % of the mean diameter
+  bool apply_boundary_stress = true;
+  // Optional external force per grain (tests, the sample generator's gathering field) [N].
+  std::vector<Vec2> external_force;
+  ContactEvents events;
+
+  // Forces and torques of the last evaluation (contact, capillary, damping and boundary).
+  std::vector<Vec2> force;
+  std::vector<double> torque;
+
+  // Builds the neighbour list (if expired or forced) and merges contact histories.
+  void update_neighbours(bool force_rebuild = false);
+  // Recomputes the outer-face boundary from the current bonds.
+  void update_boundary();
+  // One explicit force evaluation (see explicit_contact_forces) plus the boundary tractions.
+  void evaluate_explicit_forces(double dt);
+  SampleMeasures measure() const { return measure_sample(particles, contacts, boundary, thickness); }
+  // Largest |F| / mean contact force over grains, with the boundary tractions included: the
+  // equilibrium measure of the hold segments.
+  double unbalanced_force_ratio() const;
+};
+
+}  // namespace wetgrain

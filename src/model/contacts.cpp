@@ -1,0 +1,173 @@
+#include "wetgrain/model/contacts.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "wetgrain/capillary/toroidal_bridge.hpp"
+
+namespace wetgrain {
+
+WaterMode water_mode_by_name(const std::string& name) {
+  if (name == "dry") return WaterMode::dry;
+  if (name == "uniform") return WaterMode::uniform;
+  if (name == "liquid") return WaterMode::liquid;
+  if (name == "full") return WaterMode::full;
+  throw std::invalid_argument("water mode '" + name + "': expected dry, uniform, liquid or full");
+}
+
+const char* water_mode_name(WaterMode mode) {
+  switch (mode) {
+    case WaterMode::dry: return "dry";
+    case WaterMode::uniform: return "uniform";
+    case WaterMode::liquid: return "liquid";
+    case WaterMode::full: return "full";
+  }
+  return "?";
+}
+
+double lian_rupture_distance(double volume, double contact_angle) {
+  return (1.0 + 0.5 * contact_angle) * std::cbrt(volume);
+}
+
+double meniscus_reach(const ForceSettings& settings, double max_radius) {
+  if (settings.water_mode == WaterMode::dry || settings.suction <= settings.saturation_suction) {
+    return 0.0;
+  }
+  // The largest bridge at this suction sits between the two largest grains in contact.
+  capillary::PairGeometry g;
+  g.r1 = g.r2 = max_radius;
+  g.gap = 0.0;
+  g.contact_angle = settings.contact_angle;
+  g.surface_tension = settings.surface_tension;
+  const capillary::BridgeState b = capillary::toroidal_from_suction(g, settings.suction);
+  return lian_rupture_distance(b.volume, settings.contact_angle);
+}
+
+void refresh_contacts(std::vector<Contact>& contacts, const NeighbourList& list) {
+  std::vector<Contact> merged;
+  merged.reserve(list.pairs().size());
+  std::size_t k = 0;
+  for (const auto& [i, j] : list.pairs()) {
+    while (k < contacts.size() && std::make_pair(contacts[k].i, contacts[k].j) < std::make_pair(i, j)) {
+      ++k;  // a pair that left the list: it no longer interacts (beyond reach + skin)
+    }
+    if (k < contacts.size() && contacts[k].i == i && contacts[k].j == j) {
+      merged.push_back(contacts[k]);
+    } else {
+      Contact c;
+      c.i = i;
+      c.j = j;
+      merged.push_back(c);
+    }
+  }
+  contacts.swap(merged);
+}
+
+void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
+                             const ForceSettings& s, double dt, std::vector<Vec2>& force,
+                             std::vector<double>& torque, ContactEvents& events) {
+  const int n = p.count();
+  force.assign(n, Vec2{});
+  torque.assign(n, 0.0);
+  const ContactParameters& law = s.law;
+  const bool capillarity = s.water_mode != WaterMode::dry && s.suction > s.saturation_suction;
+  for (Contact& c : contacts) {
+    const int i = c.i, j = c.j;
+    const Vec2 branch = p.position[j] - p.position[i];
+    const double distance = norm(branch);
+    if (!(distance > 0.0)) throw std::runtime_error("two grain centres coincide");
+    const Vec2 n_ij = (1.0 / distance) * branch;
+    const Vec2 t_ij = perp(n_ij);
+    const double gap = distance - p.radius[i] - p.radius[j];
+    const double overlap = -gap;
+    const bool was_touching = c.gap < 0.0 && c.max_overlap > 0.0;
+    c.normal = n_ij;
+    c.gap = gap;
+    // Relative velocity of j's contact point with respect to i's.
+    const Vec2 v_rel = p.velocity[j] - p.velocity[i];
+    const double v_n = dot(v_rel, n_ij);  // > 0: separating
+    const double v_t = dot(v_rel, t_ij) - p.spin[i] * p.radius[i] - p.spin[j] * p.radius[j];
+
+    c.spring_force = c.damping_force = c.tangential_force = 0.0;
+    const bool was_sliding = c.sliding;
+    c.sliding = false;
+    if (overlap > 0.0) {
+      if (!was_touching) ++events.contacts_made;
+      c.max_overlap = std::max(c.max_overlap, overlap);
+      c.spring_force = normal_spring_force(law, overlap, c.max_overlap);
+      c.damping_force = -law.normal_damping * v_n;
+      // Incremental tangential spring, truncated at the Coulomb limit on the mechanical
+      // (spring) normal force: eq 15, the paper's scheme.
+      c.tangential_displacement += v_t * dt;
+      const double limit = s.friction * c.spring_force;
+      double spring_t = law.tangential_stiffness * c.tangential_displacement;
+      if (std::fabs(spring_t) > limit) {
+        spring_t = std::copysign(limit, spring_t);
+        c.tangential_displacement = spring_t / law.tangential_stiffness;
+        c.sliding = true;
+        if (!was_sliding) ++events.slips;
+      }
+      c.tangential_force = spring_t + (c.sliding ? 0.0 : law.tangential_damping * v_t);
+    } else {
+      if (was_touching) ++events.contacts_lost;
+      // Separated solids: no spring memory survives (MODEL.md leaves it open; decided here).
+      c.max_overlap = 0.0;
+      c.tangential_displacement = 0.0;
+    }
+
+    c.capillary_force = 0.0;
+    if (!capillarity) {
+      if (c.has_meniscus) ++events.menisci_ruptured;
+      c.has_meniscus = false;
+      c.meniscus_volume = 0.0;
+      c.suction = 0.0;
+    } else {
+      if (!c.has_meniscus && overlap >= 0.0) {  // a meniscus forms when the solids touch
+        c.has_meniscus = true;
+        ++events.menisci_formed;
+      }
+      if (c.has_meniscus) {
+        capillary::PairGeometry g;
+        g.r1 = p.radius[i];
+        g.r2 = p.radius[j];
+        g.gap = gap;
+        g.contact_angle = s.contact_angle;
+        g.surface_tension = s.surface_tension;
+        bool ruptured = false;
+        try {
+          const capillary::BridgeState b = capillary::toroidal_from_suction(g, s.suction);
+          if (gap > lian_rupture_distance(b.volume, s.contact_angle)) {
+            ruptured = true;
+          } else {
+            c.capillary_force = b.force;
+            c.meniscus_volume = b.volume;
+            c.suction = s.suction;
+          }
+        } catch (const capillary::NoBridge&) {
+          ruptured = true;  // the gap can no longer hold a bridge at this suction
+        }
+        if (ruptured) {
+          c.has_meniscus = false;
+          c.meniscus_volume = 0.0;
+          c.suction = 0.0;
+          ++events.menisci_ruptured;
+        }
+      }
+    }
+
+    // Normal forces push i along -n when repulsive; the capillary force pulls it along +n.
+    const double normal_on_i = -(c.spring_force + c.damping_force) + c.capillary_force;
+    const Vec2 f_i = normal_on_i * n_ij + c.tangential_force * t_ij;
+    force[i] += f_i;
+    force[j] -= f_i;
+    torque[i] += p.radius[i] * c.tangential_force;
+    torque[j] += p.radius[j] * c.tangential_force;
+  }
+  for (int k = 0; k < n; ++k) {
+    force[k] -= law.global_damping * p.velocity[k];
+    torque[k] -= law.global_rotational_damping * p.spin[k];
+  }
+}
+
+}  // namespace wetgrain
