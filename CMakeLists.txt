@@ -42,7 +42,7 @@ list(FILTER WETGRAIN_CORE_SOURCES EXCLUDE REGEX "/src/app/")
 add_library(wetgrain_core STATIC ${WETGRAIN_CORE_SOURCES})
 target_include_directories(wetgrain_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(wetgrain_core PRIVATE ${WETGRAIN_WARNINGS})
-target_link_libraries(wetgrain_core PUBLIC Eigen3::Eigen
+target_link_libraries(wetgrain_core PUBLIC Eigen3::Eigen Boost::program_options
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu KLU::KLU)
 
 file(GLOB WETGRAIN_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/app/*.cpp)

@@ -298,13 +298,14 @@ BridgeState toroidal_from_filling_angle(const PairGeometry& geometry, double psi
 }
 
 BridgeState toroidal_from_volume(const PairGeometry& geometry, double volume,
-                                 BridgeDerivatives* derivatives) {
+                                 BridgeDerivatives* derivatives, double psi_hint) {
   geometry.validate();
   const Pair pair(geometry);
   if (!(std::isfinite(volume) && volume > 0.0)) no_bridge(geometry, "volume", volume, "volume must be positive");
   const double log_target = std::log(volume);
   // V grows with psi1: Newton on ln V, which is nearly linear in psi1 over the useful range.
-  const double psi = bracketed_root(psi_floor(geometry), kHalfPi, volume_guess(geometry, volume),
+  const double guess = psi_hint > 0.0 ? psi_hint : volume_guess(geometry, volume);
+  const double psi = bracketed_root(psi_floor(geometry), kHalfPi, guess,
                                     [&](double x) {
     Probe p;
     const Closed<D1> c = closed_with_psi_derivative(pair, geometry.gap, x);
@@ -332,11 +333,11 @@ BridgeState toroidal_from_volume(const PairGeometry& geometry, double volume,
 }
 
 BridgeState toroidal_from_suction(const PairGeometry& geometry, double suction,
-                                  BridgeDerivatives* derivatives) {
+                                  BridgeDerivatives* derivatives, double psi_hint) {
   geometry.validate();
   const Pair pair(geometry);
   if (!std::isfinite(suction)) no_bridge(geometry, "suction", suction, "suction must be finite");
-  const double guess = suction_guess(geometry, suction);
+  const double guess = psi_hint > 0.0 ? psi_hint : suction_guess(geometry, suction);
   // Physical branch: s decreases with psi1. A point is left of the root if the bridge is too small,
   // if s is still rising (left of the largest suction, on a quasi-contact), or if s is too high.
   const double psi = bracketed_root(psi_floor(geometry), kHalfPi, guess, [&](double x) {

@@ -136,7 +136,8 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
         g.surface_tension = s.surface_tension;
         bool ruptured = false;
         try {
-          const capillary::BridgeState b = capillary::toroidal_from_suction(g, s.suction);
+          const capillary::BridgeState b = capillary::toroidal_from_suction(g, s.suction, nullptr, c.psi_hint);
+          c.psi_hint = b.psi1;
           if (gap > lian_rupture_distance(b.volume, s.contact_angle)) {
             ruptured = true;
           } else {
@@ -149,6 +150,7 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
         }
         if (ruptured) {
           c.has_meniscus = false;
+          c.psi_hint = 0.0;
           c.meniscus_volume = 0.0;
           c.suction = 0.0;
           ++events.menisci_ruptured;

@@ -23,14 +23,16 @@ BridgeState toroidal_from_filling_angle(const PairGeometry& geometry, double psi
 
 // The meniscus holding `volume` of water: unique where it exists. Throws NoBridge when the volume
 // is below the smallest the gap admits (a quasi-contact pinches off) or above the largest.
+// `psi_hint` > 0: a starting filling angle (e.g. the same meniscus's at the previous step), which
+// cuts the iteration to one or two Newton steps; the result is the same root to ~1e-13.
 BridgeState toroidal_from_volume(const PairGeometry& geometry, double volume,
-                                 BridgeDerivatives* derivatives = nullptr);
+                                 BridgeDerivatives* derivatives = nullptr, double psi_hint = 0.0);
 
 // The meniscus at `suction`. On a quasi-contact two menisci share each suction below the largest
 // one the gap can hold; the physical one, with the larger volume, is returned. Throws NoBridge
 // above that largest suction (Figure 4: a quasi-contact bridge vanishes at a finite suction).
 BridgeState toroidal_from_suction(const PairGeometry& geometry, double suction,
-                                  BridgeDerivatives* derivatives = nullptr);
+                                  BridgeDerivatives* derivatives = nullptr, double psi_hint = 0.0);
 
 // The largest suction a meniscus can hold at this geometry: infinite (returns +inf) for a strict
 // contact or an over-contact, finite for a quasi-contact.

@@ -35,6 +35,7 @@ struct Contact {
   double tangential_force = 0.0; // T on grain i along perp(normal) [N]
   double meniscus_volume = 0.0;  // [m^3]
   double suction = 0.0;          // meniscus suction [Pa]
+  double psi_hint = 0.0;         // filling angle of the last solve: the next solve's start
 
   bool touching() const { return gap < 0.0; }
   double mechanical_normal() const { return spring_force + damping_force; }

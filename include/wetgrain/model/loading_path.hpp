@@ -37,7 +37,10 @@ struct Controls {
 // file and line).
 class LoadingPathError : public std::runtime_error {
  public:
+  // About one segment: "path segment [N] 'TEXT': DETAIL" (N when segment_number > 0).
   LoadingPathError(const std::string& segment_text, const std::string& detail, int segment_number = 0);
+  // About the whole path: "loading path: DETAIL".
+  explicit LoadingPathError(const std::string& detail);
   const std::string& segment_text() const { return segment_text_; }
   const std::string& detail() const { return detail_; }
 
