@@ -2,12 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace wetgrain {
 
 double critical_time_step(const Particles& p, const std::vector<Contact>& contacts,
-                          const ContactParameters& law) {
+                          const ContactParameters& law, int assumed_contacts) {
   std::vector<int> count(p.size(), 0);
   for (const Contact& c : contacts) {
     if (c.touching()) {
@@ -15,14 +16,27 @@ double critical_time_step(const Particles& p, const std::vector<Contact>& contac
       ++count[c.j];
     }
   }
-  double omega2 = 0.0;
+  // Central differences with the damping force at the lagged half-step velocity are stable for
+  // (w dt)^2 + 4 zeta (w dt) < 4, i.e. dt < (2/w)(sqrt(1 + zeta^2) - zeta), zeta = c / (2 m w).
+  // w^2 and c/m are bounded by Gershgorin row sums (diagonal plus coupling: twice the diagonal).
+  auto stable = [](double omega2, double damping_rate) {
+    const double omega = std::sqrt(omega2);
+    const double zeta = damping_rate / (2.0 * omega);
+    return 2.0 / omega * (std::sqrt(1.0 + zeta * zeta) - zeta);
+  };
+  double dt = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < p.size(); ++k) {
-    const double n = std::max(count[k], 1);
-    const double translation = 2.0 * n * (law.unloading_stiffness + law.tangential_stiffness) / p.mass[k];
-    const double rotation = 2.0 * n * law.tangential_stiffness * 2.0 * p.radius[k] * p.radius[k] / p.inertia[k];
-    omega2 = std::max({omega2, translation, rotation});
+    const double n = std::max(count[k], std::max(assumed_contacts, 1));
+    const double m = p.mass[k], r2 = p.radius[k] * p.radius[k], inertia = p.inertia[k];
+    // Global damping is centred in the update (unconditionally stable): it does not enter.
+    const double translation = stable(2.0 * n * (law.unloading_stiffness + law.tangential_stiffness) / m,
+                                      2.0 * n * (law.normal_damping + law.tangential_damping) / m);
+    // Rotation: a tangential spring of lever r on both grains, 2 x 2 r^2 K_S per contact.
+    const double rotation = stable(4.0 * n * law.tangential_stiffness * r2 / inertia,
+                                   4.0 * n * law.tangential_damping * r2 / inertia);
+    dt = std::min({dt, translation, rotation});
   }
-  return omega2 > 0.0 ? 2.0 / std::sqrt(omega2) : INFINITY;
+  return dt;
 }
 
 void ExplicitScheme::step(double t) {
@@ -35,9 +49,15 @@ void ExplicitScheme::step(double t) {
   double rmin = INFINITY;
   for (double r : p.radius) rmin = std::min(rmin, r);
   const double limit = 0.05 * rmin;
+  const ContactParameters& law = m.settings.law;
   for (std::size_t k = 0; k < p.size(); ++k) {
-    p.velocity[k] += (dt_ / p.mass[k]) * m.force[k];
-    p.spin[k] += dt_ / p.inertia[k] * m.torque[k];
+    // Global damping in centred form, v(n+1/2) = ((1 - a) v(n-1/2) + dt F / m) / (1 + a),
+    // a = eta dt / (2 m): Table III's eta_Gtheta relaxes a 30 um grain's spin in ~1e-11 s, so a
+    // lagged (explicit) damping term would need dt < 3e-11 s; the centred one is stable at any dt.
+    const double a = 0.5 * law.global_damping * dt_ / p.mass[k];
+    const double b = 0.5 * law.global_rotational_damping * dt_ / p.inertia[k];
+    p.velocity[k] = (1.0 / (1.0 + a)) * ((1.0 - a) * p.velocity[k] + (dt_ / p.mass[k]) * m.force[k]);
+    p.spin[k] = ((1.0 - b) * p.spin[k] + dt_ / p.inertia[k] * m.torque[k]) / (1.0 + b);
     const Vec2 move = dt_ * p.velocity[k];
     if (!(norm(move) < limit) || !std::isfinite(p.spin[k])) {
       std::ostringstream msg;

@@ -166,10 +166,6 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
     torque[i] += p.radius[i] * c.tangential_force;
     torque[j] += p.radius[j] * c.tangential_force;
   }
-  for (int k = 0; k < n; ++k) {
-    force[k] -= law.global_damping * p.velocity[k];
-    torque[k] -= law.global_rotational_damping * p.spin[k];
-  }
 }
 
 }  // namespace wetgrain

@@ -7,6 +7,9 @@
 #include <regex>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
 
 namespace {
 
@@ -17,7 +20,11 @@ struct Result {
 };
 
 Result run(const std::string& args) {
-  const std::string err_file = std::tmpnam(nullptr);
+  char err_template[] = "/tmp/wetgrain-cli-XXXXXX";
+  const int fd = mkstemp(err_template);
+  REQUIRE(fd >= 0);
+  close(fd);
+  const std::string err_file = err_template;
   const std::string command = std::string(WETGRAIN_BINARY) + " " + args + " 2>" + err_file;
   Result r;
   FILE* pipe = popen(command.c_str(), "r");

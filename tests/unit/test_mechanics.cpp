@@ -201,19 +201,42 @@ TEST_CASE("linear momentum is conserved without global damping or boundary", "[m
   CHECK(norm(after - before) < 1e-11 * scale);
 }
 
-TEST_CASE("an explicit step far above the critical one is reported, not a NaN", "[mechanics]") {
+TEST_CASE("the critical step: springs alone, and the dashpots that govern Table III", "[mechanics]") {
   const ContactParameters law = ContactParameters::stiff();
   GranularModel m = two_grains(15e-6, -1e-7, 0.0, law);
+  // Springs alone: MODEL.md's ~6e-8 s for a 30 um pair on K_D (reduced mass m/2); the bound adds
+  // K_S, so a little below.
+  const double springs = critical_time_step(m.particles, m.contacts, undamped(law));
+  CHECK(springs == Approx(6e-8).epsilon(0.15));
+  // With Table III's dashpots the damping bound dt < 2m/c governs and is several times smaller.
+  const double damped = critical_time_step(m.particles, m.contacts, law);
+  CHECK(damped < 0.5 * springs);
+}
+
+TEST_CASE("an explicit step far above the critical one is reported, not a NaN", "[mechanics]") {
+  ContactParameters law = ContactParameters::stiff();
+  GranularModel m = two_grains(15e-6, -1e-8, 0.0, law);
+  m.external_force = {{2e-4, 0.0}, {-2e-4, 0.0}};  // keeps the pair pressed together
   const double critical = critical_time_step(m.particles, m.contacts, law);
-  CHECK(critical == Approx(6e-8).epsilon(0.15));  // MODEL.md: ~6e-8 s for a 30 um pair on K_D
-  ExplicitScheme scheme(m, 5 * critical);
+  // Twelve times the (conservative, Gershgorin) bound diverges within a few steps. Between about
+  // 4x and 8x this pair rattles in a bounded way instead, which the displacement check does not
+  // flag: the stability study measures that regime by its energy.
+  ExplicitScheme scheme(m, 12 * critical);
   bool blew_up = false;
   try {
-    for (int k = 0; k < 100000; ++k) scheme.step(k * 5 * critical);
+    for (int k = 0; k < 100000; ++k) scheme.step(k * 12 * critical);
   } catch (const BlowUp& e) {
     blew_up = true;
-    CHECK(std::string(e.what()).find("grain") != std::string::npos);
-    CHECK(std::string(e.what()).find("nan") == std::string::npos);
+    const std::string what = e.what();
+    CHECK(what.find("grain") != std::string::npos);
+    CHECK(what.find("critical") != std::string::npos);
+    CHECK(what.find("nan") == std::string::npos);
   }
   CHECK(blew_up);
+  // And at half the critical step the same pair settles.
+  GranularModel calm = two_grains(15e-6, -1e-8, 0.0, law);
+  calm.external_force = m.external_force;
+  ExplicitScheme stable(calm, 0.5 * critical);
+  CHECK_NOTHROW([&] { for (int k = 0; k < 20000; ++k) stable.step(k * 0.5 * critical); }());
+  CHECK(calm.contacts.front().spring_force == Approx(2e-4).epsilon(1e-3));
 }

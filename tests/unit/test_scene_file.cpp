@@ -303,7 +303,7 @@ TEST_CASE("a bad segment is reported at its line with the segment's own message"
                  "segment2.ini:7: path.segment = 'hold -1ms': duration '-1ms' is negative; expected a time > 0"));
 }
 
-TEST_CASE("--set overrides the file, is checked the same way, and names --set in errors", "[scene]") {
+TEST_CASE("set overrides (--set) replace the file, is checked the same way, and names --set in errors", "[scene]") {
   const std::string path = write_file("overrides/scene.ini", minimal_scene + "[water]\nmode = liquid\n");
   const Scene scene = Scene::load(path, {"water.mode=dry", "contact.friction = 0", "title=sweep 1",
                                          "path.initial_suction=10kPa"});

@@ -1,7 +1,8 @@
 #pragma once
 // The paper's explicit scheme (MODEL.md section 7): central differences (leapfrog) at a fixed
 // mechanical step, the incremental tangential spring truncated at mu N. Velocities live at half
-// steps: v(n+1/2) = v(n-1/2) + dt F(x(n), v(n-1/2)) / m, x(n+1) = x(n) + dt v(n+1/2).
+// steps: v(n+1/2) = v(n-1/2) + dt F(x(n), v(n-1/2)) / m, x(n+1) = x(n) + dt v(n+1/2); the contact
+// dashpots see v(n-1/2), the global damping is centred (see step()).
 #include <stdexcept>
 #include <string>
 
@@ -9,11 +10,14 @@
 
 namespace wetgrain {
 
-// The stable step of central differences, 2 / omega_max, with omega_max bounded (Gershgorin) by
-// the stiffest springs a grain can feel: K_D + K_S on each of its solid contacts (at least one, so
-// an unloaded sample still gets the step of its first impact), for translation and rotation.
+// The stable step of central differences, bounded over every grain by Gershgorin row sums of the
+// stiffest springs (K_D + K_S on each solid contact, translation and rotation) and of the dashpots:
+// dt < (2/w)(sqrt(1 + zeta^2) - zeta). With Table III's dashpots the damping bound governs: a 30 um
+// grain gets ~8e-9 s on one contact, ~2e-9 s on four (Gershgorin is conservative: the
+// stability study measures the true limit), against the paper's 5e-9 s. Each grain is taken to have at
+// least `assumed_contacts` contacts (the count grows as a loose sample closes).
 double critical_time_step(const Particles& particles, const std::vector<Contact>& contacts,
-                          const ContactParameters& law);
+                          const ContactParameters& law, int assumed_contacts = 1);
 
 // A step that diverged: named time, grain and state, never a NaN in the output.
 class BlowUp : public std::runtime_error {

@@ -81,8 +81,8 @@ double meniscus_reach(const ForceSettings& settings, double max_radius);
 // reach covers every meniscus and contact), so no history is lost.
 void refresh_contacts(std::vector<Contact>& contacts, const NeighbourList& list);
 
-// One force evaluation for the explicit scheme: contact, capillary and global-damping forces on
-// every grain, from positions and (half-step) velocities, updating the contact histories by the
+// One force evaluation for the explicit scheme: contact and capillary forces on every grain
+// (global damping is the scheme's: it enters its velocity update in centred form), from positions and (half-step) velocities, updating the contact histories by the
 // paper's incremental rules over dt: xi += v_t dt truncated at mu N / K_S, delta_max = max,
 // menisci formed on touching and ruptured beyond the rupture distance. force/torque are
 // overwritten (sized to the grain count).
