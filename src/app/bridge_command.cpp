@@ -188,8 +188,8 @@ int bridge_command(int argc, char** argv) {
 
 int bridge_table_command(int argc, char** argv) {
   po::options_description options(
-      "wetgrain bridge-table: a sweep of bridges as CSV on stdout, toroidal and Young-Laplace at the\n"
-      "same suction side by side. Sweeps the toroidal filling angle psi1 (--sweep filling-angle) or\n"
+      "wetgrain bridge-table: a sweep of bridges as CSV on stdout, toroidal and Young-Laplace side by\n"
+      "side (at equal volume in a filling-angle sweep, equal suction in a suction sweep). Sweeps the toroidal filling angle psi1 (--sweep filling-angle) or\n"
       "the suction on a log scale (--sweep suction). Options");
   add_pair_options(options);
   options.add_options()
@@ -222,8 +222,9 @@ int bridge_table_command(int argc, char** argv) {
   const double twopisr = 4.0 * constants::pi * p.geometry.surface_tension * p.geometry.r1 *
                          p.geometry.r2 / (p.geometry.r1 + p.geometry.r2);
   std::printf("# gap=%.17g m r1=%.17g m r2=%.17g m contact_angle=%.17g rad; F_norm = F/(4 pi sigma r1 r2/(r1+r2)); "
-              "err_* = toroidal/young_laplace - 1 at equal suction; nan where no bridge\n",
-              p.geometry.gap, p.geometry.r1, p.geometry.r2, p.geometry.contact_angle);
+              "err_* = toroidal/young_laplace - 1 (at equal %s); nan where no bridge\n",
+              p.geometry.gap, p.geometry.r1, p.geometry.r2, p.geometry.contact_angle,
+              sweep == "filling-angle" ? "volume" : "suction");
   std::printf("suction,psi1_tor,volume_tor,force_tor,fnorm_tor,psi1_yl,volume_yl,force_yl,fnorm_yl,err_force,err_volume\n");
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (int i = 0; i < points; ++i) {
@@ -240,7 +241,12 @@ int bridge_table_command(int argc, char** argv) {
     }
     double psi_yl = nan, v_yl = nan, f_yl = nan;
     try {
-      const capillary::BridgeState yl = capillary::young_laplace_from_suction(p.geometry, tor.suction);
+      // A filling-angle sweep compares bridges holding the same water (on a quasi-contact it also
+      // runs along the small-neck branch, where equal suction would pair two different bridges);
+      // a suction sweep compares at equal suction.
+      const capillary::BridgeState yl = sweep == "filling-angle"
+                                            ? capillary::young_laplace_from_volume(p.geometry, tor.volume)
+                                            : capillary::young_laplace_from_suction(p.geometry, tor.suction);
       psi_yl = yl.psi1;
       v_yl = yl.volume;
       f_yl = yl.force;
