@@ -26,5 +26,7 @@ void parse_options(int argc, char** argv, const boost::program_options::options_
 
 int bridge_command(int argc, char** argv);
 int bridge_table_command(int argc, char** argv);
+int generate_sample_command(int argc, char** argv);
+int run_command(int argc, char** argv);
 
 }  // namespace wetgrain::app

@@ -131,24 +131,27 @@ BoundaryMeasures measure_boundary(const Boundary& b, const std::vector<Vec2>& po
   if (m < 3) return out;
   out.area = boundary_area(b, position);
   std::vector<char> on_walk(position.size(), 0);
+  // At each visit the walk turns from the direction back to prev, counter-clockwise, to the
+  // direction to next: that wedge belongs to the exterior face. The interior angle at a grain is
+  // what its visits leave of the full turn (zero at the tip of a dangling chain, and right at a
+  // grain visited twice).
+  std::vector<double> exterior(position.size(), 0.0);
   double xmin = position[b.walk[0]].x, xmax = xmin, ymin = position[b.walk[0]].y, ymax = ymin;
   for (std::size_t k = 0; k < m; ++k) {
     const int v = b.walk[k];
     const int prev = b.walk[(k + m - 1) % m], next = b.walk[(k + 1) % m];
-    // Interior angle at v, on the left of the walk: from the direction to next, counter-clockwise
-    // to the direction to prev (zero at the tip of a dangling chain).
-    double angle = 0.0;
-    if (prev != next) {
-      angle = ccw_from(direction_angle(position[next] - position[v]),
-                       direction_angle(position[prev] - position[v]));
-    }
-    out.solid_area += 0.5 * radius[v] * radius[v] * angle;
+    exterior[v] += prev == next ? two_pi
+                                : ccw_from(direction_angle(position[prev] - position[v]),
+                                           direction_angle(position[next] - position[v]));
     if (!on_walk[v]) ++out.boundary_grains;
     on_walk[v] = 1;
     xmin = std::min(xmin, position[v].x);
     xmax = std::max(xmax, position[v].x);
     ymin = std::min(ymin, position[v].y);
     ymax = std::max(ymax, position[v].y);
+  }
+  for (std::size_t g = 0; g < position.size(); ++g) {
+    if (on_walk[g]) out.solid_area += 0.5 * radius[g] * radius[g] * std::max(0.0, two_pi - exterior[g]);
   }
   // Every other grain whose centre lies inside the polygon (even-odd rule) counts whole.
   for (std::size_t g = 0; g < position.size(); ++g) {

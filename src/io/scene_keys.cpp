@@ -107,7 +107,7 @@ std::vector<SceneKey> declare_keys() {
       Declare("explicit.time_step", Kind::quantity, Dimension::time).defaults_to_symbol("material").above("0").doc(
           "Mechanical step of the explicit scheme; material: the paper's, 5e-9 s stiff, 1.25e-7 s soft."),
       Declare("explicit.allow_unstable", Kind::boolean).defaults("false").doc(
-          "A step above the estimated critical step 2/omega_max is an error, or only a warning when true."),
+          "The critical step is a conservative estimate: above it, a warning; above ten times it, an error unless true."),
       Declare("explicit.flow_time_step", Kind::quantity, Dimension::time).defaults("5e-7s").above("0").doc(
           "Step of the explicit water-transfer relaxation (the paper's 5e-7 s)."),
 

@@ -1,0 +1,354 @@
+// `wetgrain run SCENE.ini`: runs one experiment (a scene file) and writes its outputs.
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli.hpp"
+#include "wetgrain/integrators/explicit_scheme.hpp"
+#include "wetgrain/io/atomic_file.hpp"
+#include "wetgrain/io/csv_writer.hpp"
+#include "wetgrain/io/scene_file.hpp"
+#include "wetgrain/io/svg_force_chains.hpp"
+#include "wetgrain/io/vtk_writer.hpp"
+#include "wetgrain/model/sample.hpp"
+
+namespace po = boost::program_options;
+
+namespace wetgrain::app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The contact law of the scene: the material's Table III row, with any key the scene sets.
+ContactParameters resolve_law(const Scene& scene) {
+  ContactParameters law = ContactParameters::by_name(scene.text("material"));
+  auto pick = [&](const char* key, double& field) { field = scene.quantity_or(key, field); };
+  pick("contact.friction", law.friction);
+  pick("contact.normal_stiffness", law.normal_stiffness);
+  pick("contact.unloading_stiffness", law.unloading_stiffness);
+  pick("contact.tangential_stiffness", law.tangential_stiffness);
+  pick("contact.normal_damping", law.normal_damping);
+  pick("contact.tangential_damping", law.tangential_damping);
+  pick("contact.global_damping", law.global_damping);
+  pick("contact.global_rotational_damping", law.global_rotational_damping);
+  law.density = scene.quantity("contact.density");
+  if (law.unloading_stiffness < law.normal_stiffness) {
+    throw SceneError(scene.origin("contact.unloading_stiffness") +
+                     ": contact.unloading_stiffness must be at least contact.normal_stiffness (K_D >= K_N)");
+  }
+  return law;
+}
+
+Snapshot make_snapshot(const GranularModel& m, double t, const std::string& label, const Controls& c) {
+  Snapshot s;
+  s.time = t;
+  s.label = label;
+  s.applied_p = c.p;
+  s.suction = c.suction;
+  const Particles& p = m.particles;
+  std::vector<char> on_boundary(p.size(), 0);
+  for (int g : m.boundary.walk) on_boundary[g] = 1;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    SnapshotGrain g;
+    g.id = static_cast<int>(k);
+    g.position = p.position[k];
+    g.radius = p.radius[k];
+    g.velocity = p.velocity[k];
+    g.angle = p.angle[k];
+    g.spin = p.spin[k];
+    g.on_boundary = on_boundary[k];
+    s.grains.push_back(g);
+  }
+  for (const Contact& c2 : m.contacts) {
+    if (!c2.touching() && !c2.has_meniscus) continue;
+    SnapshotContact sc;
+    sc.i = c2.i;
+    sc.j = c2.j;
+    sc.normal = c2.normal;
+    sc.gap = c2.gap;
+    sc.mechanical_normal = c2.mechanical_normal();
+    sc.capillary = c2.capillary_force;
+    sc.total_normal = c2.total_normal();
+    sc.tangential = -c2.tangential_force;  // on grain j
+    sc.in_contact = c2.touching();
+    sc.has_meniscus = c2.has_meniscus;
+    sc.suction = c2.suction;
+    sc.meniscus_volume = c2.meniscus_volume;
+    sc.sliding = c2.sliding;
+    s.contacts.push_back(sc);
+  }
+  s.boundary = m.boundary.walk;
+  return s;
+}
+
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char ch : s) {
+    if (ch == '"' || ch == '\\') out += '\\';
+    if (ch == '\n') { out += "\\n"; continue; }
+    out += ch;
+  }
+  return out;
+}
+
+void make_directory(const std::string& dir) {
+  std::string partial;
+  std::istringstream parts(dir);
+  std::string piece;
+  if (!dir.empty() && dir[0] == '/') partial = "/";
+  while (std::getline(parts, piece, '/')) {
+    if (piece.empty()) continue;
+    partial += piece + "/";
+    if (mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST) {
+      throw std::runtime_error("cannot create output directory '" + partial + "'");
+    }
+  }
+}
+
+}  // namespace
+
+int run_command(int argc, char** argv) {
+  po::options_description options(
+      "wetgrain run SCENE.ini: runs one experiment. Options");
+  options.add_options()
+      ("scene", po::value<std::string>(), "the scene file (positional)")
+      ("set", po::value<std::vector<std::string>>()->composing(), "override a key: --set key=value (repeatable)")
+      ("out", po::value<std::string>(), "output directory (default: out/<scene name>)")
+      ("help-keys", "print every scene key, its unit, default and meaning (Markdown)")
+      ("quiet", "no progress line")
+      ("help", "this help");
+  po::positional_options_description positional;
+  positional.add("scene", 1);
+  po::variables_map vm;
+  try {
+    po::store(po::command_line_parser(argc, argv)
+                  .options(options)
+                  .positional(positional)
+                  .style(po::command_line_style::unix_style ^ po::command_line_style::allow_short)
+                  .run(),
+              vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    throw CliError(e.what());
+  }
+  if (vm.count("help")) {
+    std::cout << options << "\n";
+    return 0;
+  }
+  if (vm.count("help-keys")) {
+    std::cout << scene_keys_help();
+    return 0;
+  }
+  if (!vm.count("scene")) throw CliError("give a scene file: wetgrain run SCENE.ini");
+  const std::string scene_path = vm["scene"].as<std::string>();
+  const std::vector<std::string> overrides =
+      vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
+
+  // --- everything that can be wrong with the input is checked before anything is written ---
+  Scene scene;
+  ContactParameters law;
+  SampleFile sample;
+  LoadingPath path;
+  try {
+    scene = Scene::load(scene_path, overrides);
+    law = resolve_law(scene);
+    path = scene.loading_path(law.friction);
+  } catch (const SceneError& e) {
+    throw CliError(e.what());
+  } catch (const LoadingPathError& e) {
+    throw CliError(scene_path + ": " + e.what());
+  }
+  const std::string mode_name = scene.text("water.mode");
+  const WaterMode mode = water_mode_by_name(mode_name);
+  if (mode == WaterMode::liquid || mode == WaterMode::full) {
+    throw CliError(scene.origin("water.mode") + ": water.mode = '" + mode_name +
+                   "': water as state (liquid, full) is not implemented yet; expected dry or uniform");
+  }
+  if (scene.text("integrator") != "explicit") {
+    throw CliError(scene.origin("integrator") + ": integrator = '" + scene.text("integrator") +
+                   "': the CVODE integrator is not implemented yet; expected explicit");
+  }
+  try {
+    sample = read_sample(scene.sample_path(), law.density);
+  } catch (const std::runtime_error& e) {
+    throw CliError(scene.origin("sample") + ": sample = '" + scene.text("sample") + "': " + e.what());
+  }
+  std::string out_dir;
+  if (vm.count("out")) {
+    out_dir = vm["out"].as<std::string>();
+  } else {
+    std::string base = scene_path.substr(scene_path.find_last_of('/') + 1);
+    base = base.substr(0, base.find_last_of('.'));
+    out_dir = "out/" + base;
+  }
+
+  GranularModel model;
+  model.particles = sample.particles;
+  model.contacts = sample.contacts;
+  model.settings.law = law;
+  model.settings.water_mode = mode;
+  model.settings.contact_angle = scene.quantity("water.contact_angle");
+  model.settings.saturation_suction = scene.quantity("water.saturation_suction");
+  model.thickness = scene.quantity_or("boundary.thickness", model.particles.mean_diameter());
+  Controls controls = path.at(0.0);
+  model.settings.suction = controls.suction;
+  model.settings.friction = controls.friction;
+  model.stress.p = controls.p;
+  model.stress.phi_mob = controls.phi_mob;
+  model.update_neighbours(true);
+  // One evaluation with dt = 0 fills the contacts' forces for the boundary and the first row.
+  model.update_boundary();
+  model.evaluate_explicit_forces(0.0);
+  model.update_boundary();
+
+  const double critical = critical_time_step(model.particles, model.contacts, law);
+  const double dt = scene.quantity_or("explicit.time_step", law.paper_time_step);
+  std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, explicit dt = %.3g s, critical step %.3g s\n",
+               scene_path.c_str(), model.particles.size(), law.name.c_str(), mode_name.c_str(), dt, critical);
+  if (dt > critical) {
+    std::fprintf(stderr, "wetgrain run: warning: the step %.3g s is %.2f x the estimated critical step %.3g s "
+                 "(a conservative bound: watch for divergence)\n", dt, dt / critical, critical);
+    if (dt > 10.0 * critical && !scene.boolean("explicit.allow_unstable")) {
+      throw CliError(scene.origin("explicit.time_step") + ": explicit.time_step = " + std::to_string(dt) +
+                     " s is more than ten times the critical step " + std::to_string(critical) +
+                     " s; set explicit.allow_unstable = true to run it anyway");
+    }
+  }
+
+  make_directory(out_dir);
+  const double output_interval = scene.quantity("output.interval");
+  const double snapshot_interval = scene.quantity("output.snapshot_interval");
+  const double threshold = scene.quantity("output.force_threshold");
+  const double ke_threshold = scene.quantity("equilibrium.kinetic_energy");
+  const double unbalanced_threshold = scene.quantity("equilibrium.unbalanced_force");
+
+  const std::vector<std::string> columns{
+      "t", "p", "phi_mob", "s", "mu", "porosity", "l11", "l22", "coordination", "kinetic_energy",
+      "negative_normal_fraction", "love_weber_p", "unbalanced_force", "menisci", "solid_contacts",
+      "segment"};
+  io::write_units_csv(out_dir + "/units.csv",
+                      {{"t", "s"}, {"p", "Pa"}, {"phi_mob", "rad"}, {"s", "Pa"}, {"mu", "1"},
+                       {"porosity", "1"}, {"l11", "m"}, {"l22", "m"}, {"coordination", "1"},
+                       {"kinetic_energy", "J"}, {"negative_normal_fraction", "1"}, {"love_weber_p", "Pa"},
+                       {"unbalanced_force", "1 (largest unbalanced force / mean contact force)"},
+                       {"menisci", "count"}, {"solid_contacts", "count"}, {"segment", "index (0-based)"}});
+  io::CsvWriter timeseries(out_dir + "/timeseries.csv", columns,
+                           {"wetgrain run " + scene_path, "SI units; see units.csv",
+                            "title: " + scene.text("title")});
+  io::VtkSeriesWriter vtk(out_dir, "snapshot");
+
+  ExplicitScheme scheme(model, dt);
+  const auto start = Clock::now();
+  auto last_progress = start;
+  const bool quiet = vm.count("quiet") > 0;
+  double t = 0.0, next_output = 0.0, next_snapshot = snapshot_interval;
+  int segment = 0, snapshot_index = 0;
+  double last_row_time = -1.0;
+  auto write_row = [&](const SampleMeasures& s) {
+    if (t == last_row_time) return;  // a segment's end can coincide with an output time
+    last_row_time = t;
+    timeseries.write_row({t, controls.p, controls.phi_mob, controls.suction, controls.friction,
+                          s.boundary.porosity, s.boundary.l11, s.boundary.l22, s.coordination,
+                          s.kinetic_energy, s.negative_normal_fraction, s.love_weber_p,
+                          model.unbalanced_force_ratio(), static_cast<double>(s.menisci),
+                          static_cast<double>(s.solid_contacts), static_cast<double>(segment)});
+  };
+  auto write_snapshot = [&](const std::string& label) {
+    const Snapshot snap = make_snapshot(model, t, label, controls);
+    vtk.add(snap);
+    char name[64];
+    std::snprintf(name, sizeof name, "/forces_%03d", snapshot_index);
+    io::ForceChainOptions all;
+    all.title = label;
+    io::write_force_chains_svg(out_dir + name + "_all.svg", snap, all);
+    io::ForceChainOptions strong = all;
+    strong.threshold_fraction = threshold;
+    io::write_force_chains_svg(out_dir + name + ".svg", snap, strong);
+    ++snapshot_index;
+  };
+  write_snapshot("start: " + path.describe(0));
+  const double end_time = path.end_time();
+  long equilibrium_checks = 0;
+  while (segment < path.segment_count()) {
+    const double segment_end = path.end_time(segment);
+    const bool hold = path.is_hold(segment);
+    // Steps until the segment's end (the last one lands on it within rounding).
+    while (t < segment_end - 0.5 * dt) {
+      controls = path.at(t, segment);
+      model.settings.suction = controls.suction;
+      model.settings.friction = controls.friction;
+      model.stress.p = controls.p;
+      model.stress.phi_mob = controls.phi_mob;
+      scheme.step(t);
+      t = static_cast<double>(scheme.steps()) * dt;  // on the step grid, no drift from summing
+      if (t >= next_output - 0.5 * dt) {
+        write_row(model.measure());
+        next_output += output_interval;
+      }
+      if (snapshot_interval > 0.0 && t >= next_snapshot - 0.5 * dt) {
+        write_snapshot("t = " + std::to_string(t) + " s");
+        next_snapshot += snapshot_interval;
+      }
+      // A hold ends early at equilibrium (after its minimum duration).
+      if (hold && scheme.steps() % 200 == 0 && t - path.start_time(segment) >= path.hold_min_duration(segment)) {
+        ++equilibrium_checks;
+        const SampleMeasures s = model.measure();
+        if (s.kinetic_energy < ke_threshold && model.unbalanced_force_ratio() < unbalanced_threshold) {
+          path.end_hold_at(segment, t);
+          break;
+        }
+      }
+      const auto now = Clock::now();
+      if (!quiet && std::chrono::duration<double>(now - last_progress).count() > 1.0) {
+        last_progress = now;
+        const double wall = std::chrono::duration<double>(now - start).count();
+        const double rate = static_cast<double>(scheme.steps()) / wall;
+        const double eta = (path.end_time() - t) / dt / rate;
+        std::fprintf(stderr, "\rt = %.4g / %.4g s  segment %d/%d (%s)  %.0f steps/s  ETA %.0f s     ", t,
+                     path.end_time(), segment + 1, path.segment_count(), path.describe(segment).c_str(), rate, eta);
+      }
+    }
+    controls = path.at(t, segment);
+    write_row(model.measure());
+    write_snapshot("end of segment " + std::to_string(segment + 1) + ": " + path.describe(segment));
+    ++segment;
+  }
+  (void)end_time;
+  if (!quiet) std::fprintf(stderr, "\n");
+  timeseries.finish();
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  const SampleMeasures final_state = model.measure();
+  std::ostringstream stats;
+  stats.precision(10);
+  stats << "{\n  \"integrator\": \"explicit\",\n  \"scene\": \"" << json_escape(scene_path) << "\",\n"
+        << "  \"wall_seconds\": " << wall << ",\n  \"steps\": " << scheme.steps() << ",\n"
+        << "  \"rhs_evaluations\": " << scheme.force_evaluations() << ",\n"
+        << "  \"time_step\": " << dt << ",\n  \"critical_time_step\": " << critical << ",\n"
+        << "  \"simulated_time\": " << t << ",\n  \"neighbour_list_builds\": " << model.neighbours.builds() << ",\n"
+        << "  \"equilibrium_checks\": " << equilibrium_checks << ",\n"
+        << "  \"events\": {\"contacts_made\": " << model.events.contacts_made << ", \"contacts_lost\": "
+        << model.events.contacts_lost << ", \"menisci_formed\": " << model.events.menisci_formed
+        << ", \"menisci_ruptured\": " << model.events.menisci_ruptured << ", \"slips\": " << model.events.slips << "},\n"
+        << "  \"grains\": " << model.particles.size() << ",\n  \"final_porosity\": " << final_state.boundary.porosity
+        << ",\n  \"snapshots\": " << snapshot_index << "\n}\n";
+  io::write_file_atomically(out_dir + "/stats.json", stats.str());
+  io::write_file_atomically(out_dir + "/scene.ini", scene.resolved_ini());
+  // The final state, as a sample file other scenes can start from.
+  SampleFile final_sample;
+  final_sample.header.push_back("final state of wetgrain run " + scene_path + " at t = " + std::to_string(t) + " s");
+  final_sample.particles = model.particles;
+  final_sample.contacts = model.contacts;
+  io::write_file_atomically(out_dir + "/final.sample", format_sample(final_sample));
+  std::printf("wetgrain run: %s -> %s: %ld steps, %.1f s wall, final porosity %.5f\n", scene_path.c_str(),
+              out_dir.c_str(), scheme.steps(), wall, final_state.boundary.porosity);
+  return 0;
+}
+
+}  // namespace wetgrain::app

@@ -1,0 +1,58 @@
+// `wetgrain generate-sample`: makes a point-A sample file (MODEL.md section 2).
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "cli.hpp"
+#include "wetgrain/io/atomic_file.hpp"
+#include "wetgrain/model/sample.hpp"
+
+namespace po = boost::program_options;
+
+namespace wetgrain::app {
+
+int generate_sample_command(int argc, char** argv) {
+  po::options_description options(
+      "wetgrain generate-sample: random loose placement in a circle, gathering, then isotropic\n"
+      "compaction at p and s under boundary tractions until at rest (point A). Options");
+  options.add_options()
+      ("grains", po::value<int>()->default_value(592), "number of grains (equal numbers of 30, 40, 50 um)")
+      ("seed", po::value<unsigned>()->default_value(1), "random seed (the output is deterministic for it)")
+      ("material", po::value<std::string>()->default_value("stiff"), "stiff | soft (Table III)")
+      ("p", po::value<std::string>()->default_value("2kPa"), "net mean stress at point A")
+      ("suction", po::value<std::string>()->default_value("90kPa"), "uniform suction at point A")
+      ("out", po::value<std::string>(), "sample file to write (required)")
+      ("help", "this help");
+  po::variables_map vm;
+  parse_options(argc, argv, options, vm);
+  if (vm.count("help")) {
+    std::cout << options << "\n";
+    return 0;
+  }
+  if (!vm.count("out")) throw CliError("--out is required (the sample file to write)");
+  GeneratorSettings g;
+  g.grains = vm["grains"].as<int>();
+  if (g.grains < 3) throw CliError("--grains: expected at least 3");
+  g.seed = vm["seed"].as<unsigned>();
+  g.p = quantity_option(vm, "p", units::Dimension::pressure);
+  g.suction = quantity_option(vm, "suction", units::Dimension::pressure);
+  if (!(g.p > 0.0)) throw CliError("--p: expected a positive pressure");
+  if (!(g.suction >= 0.0)) throw CliError("--suction: expected a non-negative pressure");
+  ContactParameters law;
+  try {
+    law = ContactParameters::by_name(vm["material"].as<std::string>());
+  } catch (const std::invalid_argument& e) {
+    throw CliError(std::string("--material: ") + e.what());
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const SampleFile sample = generate_sample(g, law, [&](double t, const char* phase, double ke) {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::fprintf(stderr, "\rgenerate-sample: t = %.4g s  %-10s  kinetic energy %.3g J  (%.0f s wall)   ", t, phase, ke, wall);
+  });
+  std::fprintf(stderr, "\n");
+  io::write_file_atomically(vm["out"].as<std::string>(), format_sample(sample));
+  std::printf("%s\n", sample.header.back().c_str());
+  return 0;
+}
+
+}  // namespace wetgrain::app

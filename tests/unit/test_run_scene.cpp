@@ -1,0 +1,149 @@
+// `wetgrain run` end to end on a 40-grain scene (tests/data/small_loading.ini): determinism,
+// the Love-Weber stress against the applied p at equilibrium, irreversible compaction, outputs
+// that never pose as results when a run fails, and input errors.
+#include <catch2/catch.hpp>
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+std::string temp_dir() {
+  char name[] = "/tmp/wetgrain-scene-XXXXXX";
+  REQUIRE(mkdtemp(name) != nullptr);
+  return name;
+}
+
+struct Outcome {
+  int exit_code;
+  std::string err;
+};
+
+Outcome run(const std::string& args) {
+  const std::string err_file = temp_dir() + "/stderr";
+  const std::string command = std::string(WETGRAIN_BINARY) + " run " + args + " --quiet >/dev/null 2>" + err_file;
+  const int status = std::system(command.c_str());
+  std::ifstream in(err_file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
+}
+
+std::string read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+bool exists(const std::string& path) {
+  struct stat st;
+  return stat(path.c_str(), &st) == 0;
+}
+
+// Rows of timeseries.csv as numbers (comment and header lines skipped).
+std::vector<std::vector<double>> rows(const std::string& csv, std::vector<std::string>& header) {
+  std::vector<std::vector<double>> out;
+  std::istringstream in(csv);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> fields;
+    std::stringstream ls(line);
+    std::string f;
+    while (std::getline(ls, f, ',')) fields.push_back(f);
+    if (header.empty()) {
+      header = fields;
+      continue;
+    }
+    std::vector<double> row;
+    for (const std::string& x : fields) row.push_back(std::strtod(x.c_str(), nullptr));
+    out.push_back(row);
+  }
+  return out;
+}
+
+std::size_t column(const std::vector<std::string>& header, const std::string& name) {
+  for (std::size_t k = 0; k < header.size(); ++k) {
+    if (header[k] == name) return k;
+  }
+  FAIL("no column " << name);
+  return 0;
+}
+
+const std::string scene = std::string(WETGRAIN_SOURCE_DIR) + "/tests/data/small_loading.ini";
+
+}  // namespace
+
+TEST_CASE("a scene run is deterministic, balanced and irreversible", "[scene][run]") {
+  const std::string a = temp_dir(), b = temp_dir();
+  REQUIRE(run(scene + " --out " + a).exit_code == 0);
+  REQUIRE(run(scene + " --out " + b).exit_code == 0);
+  // Byte-identical outputs for the same input (wall time aside, which is only in stats.json).
+  CHECK(read(a + "/timeseries.csv") == read(b + "/timeseries.csv"));
+  CHECK(read(a + "/final.sample") == read(b + "/final.sample"));
+  CHECK(read(a + "/forces_002.svg") == read(b + "/forces_002.svg"));
+  for (const char* f : {"stats.json", "scene.ini", "units.csv", "snapshot.pvd", "forces_000.svg"}) {
+    CHECK(exists(a + "/" + f));
+  }
+  std::vector<std::string> header;
+  const auto table = rows(read(a + "/timeseries.csv"), header);
+  REQUIRE(table.size() > 50);
+  const std::size_t p = column(header, "p"), lw = column(header, "love_weber_p"),
+                    n = column(header, "porosity"), seg = column(header, "segment"),
+                    ke = column(header, "kinetic_energy");
+  // At the end of each hold (equilibrium: unbalanced force < 1e-3 of the mean contact force),
+  // the Love-Weber mean stress of the contact forces equals the applied p: the boundary
+  // tractions' virial is exactly -sigma A t, so what is left is the unbalanced part, ~1e-3.
+  double peak_p = 0.0;
+  for (std::size_t r = 0; r + 1 < table.size(); ++r) {
+    peak_p = std::max(peak_p, table[r][p]);
+    const bool end_of_hold = (table[r][seg] == 1 || table[r][seg] == 3) && table[r + 1][seg] != table[r][seg];
+    if (end_of_hold) CHECK(table[r][lw] == Approx(table[r][p]).epsilon(5e-3));
+  }
+  CHECK(table.back()[lw] == Approx(table.back()[p]).epsilon(5e-3));
+  CHECK(peak_p == Approx(6e3).epsilon(1e-9));
+  // Loading and unloading leave the sample denser (test 6.1's irreversible compression).
+  CHECK(table.back()[n] < table.front()[n]);
+  CHECK(table.back()[ke] < 1e-19);
+}
+
+TEST_CASE("scene errors exit 2 with one line naming file, line and key", "[scene][run]") {
+  const std::string dir = temp_dir();
+  std::ofstream(dir + "/bad.ini") << "sample = " << WETGRAIN_SOURCE_DIR << "/tests/data/small_40.sample\n"
+                                  << "material = stiff\n[water]\nmoed = dry\n[path]\nsegment = hold 1us\n";
+  Outcome o = run(dir + "/bad.ini --out " + dir + "/o1");
+  CHECK(o.exit_code == 2);
+  CHECK(o.err.find("bad.ini:4") != std::string::npos);
+  CHECK(o.err.find("moed") != std::string::npos);
+  CHECK(o.err.find("water.mode") != std::string::npos);  // the suggestion
+  CHECK_FALSE(exists(dir + "/o1"));                      // nothing written
+  o = run(scene + " --set sample=nowhere.sample --out " + dir + "/o2");
+  CHECK(o.exit_code == 2);
+  CHECK(o.err.find("nowhere.sample") != std::string::npos);
+  o = run(scene + " --set material=granite --out " + dir + "/o3");
+  CHECK(o.exit_code == 2);
+  CHECK(o.err.find("granite") != std::string::npos);
+  o = run(scene + " --set explicit.time_step=1e-6s --out " + dir + "/o4");
+  CHECK(o.exit_code == 2);
+  CHECK(o.err.find("critical") != std::string::npos);
+  CHECK_FALSE(exists(dir + "/o4/timeseries.csv"));
+}
+
+TEST_CASE("a run that diverges reports it and leaves no result posing as one", "[scene][run]") {
+  const std::string dir = temp_dir();
+  const Outcome o = run(scene + " --set explicit.time_step=3e-7s --set explicit.allow_unstable=true --out " + dir);
+  CHECK(o.exit_code == 1);
+  CHECK(o.err.find("diverged") != std::string::npos);
+  CHECK(o.err.find("nan") == std::string::npos);
+  CHECK_FALSE(exists(dir + "/timeseries.csv"));
+  CHECK_FALSE(exists(dir + "/stats.json"));
+}
