@@ -1,30 +1,34 @@
 # Figure 11 of Gili & Alonso (2002): porosity against net mean stress on the loading-unloading
 # path of test 6.1; and porosity, p and kinetic energy against time. `dir` holds timeseries.csv.
+# Columns are taken by name from the header row.
 set datafile separator ','
 set datafile commentschars '#'
-set key autotitle columnhead
-set terminal pngcairo size 900,600 font 'Sans,11' noenhanced
+set datafile columnheaders
+set terminal pngcairo size 900,700 font 'Sans,11' noenhanced
 set grid
 
 set output dir.'/figure11_porosity_vs_p.png'
 set title 'Test 6.1: isotropic loading and unloading at s = 90 kPa (cf. Figure 11)'
 set xlabel 'net mean stress p [kPa]'
 set ylabel 'porosity n'
-plot dir.'/timeseries.csv' u ($2/1000):6 w l lw 2 lc 1 notitle, \
-     ''                    u ($2/1000):6 every ::0::0 w p pt 7 ps 1.5 lc 2 t 'start (point A)', \
-     ''                    u ($2/1000):6 every ::0 w p pt 0 notitle
+plot dir.'/timeseries.csv' u (column("p")/1000):(column("porosity")) w l lw 2 lc 1 t 'wetgrain', \
+     ''                    u (column("p")/1000):(column("porosity")) every ::0::0 w p pt 7 ps 1.5 lc 2 t 'start (point A)'
 
 set output dir.'/timeline.png'
-set title 'Test 6.1: porosity, applied p and kinetic energy against time'
-set multiplot layout 3,1
+set title 'Porosity, applied p and kinetic energy against time'
+set multiplot layout 4,1
 set xlabel ''
 set ylabel 'porosity n'
-plot dir.'/timeseries.csv' u ($1*1e3):6 w l lw 2 lc 1 notitle
+plot dir.'/timeseries.csv' u (column("t")*1e3):(column("porosity")) w l lw 2 lc 1 notitle
 set ylabel 'p [kPa]'
-plot dir.'/timeseries.csv' u ($1*1e3):($2/1000) w l lw 2 lc 2 notitle, \
-     ''                    u ($1*1e3):($12/1000) w l lw 1 lc 3 t 'Love-Weber p of the contact forces'
+set key top right
+plot dir.'/timeseries.csv' u (column("t")*1e3):(column("p")/1000) w l lw 2 lc 2 t 'applied p', \
+     ''                    u (column("t")*1e3):(column("love_weber_p")/1000) w l lw 1 lc 3 t 'Love-Weber p of the contact forces'
+set ylabel 'negative share'
+plot dir.'/timeseries.csv' u (column("t")*1e3):(column("negative_normal_fraction")) w l lw 2 lc 6 t 'all solid contacts', \
+     ''                    u (column("t")*1e3):(column("negative_drawn_fraction")) w l lw 2 lc 7 t 'contacts drawn (> 15 % of max)'
 set xlabel 't [ms]'
 set ylabel 'kinetic energy [J]'
 set logscale y
-plot dir.'/timeseries.csv' u ($1*1e3):10 w l lw 2 lc 4 notitle
+plot dir.'/timeseries.csv' u (column("t")*1e3):(column("kinetic_energy")) w l lw 2 lc 4 notitle
 unset multiplot

@@ -231,12 +231,14 @@ int run_command(int argc, char** argv) {
 
   const std::vector<std::string> columns{
       "t", "p", "phi_mob", "s", "mu", "porosity", "l11", "l22", "coordination", "kinetic_energy",
-      "negative_normal_fraction", "love_weber_p", "unbalanced_force", "menisci", "solid_contacts",
+      "negative_normal_fraction", "negative_drawn_fraction", "love_weber_p", "unbalanced_force", "menisci", "solid_contacts",
       "segment"};
   io::write_units_csv(out_dir + "/units.csv",
                       {{"t", "s"}, {"p", "Pa"}, {"phi_mob", "rad"}, {"s", "Pa"}, {"mu", "1"},
                        {"porosity", "1"}, {"l11", "m"}, {"l22", "m"}, {"coordination", "1"},
-                       {"kinetic_energy", "J"}, {"negative_normal_fraction", "1"}, {"love_weber_p", "Pa"},
+                       {"kinetic_energy", "J"}, {"negative_normal_fraction", "1"},
+                       {"negative_drawn_fraction", "1 (among contacts above output.force_threshold of the largest force)"},
+                       {"love_weber_p", "Pa"},
                        {"unbalanced_force", "1 (largest unbalanced force / mean contact force)"},
                        {"menisci", "count"}, {"solid_contacts", "count"}, {"segment", "index (0-based)"}});
   io::CsvWriter timeseries(out_dir + "/timeseries.csv", columns,
@@ -256,7 +258,7 @@ int run_command(int argc, char** argv) {
     last_row_time = t;
     timeseries.write_row({t, controls.p, controls.phi_mob, controls.suction, controls.friction,
                           s.boundary.porosity, s.boundary.l11, s.boundary.l22, s.coordination,
-                          s.kinetic_energy, s.negative_normal_fraction, s.love_weber_p,
+                          s.kinetic_energy, s.negative_normal_fraction, s.negative_drawn_fraction, s.love_weber_p,
                           model.unbalanced_force_ratio(), static_cast<double>(s.menisci),
                           static_cast<double>(s.solid_contacts), static_cast<double>(segment)});
   };
@@ -289,7 +291,7 @@ int run_command(int argc, char** argv) {
       scheme.step(t);
       t = static_cast<double>(scheme.steps()) * dt;  // on the step grid, no drift from summing
       if (t >= next_output - 0.5 * dt) {
-        write_row(model.measure());
+        write_row(model.measure(threshold));
         next_output += output_interval;
       }
       if (snapshot_interval > 0.0 && t >= next_snapshot - 0.5 * dt) {
@@ -316,7 +318,7 @@ int run_command(int argc, char** argv) {
       }
     }
     controls = path.at(t, segment);
-    write_row(model.measure());
+    write_row(model.measure(threshold));
     write_snapshot("end of segment " + std::to_string(segment + 1) + ": " + path.describe(segment));
     ++segment;
   }

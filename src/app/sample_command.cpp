@@ -45,9 +45,10 @@ int generate_sample_command(int argc, char** argv) {
     throw CliError(std::string("--material: ") + e.what());
   }
   const auto start = std::chrono::steady_clock::now();
-  const SampleFile sample = generate_sample(g, law, [&](double t, const char* phase, double ke) {
+  const SampleFile sample = generate_sample(g, law, [&](double t, const char* phase, double value) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::fprintf(stderr, "\rgenerate-sample: t = %.4g s  %-10s  kinetic energy %.3g J  (%.0f s wall)   ", t, phase, ke, wall);
+    std::fprintf(stderr, "\rgenerate-sample: t = %.4g s  %-10s  %s %.3g  (%.0f s wall)   ", t, phase,
+                 std::string(phase) == "gathering" ? "grains in the cluster" : "kinetic energy [J]", value, wall);
   });
   std::fprintf(stderr, "\n");
   io::write_file_atomically(vm["out"].as<std::string>(), format_sample(sample));

@@ -1,5 +1,6 @@
 #include "wetgrain/model/measures.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace wetgrain {
@@ -13,7 +14,7 @@ std::vector<std::pair<int, int>> bond_pairs(const std::vector<Contact>& contacts
 }
 
 SampleMeasures measure_sample(const Particles& p, const std::vector<Contact>& contacts,
-                              const Boundary& boundary, double thickness) {
+                              const Boundary& boundary, double thickness, double drawn_fraction) {
   SampleMeasures m;
   m.boundary = measure_boundary(boundary, p.position, p.radius);
   for (std::size_t k = 0; k < p.size(); ++k) {
@@ -39,6 +40,18 @@ SampleMeasures measure_sample(const Particles& p, const std::vector<Contact>& co
     syy += f.y * l.y;
     sxy += 0.5 * (f.x * l.y + f.y * l.x);
   }
+  double largest = 0.0;
+  for (const Contact& c : contacts) {
+    if (c.touching()) largest = std::max(largest, std::hypot(c.total_normal(), c.tangential_force));
+  }
+  int drawn = 0, drawn_negative = 0;
+  for (const Contact& c : contacts) {
+    if (c.touching() && std::hypot(c.total_normal(), c.tangential_force) > drawn_fraction * largest) {
+      ++drawn;
+      if (c.total_normal() < 0.0) ++drawn_negative;
+    }
+  }
+  m.negative_drawn_fraction = drawn ? static_cast<double>(drawn_negative) / drawn : 0.0;
   m.coordination = p.size() ? 2.0 * m.solid_contacts / static_cast<double>(p.size()) : 0.0;
   m.negative_normal_fraction = m.solid_contacts ? static_cast<double>(negative) / m.solid_contacts : 0.0;
   m.mean_contact_force = m.solid_contacts ? force_sum / m.solid_contacts : 0.0;

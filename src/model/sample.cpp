@@ -188,14 +188,21 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
   m.apply_boundary_stress = false;
   m.external_force.assign(m.particles.size(), Vec2{});
   long step = 0;
-  for (; t < g.gathering_time; t += gathering.time_step(), ++step) {
+  // Gather at least gathering_time, and on until every grain belongs to the one bonded cluster
+  // (at most ten times as long): a grain left outside would be a rattler outside the sample.
+  std::size_t gathered = 0;
+  for (; t < 10.0 * g.gathering_time; t += gathering.time_step(), ++step) {
+    if (step % 500 == 0) {
+      gathered = outer_boundary(m.particles.position, bond_pairs(m.contacts)).component.size();
+      if (t >= g.gathering_time && gathered == m.particles.size()) break;
+    }
     for (std::size_t k = 0; k < m.particles.size(); ++k) {
       const Vec2 x = m.particles.position[k];
       const double d = norm(x);
       m.external_force[k] = d > 0.0 ? (-m.particles.mass[k] * g.gathering_acceleration / d) * x : Vec2{};
     }
     gathering.step(t);
-    if (progress && step % 2000 == 0) progress(t, "gathering", m.measure().kinetic_energy);
+    if (progress && step % 2000 == 0) progress(t, "gathering", static_cast<double>(gathered));
   }
   // Phase 2: isotropic compaction at (p, s) under boundary tractions, with the material's damping.
   m.external_force.clear();
@@ -222,7 +229,8 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
   out.contacts = m.contacts;
   const SampleMeasures s = m.measure();
   std::ostringstream h;
-  h << "point A: " << g.grains << " grains, seed " << g.seed << ", material " << law.name << ", p = " << g.p
+  h << "point A: " << g.grains << " grains (" << outer_boundary(m.particles.position, bond_pairs(m.contacts)).component.size()
+    << " in the bonded cluster), seed " << g.seed << ", material " << law.name << ", p = " << g.p
     << " Pa, s = " << g.suction << " Pa; equilibrated at t = " << t << " s (dt = " << dt << " s), kinetic energy "
     << s.kinetic_energy << " J, unbalanced force ratio " << m.unbalanced_force_ratio() << ", porosity " << s.boundary.porosity;
   out.header.push_back("wetgrain sample (MODEL.md section 2)");

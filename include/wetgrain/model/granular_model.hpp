@@ -44,7 +44,9 @@ class GranularModel {
   void update_boundary();
   // One explicit force evaluation (see explicit_contact_forces) plus the boundary tractions.
   void evaluate_explicit_forces(double dt);
-  SampleMeasures measure() const { return measure_sample(particles, contacts, boundary, thickness); }
+  SampleMeasures measure(double drawn_fraction = 0.15) const {
+    return measure_sample(particles, contacts, boundary, thickness, drawn_fraction);
+  }
   // Largest |F| / mean contact force over grains, with the boundary tractions included: the
   // equilibrium measure of the hold segments.
   double unbalanced_force_ratio() const;

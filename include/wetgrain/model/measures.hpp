@@ -15,6 +15,9 @@ struct SampleMeasures {
   double love_weber_p = 0.0;         // mean stress from the contact forces (sigma_xx + sigma_yy)/2 [Pa]
   double love_weber_xx = 0.0, love_weber_yy = 0.0, love_weber_xy = 0.0;  // [Pa]
   double negative_normal_fraction = 0.0;  // solid contacts whose total normal force is < 0
+  // The same among the contacts the force pictures draw: |total force| above `drawn_fraction` of
+  // the largest (the paper's Figure 13 draws those above 15 %).
+  double negative_drawn_fraction = 0.0;
   int solid_contacts = 0;
   int menisci = 0;
   double mean_contact_force = 0.0;   // mean |total normal| over solid contacts [N]
@@ -28,6 +31,6 @@ std::vector<std::pair<int, int>> bond_pairs(const std::vector<Contact>& contacts
 // (mechanical and capillary) and l the branch vector from i to j. In equilibrium under boundary
 // tractions it equals the applied net stress exactly (the tractions' virial is -sigma A t).
 SampleMeasures measure_sample(const Particles& particles, const std::vector<Contact>& contacts,
-                              const Boundary& boundary, double thickness);
+                              const Boundary& boundary, double thickness, double drawn_fraction = 0.15);
 
 }  // namespace wetgrain

@@ -35,7 +35,7 @@ struct GeneratorSettings {
   std::vector<double> diameters{30e-6, 40e-6, 50e-6};  // equal numbers of each (MODEL.md section 2)
   double placement_fraction = 0.45;  // solid fraction of the loose random placement
   double gathering_acceleration = 2e4;  // central field that brings the grains together [m/s^2]
-  double gathering_time = 1e-4;        // [s]
+  double gathering_time = 1e-4;        // [s], at least; on until every grain is in one cluster
   double p = 2e3;                      // point A
   double suction = 90e3;
   double max_settle_time = 1e-3;       // [s]
@@ -47,7 +47,8 @@ struct GeneratorSettings {
 // Random loose placement inside a circle, deterministic for the seed; gathering under a central
 // field (no global damping, so that it takes ~1e-4 s); then isotropic compaction at p and s under
 // boundary tractions until the kinetic energy and the unbalanced forces have died out.
-// `progress(t, phase, kinetic_energy)` is called now and then.
+// `progress(t, phase, value)` is called now and then: value is the number of grains in the bonded
+// cluster while gathering, the kinetic energy [J] while compacting.
 SampleFile generate_sample(const GeneratorSettings& settings, const ContactParameters& law,
                            const std::function<void(double, const char*, double)>& progress = {});
 

@@ -1,0 +1,68 @@
+// Sample files and the point-A generator (MODEL.md section 2).
+#include <catch2/catch.hpp>
+
+#include "wetgrain/model/sample.hpp"
+
+using namespace wetgrain;
+
+namespace {
+GeneratorSettings small_settings(unsigned seed) {
+  GeneratorSettings g;
+  g.grains = 24;
+  g.seed = seed;
+  g.gathering_time = 4e-5;
+  g.max_settle_time = 4e-5;
+  return g;
+}
+}  // namespace
+
+TEST_CASE("the generator is deterministic for a seed and differs between seeds", "[sample]") {
+  const ContactParameters law = ContactParameters::stiff();
+  const std::string a = format_sample(generate_sample(small_settings(5), law));
+  const std::string b = format_sample(generate_sample(small_settings(5), law));
+  const std::string c = format_sample(generate_sample(small_settings(6), law));
+  CHECK(a == b);
+  CHECK(a != c);
+  // Equal numbers of each diameter (MODEL.md section 2), and a bonded cluster.
+  const SampleFile s = parse_sample(a, "generated", law.density);
+  int counts[3] = {0, 0, 0};
+  for (double r : s.particles.radius) counts[r < 17e-6 ? 0 : (r < 22e-6 ? 1 : 2)]++;
+  CHECK(counts[0] == 8);
+  CHECK(counts[1] == 8);
+  CHECK(counts[2] == 8);
+  CHECK(s.contacts.size() >= 12);
+}
+
+TEST_CASE("sample files round-trip exactly and reject malformed text with file:line", "[sample]") {
+  SampleFile s;
+  s.header.push_back("hand-made");
+  s.particles.add({1e-5, -2e-5}, 15e-6, 2650);
+  s.particles.add({4.5e-5, -2e-5}, 20e-6, 2650);
+  s.particles.velocity[1] = {0.1 / 3, -1e-300};
+  Contact c;
+  c.i = 0;
+  c.j = 1;
+  c.tangential_displacement = 1.0 / 3e9;
+  c.max_overlap = 2e-9;
+  c.has_meniscus = true;
+  s.contacts.push_back(c);
+  const std::string text = format_sample(s);
+  const SampleFile back = parse_sample(text, "x", 2650);
+  CHECK(format_sample(back) == text);
+  CHECK(back.particles.velocity[1].x == s.particles.velocity[1].x);
+  CHECK(back.contacts[0].tangential_displacement == c.tangential_displacement);
+  auto error_of = [](const std::string& t) {
+    try {
+      parse_sample(t, "f.sample", 2650);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  CHECK(error_of("hello\n").find("f.sample:1") != std::string::npos);
+  const std::string truncated = text.substr(0, text.find("contacts"));
+  CHECK(error_of(truncated).find("truncated") != std::string::npos);
+  std::string bad_radius = text;
+  bad_radius.replace(bad_radius.find(" 1.5e-05 "), 9, " -1.5e-05 ");
+  CHECK(error_of(bad_radius).find("positive radius") != std::string::npos);
+}
