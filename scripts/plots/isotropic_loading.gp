@@ -15,8 +15,8 @@ plot dir.'/timeseries.csv' u (column("p")/1000):(column("porosity")) w l lw 2 lc
      ''                    u (column("p")/1000):(column("porosity")) every ::0::0 w p pt 7 ps 1.5 lc 2 t 'start (point A)'
 
 set output dir.'/timeline.png'
-set title 'Porosity, applied p and kinetic energy against time'
-set multiplot layout 4,1
+set multiplot layout 4,1 title 'Porosity, applied p, negative contacts and kinetic energy against time'
+unset title
 set xlabel ''
 set ylabel 'porosity n'
 plot dir.'/timeseries.csv' u (column("t")*1e3):(column("porosity")) w l lw 2 lc 1 notitle

@@ -26,6 +26,10 @@ struct Contact {
   double max_overlap = 0.0;              // delta_max: largest overlap since the solids touched [m]
   bool has_meniscus = false;
   bool sliding = false;                  // at the Coulomb limit in the last evaluation
+  // Discrete modes of the implicit integrator (changed only by its events, MODEL.md section 7):
+  bool contact_mode = false;             // the solids touch
+  bool unloading = false;                // normal law on K_D (else virgin loading, delta_max = delta)
+  int slip_sign = 0;                     // 0 sticking; +1/-1 sliding with T = slip_sign mu N
   // last evaluation (outputs, measures)
   Vec2 normal;                 // unit, from i to j
   double gap = 0.0;            // surface separation D [m] (negative: overlap)

@@ -1,0 +1,41 @@
+#include "wetgrain/system/state_layout.hpp"
+
+#include <cstdio>
+#include <stdexcept>
+
+namespace wetgrain {
+
+int StateLayout::add(const std::string& owner, const std::vector<std::string>& names,
+                     const std::vector<std::string>& units, const std::vector<double>& tolerances) {
+  if (names.size() != units.size() || names.size() != tolerances.size()) {
+    throw std::invalid_argument("StateLayout::add: names, units and tolerances differ in length for " + owner);
+  }
+  Block b{owner, size_, names, units, tolerances};
+  for (std::size_t k = 0; k < names.size(); ++k) block_of_.push_back(static_cast<int>(blocks_.size()));
+  blocks_.push_back(std::move(b));
+  size_ += static_cast<int>(names.size());
+  return blocks_.back().offset;
+}
+
+std::string StateLayout::name(int entry) const {
+  const Block& b = blocks_.at(block_of_.at(entry));
+  const std::size_t k = static_cast<std::size_t>(entry - b.offset);
+  return b.owner + ": " + b.names[k] + " [" + b.units[k] + "]";
+}
+
+double StateLayout::tolerance(int entry) const {
+  const Block& b = blocks_.at(block_of_.at(entry));
+  return b.tolerances[static_cast<std::size_t>(entry - b.offset)];
+}
+
+std::string StateLayout::describe() const {
+  std::string out = "# index, entry, absolute tolerance\n";
+  char line[256];
+  for (int i = 0; i < size_; ++i) {
+    std::snprintf(line, sizeof line, "%d, %s, %.3g\n", i, name(i).c_str(), tolerance(i));
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace wetgrain
