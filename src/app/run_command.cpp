@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "wetgrain/integrators/cvode_integrator.hpp"
 #include "wetgrain/integrators/explicit_scheme.hpp"
 #include "wetgrain/io/atomic_file.hpp"
 #include "wetgrain/io/csv_writer.hpp"
@@ -17,6 +18,7 @@
 #include "wetgrain/io/svg_force_chains.hpp"
 #include "wetgrain/io/vtk_writer.hpp"
 #include "wetgrain/model/sample.hpp"
+#include "wetgrain/system/mechanics_system.hpp"
 
 namespace po = boost::program_options;
 
@@ -171,10 +173,6 @@ int run_command(int argc, char** argv) {
     throw CliError(scene.origin("water.mode") + ": water.mode = '" + mode_name +
                    "': water as state (liquid, full) is not implemented yet; expected dry or uniform");
   }
-  if (scene.text("integrator") != "explicit") {
-    throw CliError(scene.origin("integrator") + ": integrator = '" + scene.text("integrator") +
-                   "': the CVODE integrator is not implemented yet; expected explicit");
-  }
   try {
     sample = read_sample(scene.sample_path(), law.density);
   } catch (const std::runtime_error& e) {
@@ -210,9 +208,15 @@ int run_command(int argc, char** argv) {
 
   const double critical = critical_time_step(model.particles, model.contacts, law);
   const double dt = scene.quantity_or("explicit.time_step", law.paper_time_step);
-  std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, explicit dt = %.3g s, critical step %.3g s\n",
-               scene_path.c_str(), model.particles.size(), law.name.c_str(), mode_name.c_str(), dt, critical);
-  if (dt > critical) {
+  const bool explicit_run = scene.text("integrator") == "explicit";
+  if (explicit_run) {
+    std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, explicit dt = %.3g s, critical step %.3g s\n",
+                 scene_path.c_str(), model.particles.size(), law.name.c_str(), mode_name.c_str(), dt, critical);
+  } else {
+    std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, CVODE rtol = %.3g\n", scene_path.c_str(),
+                 model.particles.size(), law.name.c_str(), mode_name.c_str(), scene.quantity("cvode.rtol"));
+  }
+  if (explicit_run && dt > critical) {
     std::fprintf(stderr, "wetgrain run: warning: the step %.3g s is %.2f x the estimated critical step %.3g s "
                  "(a conservative bound: watch for divergence)\n", dt, dt / critical, critical);
     if (dt > 10.0 * critical && !scene.boolean("explicit.allow_unstable")) {
@@ -246,12 +250,76 @@ int run_command(int argc, char** argv) {
                             "title: " + scene.text("title")});
   io::VtkSeriesWriter vtk(out_dir, "snapshot");
 
+  // --- the integrator: the paper's explicit scheme or CVODE, behind one "advance to t" ---
+  const bool use_cvode = scene.text("integrator") == "cvode";
+  int segment = 0;
   ExplicitScheme scheme(model, dt);
+  std::unique_ptr<MechanicsSystem> system;
+  std::unique_ptr<CvodeIntegrator> cvode;
+  CvodeStats cvode_totals;
+  CvodeOptions cvode_options;
+  cvode_options.rtol = scene.quantity("cvode.rtol");
+  cvode_options.max_step = scene.quantity("cvode.max_step");
+  if (use_cvode) {
+    system = std::make_unique<MechanicsSystem>(
+        model, [&path, &segment](double time) { return path.at(time, segment); }, scene.quantity("cvode.atol_position"));
+  }
+  double t = 0.0;
+  auto add_stats = [&](const CvodeStats& s) {
+    cvode_totals.steps += s.steps;
+    cvode_totals.rhs_evaluations += s.rhs_evaluations;
+    cvode_totals.jacobian_evaluations += s.jacobian_evaluations;
+    cvode_totals.linear_setups += s.linear_setups;
+    cvode_totals.newton_iterations += s.newton_iterations;
+    cvode_totals.newton_convergence_failures += s.newton_convergence_failures;
+    cvode_totals.error_test_failures += s.error_test_failures;
+    cvode_totals.root_function_evaluations += s.root_function_evaluations;
+    cvode_totals.roots_found += s.roots_found;
+    cvode_totals.reinitialisations += s.reinitialisations;
+    cvode_totals.reallocations += s.reallocations;
+    cvode_totals.klu_analyses += s.klu_analyses;
+    cvode_totals.klu_factorisations += s.klu_factorisations;
+    cvode_totals.warnings += s.warnings;
+    cvode_totals.wall_seconds += s.wall_seconds;
+  };
+  auto steps_taken = [&]() { return use_cvode ? cvode_totals.steps + (cvode ? cvode->stats().steps : 0) : scheme.steps(); };
+  // Advances the model to `target` within the current segment; the explicit scheme lands on its
+  // step grid, CVODE exactly (a stop time).
+  auto advance = [&](double target) {
+    if (!use_cvode) {
+      while (t < target - 0.5 * dt) {
+        controls = path.at(t, segment);
+        model.settings.suction = controls.suction;
+        model.settings.friction = controls.friction;
+        model.stress.p = controls.p;
+        model.stress.phi_mob = controls.phi_mob;
+        scheme.step(t);
+        t = static_cast<double>(scheme.steps()) * dt;  // on the step grid, no drift from summing
+      }
+    } else {
+      if (!cvode) cvode = std::make_unique<CvodeIntegrator>(*system, cvode_options, t);
+      cvode->advance_to(target);
+      t = target;
+      controls = path.at(t, segment);
+      model.settings.suction = controls.suction;
+      model.settings.friction = controls.friction;
+      model.stress.p = controls.p;
+      model.stress.phi_mob = controls.phi_mob;
+    }
+  };
+  // A path breakpoint changes the controls' slope: CVODE restarts there from the current state.
+  auto restart_at_breakpoint = [&]() {
+    if (!use_cvode || !cvode) return;
+    add_stats(cvode->stats());
+    system->set_state(t, cvode->state());
+    cvode.reset();
+  };
+
   const auto start = Clock::now();
   auto last_progress = start;
   const bool quiet = vm.count("quiet") > 0;
-  double t = 0.0, next_output = 0.0, next_snapshot = snapshot_interval;
-  int segment = 0, snapshot_index = 0;
+  double next_output = output_interval, next_snapshot = snapshot_interval;
+  int snapshot_index = 0;
   double last_row_time = -1.0;
   auto write_row = [&](const SampleMeasures& s) {
     if (t == last_row_time) return;  // a segment's end can coincide with an output time
@@ -275,44 +343,41 @@ int run_command(int argc, char** argv) {
     io::write_force_chains_svg(out_dir + name + ".svg", snap, strong);
     ++snapshot_index;
   };
+  write_row(model.measure(threshold));
   write_snapshot("start: " + path.describe(0));
   const double end_time = path.end_time();
   long equilibrium_checks = 0;
   while (segment < path.segment_count()) {
-    const double segment_end = path.end_time(segment);
     const bool hold = path.is_hold(segment);
-    // Steps until the segment's end (the last one lands on it within rounding).
-    while (t < segment_end - 0.5 * dt) {
-      controls = path.at(t, segment);
-      model.settings.suction = controls.suction;
-      model.settings.friction = controls.friction;
-      model.stress.p = controls.p;
-      model.stress.phi_mob = controls.phi_mob;
-      scheme.step(t);
-      t = static_cast<double>(scheme.steps()) * dt;  // on the step grid, no drift from summing
-      if (t >= next_output - 0.5 * dt) {
+    while (t < path.end_time(segment) - 0.5 * dt) {
+      const double segment_end = path.end_time(segment);
+      double target = std::min(next_output, segment_end);
+      if (snapshot_interval > 0.0) target = std::min(target, next_snapshot);
+      advance(target);
+      const bool output_due = t >= next_output - 0.5 * dt;
+      if (output_due) {
         write_row(model.measure(threshold));
         next_output += output_interval;
+        // A hold ends early at equilibrium (after its minimum duration), checked at output rows.
+        if (hold && t - path.start_time(segment) >= path.hold_min_duration(segment) && t < segment_end - 0.5 * dt) {
+          ++equilibrium_checks;
+          const SampleMeasures s = model.measure();
+          if (s.kinetic_energy < ke_threshold && model.unbalanced_force_ratio() < unbalanced_threshold) {
+            path.end_hold_at(segment, t);
+            break;
+          }
+        }
       }
       if (snapshot_interval > 0.0 && t >= next_snapshot - 0.5 * dt) {
         write_snapshot("t = " + std::to_string(t) + " s");
         next_snapshot += snapshot_interval;
       }
-      // A hold ends early at equilibrium (after its minimum duration).
-      if (hold && scheme.steps() % 200 == 0 && t - path.start_time(segment) >= path.hold_min_duration(segment)) {
-        ++equilibrium_checks;
-        const SampleMeasures s = model.measure();
-        if (s.kinetic_energy < ke_threshold && model.unbalanced_force_ratio() < unbalanced_threshold) {
-          path.end_hold_at(segment, t);
-          break;
-        }
-      }
       const auto now = Clock::now();
       if (!quiet && std::chrono::duration<double>(now - last_progress).count() > 1.0) {
         last_progress = now;
         const double wall = std::chrono::duration<double>(now - start).count();
-        const double rate = static_cast<double>(scheme.steps()) / wall;
-        const double eta = (path.end_time() - t) / dt / rate;
+        const double rate = static_cast<double>(steps_taken()) / wall;
+        const double eta = wall / std::max(t, 1e-300) * (path.end_time() - t);
         std::fprintf(stderr, "\rt = %.4g / %.4g s  segment %d/%d (%s)  %.0f steps/s  ETA %.0f s     ", t,
                      path.end_time(), segment + 1, path.segment_count(), path.describe(segment).c_str(), rate, eta);
       }
@@ -320,6 +385,7 @@ int run_command(int argc, char** argv) {
     controls = path.at(t, segment);
     write_row(model.measure(threshold));
     write_snapshot("end of segment " + std::to_string(segment + 1) + ": " + path.describe(segment));
+    restart_at_breakpoint();
     ++segment;
   }
   (void)end_time;
@@ -329,9 +395,12 @@ int run_command(int argc, char** argv) {
   const SampleMeasures final_state = model.measure();
   std::ostringstream stats;
   stats.precision(10);
-  stats << "{\n  \"integrator\": \"explicit\",\n  \"scene\": \"" << json_escape(scene_path) << "\",\n"
-        << "  \"wall_seconds\": " << wall << ",\n  \"steps\": " << scheme.steps() << ",\n"
-        << "  \"rhs_evaluations\": " << scheme.force_evaluations() << ",\n"
+  if (cvode) add_stats(cvode->stats());
+  const long rhs_evaluations = use_cvode ? cvode_totals.rhs_evaluations : scheme.force_evaluations();
+  stats << "{\n  \"integrator\": \"" << (use_cvode ? "cvode" : "explicit") << "\",\n  \"scene\": \""
+        << json_escape(scene_path) << "\",\n"
+        << "  \"wall_seconds\": " << wall << ",\n  \"steps\": " << steps_taken() << ",\n"
+        << "  \"rhs_evaluations\": " << rhs_evaluations << ",\n"
         << "  \"time_step\": " << dt << ",\n  \"critical_time_step\": " << critical << ",\n"
         << "  \"simulated_time\": " << t << ",\n  \"neighbour_list_builds\": " << model.neighbours.builds() << ",\n"
         << "  \"equilibrium_checks\": " << equilibrium_checks << ",\n"
@@ -339,7 +408,16 @@ int run_command(int argc, char** argv) {
         << model.events.contacts_lost << ", \"menisci_formed\": " << model.events.menisci_formed
         << ", \"menisci_ruptured\": " << model.events.menisci_ruptured << ", \"slips\": " << model.events.slips << "},\n"
         << "  \"grains\": " << model.particles.size() << ",\n  \"final_porosity\": " << final_state.boundary.porosity
-        << ",\n  \"snapshots\": " << snapshot_index << "\n}\n";
+        << ",\n  \"snapshots\": " << snapshot_index;
+  if (use_cvode) {
+    const MechanicsEventCounts& e = system->event_counts();
+    stats << ",\n  \"cvode\": " << cvode_totals.to_json() << ",\n  \"cvode_events\": {\"contact_onsets\": "
+          << e.contact_onsets << ", \"contact_losses\": " << e.contact_losses << ", \"unloadings\": " << e.unloadings
+          << ", \"reloadings\": " << e.reloadings << ", \"slips\": " << e.slips << ", \"sticks\": " << e.sticks
+          << ", \"menisci_formed\": " << e.menisci_formed << ", \"menisci_ruptured\": " << e.menisci_ruptured
+          << ", \"neighbour_rebuilds\": " << e.neighbour_rebuilds << "}";
+  }
+  stats << "\n}\n";
   io::write_file_atomically(out_dir + "/stats.json", stats.str());
   io::write_file_atomically(out_dir + "/scene.ini", scene.resolved_ini());
   // The final state, as a sample file other scenes can start from.
@@ -348,8 +426,8 @@ int run_command(int argc, char** argv) {
   final_sample.particles = model.particles;
   final_sample.contacts = model.contacts;
   io::write_file_atomically(out_dir + "/final.sample", format_sample(final_sample));
-  std::printf("wetgrain run: %s -> %s: %ld steps, %.1f s wall, final porosity %.5f\n", scene_path.c_str(),
-              out_dir.c_str(), scheme.steps(), wall, final_state.boundary.porosity);
+  std::printf("wetgrain run: %s -> %s: %s, %ld steps, %.1f s wall, final porosity %.5f\n", scene_path.c_str(),
+              out_dir.c_str(), use_cvode ? "cvode" : "explicit", steps_taken(), wall, final_state.boundary.porosity);
   return 0;
 }
 

@@ -1,0 +1,94 @@
+#pragma once
+// The implicit integrator of the whole stiff state (NUMERICS.md): CVODE's variable-order BDF with
+// Newton iterations, the System's analytic sparse Jacobian (CSR) factorised by KLU with AMD
+// ordering, per-entry absolute tolerances, and root finding for events. Only
+// cvode_integrator.cpp includes SUNDIALS headers; this header keeps them out (pimpl).
+//
+// Events: when a root function changes sign, the driver hands the state at the root to
+// System::handle_events and acts on its EventOutcome:
+//   layout_changed            -> rebuild everything at the new size (CVODE cannot resize)
+//   pattern_changed           -> KLU re-analysis (SUNLinSol_KLUReInit, FULL) and re-initialisation
+//   state_changed, modes_changed, or a new root_count() -> CVodeReInit from System::state()
+//   nothing                   -> carry on (CVODE continues past the root)
+// Counters are accumulated across re-initialisations (CVodeReInit resets CVODE's).
+//
+// Roots exactly zero at a (re)start: CVODE deactivates such a root until it leaves zero and never
+// reports that departure, so a crossing that begins exactly at the start would be lost. The driver
+// therefore evaluates the roots at every (re)start; for each one exactly zero it takes an explicit
+// Euler probe of 0.1 tolerance unit (see check_roots_at_restart) and, when the root leaves zero in
+// a direction the system accepts, reports an event there and then. A system that has just put a
+// root at zero and moves away from it in an accepted direction is told again; it must switch the
+// mode or the direction. More than max_events_at_same_time events without time advancing is an
+// event storm and throws.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "wetgrain/system/system.hpp"
+
+namespace wetgrain {
+
+struct CvodeOptions {
+  double rtol = 1e-6;                 // scalar relative tolerance; absolute ones come from the System
+  double max_step = 0;                // 0: unbounded. Bound it where two crossings could share a step
+  double initial_step = 0;            // 0: CVODE estimates it (again after every re-initialisation)
+  long max_steps_per_call = 100000;   // CVodeSetMaxNumSteps, per CVode call (default there is 500)
+  int max_order = 5;                  // BDF order limit (1..5)
+  int max_events_at_same_time = 1000; // beyond this the driver throws (event storm)
+};
+
+struct CvodeStats {
+  long steps = 0;
+  long rhs_evaluations = 0;  // CVODE's, plus the driver's own at restarts (root probes)
+  long jacobian_evaluations = 0;
+  long linear_setups = 0;
+  long newton_iterations = 0;
+  long newton_convergence_failures = 0;
+  long error_test_failures = 0;
+  long root_function_evaluations = 0;
+  long roots_found = 0;        // events handed to handle_events (CVODE's and those at restarts)
+  long reinitialisations = 0;  // restarts after events, reallocations included
+  long reallocations = 0;      // rebuilds after a layout change
+  // Counted by a forwarding wrapper around SUNDIALS' KLU solver: an analysis is a setup that KLU
+  // starts with klu_analyze (its first after initialisation or SUNLinSol_KLUReInit); every setup
+  // is one numeric factorisation (klu_factor after an analysis, klu_refactor otherwise; KLU's own
+  // extra klu_factor when a refactorisation looks ill-conditioned is not seen and not counted).
+  long klu_analyses = 0;
+  long klu_factorisations = 0;
+  long warnings = 0;  // CVODE warnings (also printed to stderr)
+  double wall_seconds = 0.0;  // inside advance_to
+
+  std::string to_json() const;
+};
+
+enum class AdvanceResult { reached_output_time, stopped_by_event };
+
+class CvodeIntegrator {
+ public:
+  // Reads size, pattern, tolerances, roots and state from `system` (which must outlive this).
+  // Throws std::invalid_argument on a bad pattern, tolerance or state, std::runtime_error on a
+  // SUNDIALS failure.
+  explicit CvodeIntegrator(System& system, const CvodeOptions& options = {}, double initial_time = 0.0);
+  ~CvodeIntegrator();
+  CvodeIntegrator(const CvodeIntegrator&) = delete;
+  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
+
+  double time() const;
+  // Integrates to exactly t_out (a stop time, never past it), handling every event on the way,
+  // then calls System::observe(t_out, y). Returns early, at the event's time and after calling
+  // observe there with the post-event state, when an event sets EventOutcome::stop; calling
+  // advance_to again continues from there. t_out < time() is an error; t_out == time() only observes.
+  // Every SUNDIALS failure throws std::runtime_error with the flag's name and the time; an exception
+  // thrown by the System inside CVODE's callbacks is rethrown nested in that error.
+  AdvanceResult advance_to(double t_out);
+
+  const CvodeStats& stats() const;      // totals since construction
+  CvodeStats session_stats() const;     // CVODE's counters since the last (re)initialisation only
+  std::vector<double> state() const;    // the current state (at time())
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace wetgrain

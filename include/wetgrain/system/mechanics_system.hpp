@@ -1,0 +1,72 @@
+#pragma once
+// The grains, their contacts and their menisci at a prescribed suction (water modes dry and
+// uniform) as one ODE system for the implicit integrator (MODEL.md section 7):
+//   state: per grain (x, y, theta, vx, vy, omega); per neighbour-list pair (xi, delta_max), the
+//   tangential spring and the largest overlap, as states with their own equations;
+//   modes (changed only by events): solids touching, loading/unloading of the normal law,
+//   stick/slip, meniscus present, and the boundary walk that follows from the bonds.
+// The pair list is the neighbour list (a superset of the interacting pairs), so the state layout
+// and the Jacobian pattern only change when the list is rebuilt (a neighbour-expiry event).
+#include <functional>
+#include <map>
+#include <tuple>
+#include <vector>
+
+#include "wetgrain/model/granular_model.hpp"
+#include "wetgrain/model/loading_path.hpp"
+#include "wetgrain/system/state_layout.hpp"
+#include "wetgrain/system/system.hpp"
+
+namespace wetgrain {
+
+struct MechanicsEventCounts {
+  long contact_onsets = 0, contact_losses = 0, unloadings = 0, reloadings = 0;
+  long slips = 0, sticks = 0, menisci_formed = 0, menisci_ruptured = 0, neighbour_rebuilds = 0;
+};
+
+class MechanicsSystem : public System {
+ public:
+  // `controls(t)` gives p, phi_mob, s and mu at time t (the loading path within one segment).
+  MechanicsSystem(GranularModel& model, std::function<Controls(double)> controls, double position_tolerance);
+
+  int size() const override { return layout_.size(); }
+  void state(double* y) const override;
+  int rhs(double t, const double* y, double* ydot) override;
+  const SparsityPattern& pattern() const override { return pattern_; }
+  int jacobian(double t, const double* y, double* values) override;
+  void absolute_tolerances(double* atol) const override;
+  std::string entry_name(int i) const override { return layout_.name(i); }
+  int root_count() const override;
+  void roots(double t, const double* y, double* g) override;
+  void root_directions(int* direction) const override;  // all events are falling crossings
+  EventOutcome handle_events(double t, const double* y, const int* found) override;
+  void observe(double t, const double* y) override;
+
+  const StateLayout& layout() const { return layout_; }
+  const MechanicsEventCounts& event_counts() const { return counts_; }
+  // Copies y into the model's grains and refreshes the contacts' force records and the grains'
+  // unbalanced forces (for outputs and the equilibrium test).
+  void sync_model(double t, const double* y);
+  // Restart point (e.g. at a path breakpoint): the state to give the next integrator.
+  void set_state(double t, const std::vector<double>& y);
+
+ private:
+  void build_layout();
+  void initialise_modes();
+  // Largest suction a meniscus can hold at `gap` between radii (r1, r2), from a table built
+  // once per radius pair (log-log interpolation; 400 points over six decades of gap).
+  double max_suction(double r1, double r2, double gap);
+
+  GranularModel& model_;
+  std::function<Controls(double)> controls_;
+  double position_tolerance_;
+  StateLayout layout_;
+  SparsityPattern pattern_;
+  int pair_offset_ = 0;
+  std::vector<Vec2> reference_;  // positions at the last neighbour-list build
+  std::vector<double> saved_state_;
+  MechanicsEventCounts counts_;
+  std::map<std::tuple<double, double, double>, std::vector<std::pair<double, double>>> max_suction_tables_;
+};
+
+}  // namespace wetgrain

@@ -1,0 +1,652 @@
+// The CVODE driver: the only file that includes SUNDIALS headers (ARCHITECTURE.md principle 2).
+// Method: variable-order (1..5) BDF, Newton iterations with the System's analytic Jacobian in a
+// CSR SUNSparseMatrix, factorised by KLU (AMD ordering); per-entry absolute tolerances and one
+// relative tolerance; root finding for events. The facts about SUNDIALS 6.4.1 that shape it are
+// in NUMERICS.md; the event protocol is described in cvode_integrator.hpp.
+#include "wetgrain/integrators/cvode_integrator.hpp"
+
+#include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_klu.h>
+#include <sunmatrix/sunmatrix_sparse.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <exception>
+#include <iostream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <type_traits>
+
+#include "wetgrain/system/jacobian_check.hpp"
+
+namespace wetgrain {
+
+// The pattern's 64-bit indices go into the SUNMatrix's index arrays unchanged.
+static_assert(std::is_same<sunindextype, std::int64_t>::value,
+              "SUNDIALS must be built with 64-bit indices (NUMERICS.md)");
+static_assert(std::is_same<realtype, double>::value, "SUNDIALS must be built in double precision");
+
+namespace {
+
+constexpr double machine_epsilon = std::numeric_limits<double>::epsilon();
+
+std::string owned_name(char* name, long flag) {
+  // CVodeGet*ReturnFlagName return malloc'd strings.
+  std::string result = name ? std::string(name) : "flag " + std::to_string(flag);
+  std::free(name);
+  return result;
+}
+
+std::string entry_label(const System& system, int i) {
+  std::ostringstream out;
+  out << "[" << i << "] " << system.entry_name(i);
+  return out.str();
+}
+
+// Forwards every operation to SUNDIALS' KLU solver and counts what CVODE cannot tell: how many
+// setups were symbolic analyses and how many numeric factorisations there were in all.
+struct KluCounters {
+  SUNLinearSolver klu = nullptr;
+  long analyses = 0;
+  long factorisations = 0;
+};
+
+KluCounters* counters_of(SUNLinearSolver solver) { return static_cast<KluCounters*>(solver->content); }
+
+SUNLinearSolver_Type counting_type(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
+SUNLinearSolver_ID counting_id(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
+int counting_initialize(SUNLinearSolver solver) { return SUNLinSolInitialize(counters_of(solver)->klu); }
+int counting_setup(SUNLinearSolver solver, SUNMatrix matrix) {
+  KluCounters* counters = counters_of(solver);
+  // sunlinsol_klu.h publishes the content struct: its flag says whether this setup analyses.
+  if (static_cast<SUNLinearSolverContent_KLU>(counters->klu->content)->first_factorize) ++counters->analyses;
+  ++counters->factorisations;
+  return SUNLinSolSetup(counters->klu, matrix);
+}
+int counting_solve(SUNLinearSolver solver, SUNMatrix matrix, N_Vector x, N_Vector b, realtype tol) {
+  return SUNLinSolSolve(counters_of(solver)->klu, matrix, x, b, tol);
+}
+sunindextype counting_last_flag(SUNLinearSolver solver) { return SUNLinSolLastFlag(counters_of(solver)->klu); }
+int counting_space(SUNLinearSolver solver, long* real_words, long* integer_words) {
+  return SUNLinSolSpace(counters_of(solver)->klu, real_words, integer_words);
+}
+int counting_free(SUNLinearSolver solver) {
+  // The content is owned by the integrator and the KLU solver is freed separately.
+  if (solver == nullptr) return SUNLS_SUCCESS;
+  solver->content = nullptr;
+  SUNLinSolFreeEmpty(solver);
+  return SUNLS_SUCCESS;
+}
+
+class WallClock {
+ public:
+  explicit WallClock(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
+  ~WallClock() { total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  WallClock(const WallClock&) = delete;
+  WallClock& operator=(const WallClock&) = delete;
+
+ private:
+  double& total_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace
+
+std::string CvodeStats::to_json() const {
+  std::ostringstream out;
+  out << "{\"steps\": " << steps << ", \"rhs_evaluations\": " << rhs_evaluations
+      << ", \"jacobian_evaluations\": " << jacobian_evaluations << ", \"linear_setups\": " << linear_setups
+      << ", \"newton_iterations\": " << newton_iterations
+      << ", \"newton_convergence_failures\": " << newton_convergence_failures
+      << ", \"error_test_failures\": " << error_test_failures
+      << ", \"root_function_evaluations\": " << root_function_evaluations << ", \"roots_found\": " << roots_found
+      << ", \"reinitialisations\": " << reinitialisations << ", \"reallocations\": " << reallocations
+      << ", \"klu_analyses\": " << klu_analyses << ", \"klu_factorisations\": " << klu_factorisations
+      << ", \"warnings\": " << warnings;
+  out.precision(6);
+  out << ", \"wall_seconds\": " << wall_seconds << "}";
+  return out.str();
+}
+
+struct CvodeIntegrator::Impl {
+  Impl(System& s, const CvodeOptions& o, double t0);
+  ~Impl();
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+
+  System& system;
+  CvodeOptions options;
+  double t;  // the time of the state in y
+
+  SUNContext context = nullptr;
+  void* cvode = nullptr;
+  N_Vector y = nullptr;
+  SUNMatrix matrix = nullptr;
+  SUNLinearSolver klu = nullptr;
+  SUNLinearSolver counting_solver = nullptr;
+  KluCounters klu_counters;
+
+  int size = 0;
+  int registered_roots = 0;
+  std::vector<int> root_info, root_directions;
+  SparsityPattern analysed_pattern;  // what the SUNMatrix and KLU's analysis were set up for
+
+  bool restart_pending = true;       // the roots must be looked at before CVODE starts
+  bool session_has_stepped = false;  // CVode was called since the last (re)initialisation
+  bool stop_requested = false;
+  double target = 0.0, call_start = 0.0;  // of the current advance_to
+  double burst_time = 0.0;
+  int burst_events = 0;
+
+  CvodeStats banked;  // finished sessions plus the driver's own counters
+  mutable CvodeStats totals;
+  // Kept by the callbacks for the next failure report; mutable so that const readers can fail too.
+  mutable std::exception_ptr callback_error;  // thrown by the System inside a CVODE callback
+  mutable std::string cvode_message;          // CVODE's last error message
+
+  void build();
+  void destroy();
+  void load_state_from_system();
+  void register_roots();
+  void bank_session();
+  CvodeStats read_session() const;
+  void reinitialise();
+  void reallocate();
+  void reanalyse_pattern();
+  AdvanceResult advance_to(double t_out);
+  bool check_roots_at_restart();
+  void handle_event(const int* found);
+  double time_resolution() const;
+
+  [[noreturn]] void fail(const std::string& call, long flag, const std::string& flag_name, double at) const;
+  void check(int flag, const char* call) const;
+  void check_linear(int flag, const char* call) const;
+  void check_solver(int flag, const char* call) const;
+
+  static int rhs_callback(realtype t, N_Vector y, N_Vector ydot, void* data);
+  static int jacobian_callback(realtype t, N_Vector y, N_Vector fy, SUNMatrix jacobian, void* data,
+                               N_Vector, N_Vector, N_Vector);
+  static int root_callback(realtype t, N_Vector y, realtype* g, void* data);
+  static void error_callback(int code, const char* module, const char* function, char* message, void* data);
+};
+
+CvodeIntegrator::Impl::Impl(System& s, const CvodeOptions& o, double t0) : system(s), options(o), t(t0) {
+  if (!(options.rtol > 0.0) || !std::isfinite(options.rtol)) {
+    throw std::invalid_argument("CvodeIntegrator: rtol must be positive and finite");
+  }
+  if (options.max_order < 1 || options.max_order > 5) {
+    throw std::invalid_argument("CvodeIntegrator: max_order must be within 1..5 (BDF)");
+  }
+  if (options.max_events_at_same_time < 1 || options.max_steps_per_call < 1 || options.max_step < 0.0 ||
+      options.initial_step < 0.0) {
+    throw std::invalid_argument("CvodeIntegrator: step and event limits must be positive");
+  }
+  if (!std::isfinite(t0)) throw std::invalid_argument("CvodeIntegrator: initial time must be finite");
+  if (SUNContext_Create(nullptr, &context) != 0) throw std::runtime_error("CvodeIntegrator: SUNContext_Create failed");
+}
+
+CvodeIntegrator::Impl::~Impl() {
+  destroy();
+  if (context != nullptr) SUNContext_Free(&context);
+}
+
+void CvodeIntegrator::Impl::destroy() {
+  if (cvode != nullptr) CVodeFree(&cvode);
+  if (counting_solver != nullptr) SUNLinSolFree(counting_solver);
+  if (klu != nullptr) SUNLinSolFree(klu);
+  if (matrix != nullptr) SUNMatDestroy(matrix);
+  if (y != nullptr) N_VDestroy(y);
+  cvode = nullptr;
+  counting_solver = klu = nullptr;
+  matrix = nullptr;
+  y = nullptr;
+  klu_counters.klu = nullptr;
+}
+
+void CvodeIntegrator::Impl::build() {
+  size = system.size();
+  if (size <= 0) throw std::invalid_argument("CvodeIntegrator: the system has no state");
+  const SparsityPattern& pattern = system.pattern();
+  const std::string defect = pattern_defect(pattern, size);
+  if (!defect.empty()) throw std::invalid_argument("CvodeIntegrator: invalid Jacobian pattern: " + defect);
+
+  y = N_VNew_Serial(size, context);
+  if (y == nullptr) throw std::runtime_error("CvodeIntegrator: N_VNew_Serial failed");
+  load_state_from_system();
+
+  cvode = CVodeCreate(CV_BDF, context);
+  if (cvode == nullptr) throw std::runtime_error("CvodeIntegrator: CVodeCreate failed");
+  check(CVodeSetErrHandlerFn(cvode, error_callback, this), "CVodeSetErrHandlerFn");
+  check(CVodeInit(cvode, rhs_callback, t, y), "CVodeInit");
+  check(CVodeSetUserData(cvode, this), "CVodeSetUserData");
+
+  {
+    // CVODE copies the absolute tolerances, so this vector lives only here.
+    std::unique_ptr<std::remove_pointer<N_Vector>::type, void (*)(N_Vector)> atol(N_VNew_Serial(size, context),
+                                                                                   N_VDestroy);
+    if (!atol) throw std::runtime_error("CvodeIntegrator: N_VNew_Serial failed");
+    double* a = N_VGetArrayPointer(atol.get());
+    system.absolute_tolerances(a);
+    for (int i = 0; i < size; ++i) {
+      // A zero tolerance on an entry that can be zero makes its error weight infinite.
+      if (!(a[i] > 0.0) || !std::isfinite(a[i])) {
+        std::ostringstream msg;
+        msg << "CvodeIntegrator: absolute tolerance of " << entry_label(system, i) << " is " << a[i]
+            << " (must be positive and finite)";
+        throw std::invalid_argument(msg.str());
+      }
+    }
+    check(CVodeSVtolerances(cvode, options.rtol, atol.get()), "CVodeSVtolerances");
+  }
+
+  matrix = SUNSparseMatrix(size, size, pattern.nonzeros(), CSR_MAT, context);
+  if (matrix == nullptr) throw std::runtime_error("CvodeIntegrator: SUNSparseMatrix failed");
+  klu = SUNLinSol_KLU(y, matrix, context);
+  if (klu == nullptr) throw std::runtime_error("CvodeIntegrator: SUNLinSol_KLU failed");
+  // NUMERICS.md: AMD (0) factors ~6x faster than the default COLAMD on DEM-like patterns.
+  check_solver(SUNLinSol_KLUSetOrdering(klu, 0), "SUNLinSol_KLUSetOrdering");
+  klu_counters.klu = klu;
+
+  counting_solver = SUNLinSolNewEmpty(context);
+  if (counting_solver == nullptr) throw std::runtime_error("CvodeIntegrator: SUNLinSolNewEmpty failed");
+  counting_solver->content = &klu_counters;
+  counting_solver->ops->gettype = counting_type;
+  counting_solver->ops->getid = counting_id;
+  counting_solver->ops->initialize = counting_initialize;
+  counting_solver->ops->setup = counting_setup;
+  counting_solver->ops->solve = counting_solve;
+  counting_solver->ops->lastflag = counting_last_flag;
+  counting_solver->ops->space = counting_space;
+  counting_solver->ops->free = counting_free;
+  check_linear(CVodeSetLinearSolver(cvode, counting_solver, matrix), "CVodeSetLinearSolver");
+  check_linear(CVodeSetJacFn(cvode, jacobian_callback), "CVodeSetJacFn");
+
+  check(CVodeSetMaxNumSteps(cvode, options.max_steps_per_call), "CVodeSetMaxNumSteps");
+  check(CVodeSetMaxOrd(cvode, options.max_order), "CVodeSetMaxOrd");
+  if (options.max_step > 0.0) check(CVodeSetMaxStep(cvode, options.max_step), "CVodeSetMaxStep");
+  if (options.initial_step > 0.0) check(CVodeSetInitStep(cvode, options.initial_step), "CVodeSetInitStep");
+  register_roots();
+
+  analysed_pattern = pattern;
+  session_has_stepped = false;
+  restart_pending = true;
+}
+
+void CvodeIntegrator::Impl::load_state_from_system() {
+  double* values = N_VGetArrayPointer(y);
+  system.state(values);
+  for (int i = 0; i < size; ++i) {
+    if (!std::isfinite(values[i])) {
+      std::ostringstream msg;
+      msg << "CvodeIntegrator: state entry " << entry_label(system, i) << " is " << values[i] << " at t = " << t;
+      throw std::invalid_argument(msg.str());
+    }
+  }
+}
+
+void CvodeIntegrator::Impl::register_roots() {
+  const int count = system.root_count();
+  if (count < 0) throw std::invalid_argument("CvodeIntegrator: negative root_count()");
+  check(CVodeRootInit(cvode, count, count > 0 ? root_callback : nullptr), "CVodeRootInit");
+  registered_roots = count;
+  root_info.assign(count, 0);
+  root_directions.assign(count, 0);
+  if (count == 0) return;
+  system.root_directions(root_directions.data());
+  for (int k = 0; k < count; ++k) {
+    if (root_directions[k] < -1 || root_directions[k] > 1) {
+      throw std::invalid_argument("CvodeIntegrator: root directions must be -1, 0 or +1");
+    }
+  }
+  check(CVodeSetRootDirection(cvode, root_directions.data()), "CVodeSetRootDirection");
+  // The driver looks at roots that are zero at a restart itself (check_roots_at_restart).
+  check(CVodeSetNoInactiveRootWarn(cvode), "CVodeSetNoInactiveRootWarn");
+}
+
+CvodeStats CvodeIntegrator::Impl::read_session() const {
+  CvodeStats s;
+  // Until CVode runs after CVodeReInit the linear solver's counters still hold the previous
+  // session's values (CVODE zeroes them lazily, in its first step): they were banked already.
+  if (cvode == nullptr || !session_has_stepped) return s;
+  long linear_rhs = 0;
+  check(CVodeGetNumSteps(cvode, &s.steps), "CVodeGetNumSteps");
+  check(CVodeGetNumRhsEvals(cvode, &s.rhs_evaluations), "CVodeGetNumRhsEvals");
+  check(CVodeGetNumLinSolvSetups(cvode, &s.linear_setups), "CVodeGetNumLinSolvSetups");
+  check(CVodeGetNumErrTestFails(cvode, &s.error_test_failures), "CVodeGetNumErrTestFails");
+  check(CVodeGetNumNonlinSolvIters(cvode, &s.newton_iterations), "CVodeGetNumNonlinSolvIters");
+  check(CVodeGetNumNonlinSolvConvFails(cvode, &s.newton_convergence_failures),
+              "CVodeGetNumNonlinSolvConvFails");
+  check(CVodeGetNumGEvals(cvode, &s.root_function_evaluations), "CVodeGetNumGEvals");
+  check_linear(CVodeGetNumJacEvals(cvode, &s.jacobian_evaluations), "CVodeGetNumJacEvals");
+  check_linear(CVodeGetNumLinRhsEvals(cvode, &linear_rhs), "CVodeGetNumLinRhsEvals");
+  s.rhs_evaluations += linear_rhs;  // zero with an analytic Jacobian; counted in case
+  return s;
+}
+
+void CvodeIntegrator::Impl::bank_session() {
+  const CvodeStats s = read_session();
+  banked.steps += s.steps;
+  banked.rhs_evaluations += s.rhs_evaluations;
+  banked.jacobian_evaluations += s.jacobian_evaluations;
+  banked.linear_setups += s.linear_setups;
+  banked.newton_iterations += s.newton_iterations;
+  banked.newton_convergence_failures += s.newton_convergence_failures;
+  banked.error_test_failures += s.error_test_failures;
+  banked.root_function_evaluations += s.root_function_evaluations;
+  session_has_stepped = false;
+}
+
+void CvodeIntegrator::Impl::reinitialise() {
+  bank_session();
+  load_state_from_system();
+  check(CVodeReInit(cvode, t, y), "CVodeReInit");
+  register_roots();  // the count or the directions may have changed with the modes
+  ++banked.reinitialisations;
+  restart_pending = true;
+}
+
+void CvodeIntegrator::Impl::reallocate() {
+  // CVODE cannot change the problem size (no CVodeResize): start again from scratch.
+  bank_session();
+  destroy();
+  build();
+  ++banked.reallocations;
+  ++banked.reinitialisations;
+}
+
+void CvodeIntegrator::Impl::reanalyse_pattern() {
+  const SparsityPattern& pattern = system.pattern();
+  const std::string defect = pattern_defect(pattern, size);
+  if (!defect.empty()) {
+    std::ostringstream msg;
+    msg << "CvodeIntegrator: invalid Jacobian pattern after the event at t = " << t << ": " << defect;
+    throw std::runtime_error(msg.str());
+  }
+  // KLU refactors with its old symbolic analysis unless told; FULL also resizes the matrix. The
+  // CVodeReInit that follows would force an analysis too (it re-initialises the linear solver),
+  // but only this call makes the dependence explicit and sizes the matrix to the new pattern.
+  check_solver(SUNLinSol_KLUReInit(klu, matrix, pattern.nonzeros(), SUNKLU_REINIT_FULL), "SUNLinSol_KLUReInit");
+  analysed_pattern = pattern;
+}
+
+double CvodeIntegrator::Impl::time_resolution() const {
+  // Events closer than this are "at the same time": CVODE itself locates roots only to
+  // 100 eps (|t| + |h|), and h is at most the span being integrated.
+  return 1000.0 * machine_epsilon *
+         std::max({std::abs(t), std::abs(target - call_start), std::numeric_limits<double>::min()});
+}
+
+void CvodeIntegrator::Impl::handle_event(const int* found) {
+  ++banked.roots_found;
+  if (burst_events > 0 && std::abs(t - burst_time) <= time_resolution()) {
+    ++burst_events;
+  } else {
+    burst_time = t;
+    burst_events = 1;
+  }
+  if (burst_events > options.max_events_at_same_time) {
+    std::ostringstream msg;
+    msg.precision(15);
+    msg << "CvodeIntegrator: event storm: " << burst_events << " events at t = " << t
+        << " without time advancing (roots firing:";
+    for (int k = 0; k < registered_roots; ++k) {
+      if (found[k] != 0) msg << " " << k << (found[k] > 0 ? " rising" : " falling");
+    }
+    msg << "). After handling an event the system must move its root function away from zero "
+           "(switch the mode or the root direction) so that the same root is not found again.";
+    throw std::runtime_error(msg.str());
+  }
+
+  const EventOutcome outcome = system.handle_events(t, N_VGetArrayPointer(y), found);
+  if (outcome.layout_changed) {
+    reallocate();
+  } else {
+    if (system.size() != size) {
+      std::ostringstream msg;
+      msg << "CvodeIntegrator: the system's size changed from " << size << " to " << system.size()
+          << " at the event at t = " << t << " without EventOutcome::layout_changed";
+      throw std::runtime_error(msg.str());
+    }
+    const bool roots_changed = system.root_count() != registered_roots;
+    if (outcome.pattern_changed) reanalyse_pattern();
+    if (outcome.pattern_changed || outcome.state_changed || outcome.modes_changed || roots_changed) reinitialise();
+  }
+  if (outcome.stop) stop_requested = true;
+}
+
+bool CvodeIntegrator::Impl::check_roots_at_restart() {
+  // CVODE deactivates a root function that is exactly zero at its start and reactivates it,
+  // silently, once it is non-zero: a crossing that begins exactly here would never be reported.
+  // So look here first. Returns whether an event was handled.
+  restart_pending = false;
+  if (registered_roots == 0) return false;
+  const double* values = N_VGetArrayPointer(y);
+  std::vector<double> g(registered_roots);
+  system.roots(t, values, g.data());
+  ++banked.root_function_evaluations;
+  if (std::none_of(g.begin(), g.end(), [](double v) { return v == 0.0; })) return false;
+
+  // Which way does each zero root leave zero? An explicit Euler probe y + d ydot of 0.1 of the
+  // smallest tolerance unit (rtol |y_i| + atol_i) along the motion: below anything the
+  // integrator resolves, yet above rounding in g for states well above their rounding level.
+  // The step is also kept below 1e-6 of the interval for root functions of time.
+  std::vector<double> ydot(size), atol(size), probe(size), g_probe(registered_roots);
+  ++banked.rhs_evaluations;
+  if (system.rhs(t, values, ydot.data()) != 0) return false;  // CVODE will report the failure
+  system.absolute_tolerances(atol.data());
+  double tolerance_time = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < size; ++i) {
+    if (ydot[i] != 0.0) {
+      tolerance_time = std::min(tolerance_time, (options.rtol * std::abs(values[i]) + atol[i]) / std::abs(ydot[i]));
+    }
+  }
+  double probe_step = 0.1 * tolerance_time;
+  if (target > t) probe_step = std::min(probe_step, 1e-6 * (target - t));
+  if (!(probe_step > 0.0) || !std::isfinite(probe_step)) return false;  // at rest: nothing leaves zero
+  for (int i = 0; i < size; ++i) probe[i] = values[i] + probe_step * ydot[i];
+  system.roots(t + probe_step, probe.data(), g_probe.data());
+  ++banked.root_function_evaluations;
+
+  std::vector<int> found(registered_roots, 0);
+  bool any = false;
+  for (int k = 0; k < registered_roots; ++k) {
+    if (g[k] != 0.0) continue;
+    const int leaving = g_probe[k] > 0.0 ? 1 : (g_probe[k] < 0.0 ? -1 : 0);
+    if (leaving != 0 && (root_directions[k] == 0 || root_directions[k] == leaving)) {
+      found[k] = leaving;
+      any = true;
+    }
+  }
+  if (!any) return false;
+  handle_event(found.data());
+  return true;
+}
+
+AdvanceResult CvodeIntegrator::Impl::advance_to(double t_out) {
+  WallClock clock(banked.wall_seconds);
+  if (!std::isfinite(t_out) || t_out < t) {
+    std::ostringstream msg;
+    msg.precision(15);
+    msg << "CvodeIntegrator::advance_to(" << t_out << "): the integrator is at t = " << t
+        << " and only goes forward";
+    throw std::invalid_argument(msg.str());
+  }
+  target = t_out;
+  call_start = t;
+  stop_requested = false;
+  while (!stop_requested) {
+    if (restart_pending && check_roots_at_restart()) continue;
+    if (t >= t_out) break;
+    if (!session_has_stepped && t_out - t <= 4.0 * machine_epsilon * std::max(std::abs(t), std::abs(t_out))) {
+      // CVODE refuses to start over an interval of a few ulps (CV_TOO_CLOSE); nothing can change
+      // measurably in it, so the state is taken as it is.
+      t = t_out;
+      break;
+    }
+    realtype internal_time = t;
+    check(CVodeGetCurrentTime(cvode, &internal_time), "CVodeGetCurrentTime");
+    // The stop time is cleared once reached (NUMERICS.md), so it is set for every call. After a
+    // root return CVODE's own time may already lie past t_out: it then interpolates, and would
+    // refuse a stop time behind it.
+    if (!session_has_stepped || t_out > internal_time) check(CVodeSetStopTime(cvode, t_out), "CVodeSetStopTime");
+    session_has_stepped = true;
+    realtype reached = t;
+    const int flag = CVode(cvode, t_out, y, &reached, CV_NORMAL);
+    if (flag < 0) {
+      std::ostringstream call;
+      call.precision(15);
+      call << "CVode (advancing from t = " << t << " to " << t_out << ")";
+      fail(call.str(), flag, owned_name(CVodeGetReturnFlagName(flag), flag), reached);
+    }
+    if (flag == CV_ROOT_RETURN) {
+      t = reached;
+      check(CVodeGetRootInfo(cvode, root_info.data()), "CVodeGetRootInfo");
+      handle_event(root_info.data());
+      continue;
+    }
+    t = t_out;  // CV_SUCCESS or CV_TSTOP_RETURN: y holds y(t_out), and CVODE returns t_out exactly
+  }
+  system.observe(t, N_VGetArrayPointer(y));
+  return stop_requested ? AdvanceResult::stopped_by_event : AdvanceResult::reached_output_time;
+}
+
+void CvodeIntegrator::Impl::fail(const std::string& call, long flag, const std::string& flag_name,
+                                 double at) const {
+  std::ostringstream msg;
+  msg.precision(15);
+  msg << "CVODE: " << call << " failed with " << flag_name << " (" << flag << ") at t = " << at;
+  if (!cvode_message.empty()) msg << ": " << cvode_message;
+  cvode_message.clear();
+  if (callback_error) {
+    const std::exception_ptr inner = callback_error;
+    callback_error = nullptr;
+    try {
+      std::rethrow_exception(inner);
+    } catch (const std::exception& e) {
+      msg << "; the system threw: " << e.what();
+      std::throw_with_nested(std::runtime_error(msg.str()));
+    } catch (...) {
+      msg << "; the system threw a non-standard exception";
+      std::throw_with_nested(std::runtime_error(msg.str()));
+    }
+  }
+  throw std::runtime_error(msg.str());
+}
+
+void CvodeIntegrator::Impl::check(int flag, const char* call) const {
+  if (flag < 0) fail(call, flag, owned_name(CVodeGetReturnFlagName(flag), flag), t);
+}
+
+void CvodeIntegrator::Impl::check_linear(int flag, const char* call) const {
+  if (flag != CVLS_SUCCESS) fail(call, flag, owned_name(CVodeGetLinReturnFlagName(flag), flag), t);
+}
+
+void CvodeIntegrator::Impl::check_solver(int flag, const char* call) const {
+  if (flag != SUNLS_SUCCESS) fail(call, flag, "SUNLinearSolver error", t);
+}
+
+int CvodeIntegrator::Impl::rhs_callback(realtype t, N_Vector y, N_Vector ydot, void* data) {
+  auto* self = static_cast<Impl*>(data);
+  // No exception may cross CVODE's C frames: keep it and fail the call instead.
+  try {
+    return self->system.rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+  } catch (...) {
+    self->callback_error = std::current_exception();
+    return -1;
+  }
+}
+
+int CvodeIntegrator::Impl::jacobian_callback(realtype t, N_Vector y, N_Vector, SUNMatrix jacobian, void* data,
+                                             N_Vector, N_Vector, N_Vector) {
+  auto* self = static_cast<Impl*>(data);
+  try {
+    const SparsityPattern& pattern = self->system.pattern();
+    if (!(pattern == self->analysed_pattern)) {
+      throw std::runtime_error(
+          "the Jacobian pattern changed without EventOutcome::pattern_changed (KLU would refactor "
+          "with a stale analysis)");
+    }
+    const sunindextype nonzeros = pattern.nonzeros();
+    if (SUNSparseMatrix_NNZ(jacobian) < nonzeros && SUNSparseMatrix_Reallocate(jacobian, nonzeros) != 0) {
+      throw std::runtime_error("SUNSparseMatrix_Reallocate failed");
+    }
+    // CVODE zeroes the matrix, index arrays included, before every call: write the whole pattern.
+    std::copy(pattern.row_start.begin(), pattern.row_start.end(), SUNSparseMatrix_IndexPointers(jacobian));
+    std::copy(pattern.columns.begin(), pattern.columns.end(), SUNSparseMatrix_IndexValues(jacobian));
+    return self->system.jacobian(t, N_VGetArrayPointer(y), SUNSparseMatrix_Data(jacobian));
+  } catch (...) {
+    self->callback_error = std::current_exception();
+    return -1;
+  }
+}
+
+int CvodeIntegrator::Impl::root_callback(realtype t, N_Vector y, realtype* g, void* data) {
+  auto* self = static_cast<Impl*>(data);
+  try {
+    self->system.roots(t, N_VGetArrayPointer(y), g);
+    return 0;
+  } catch (...) {
+    self->callback_error = std::current_exception();
+    return -1;
+  }
+}
+
+void CvodeIntegrator::Impl::error_callback(int code, const char* module, const char* function, char* message,
+                                           void* data) {
+  auto* self = static_cast<Impl*>(data);
+  try {
+    const std::string where = std::string(module ? module : "?") + "/" + (function ? function : "?");
+    if (code == CV_WARNING) {
+      ++self->banked.warnings;
+      std::cerr << "CVODE warning (" << where << "): " << (message ? message : "") << "\n";
+    } else {
+      self->cvode_message = where + ": " + (message ? message : "");
+    }
+  } catch (...) {
+    // Nothing may escape into CVODE; the failing call still returns its flag.
+  }
+}
+
+CvodeIntegrator::CvodeIntegrator(System& system, const CvodeOptions& options, double initial_time)
+    : impl_(std::make_unique<Impl>(system, options, initial_time)) {
+  impl_->build();
+}
+
+CvodeIntegrator::~CvodeIntegrator() = default;
+
+double CvodeIntegrator::time() const { return impl_->t; }
+
+AdvanceResult CvodeIntegrator::advance_to(double t_out) { return impl_->advance_to(t_out); }
+
+const CvodeStats& CvodeIntegrator::stats() const {
+  const Impl& m = *impl_;
+  const CvodeStats session = m.read_session();
+  CvodeStats& s = m.totals;
+  s = m.banked;
+  s.steps += session.steps;
+  s.rhs_evaluations += session.rhs_evaluations;
+  s.jacobian_evaluations += session.jacobian_evaluations;
+  s.linear_setups += session.linear_setups;
+  s.newton_iterations += session.newton_iterations;
+  s.newton_convergence_failures += session.newton_convergence_failures;
+  s.error_test_failures += session.error_test_failures;
+  s.root_function_evaluations += session.root_function_evaluations;
+  s.klu_analyses = m.klu_counters.analyses;
+  s.klu_factorisations = m.klu_counters.factorisations;
+  return s;
+}
+
+CvodeStats CvodeIntegrator::session_stats() const { return impl_->read_session(); }
+
+std::vector<double> CvodeIntegrator::state() const {
+  const double* values = N_VGetArrayPointer(impl_->y);
+  return std::vector<double>(values, values + impl_->size);
+}
+
+}  // namespace wetgrain

@@ -1,0 +1,606 @@
+#include "wetgrain/system/mechanics_system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "wetgrain/capillary/toroidal_bridge.hpp"
+#include "wetgrain/math/dual.hpp"
+
+namespace wetgrain {
+
+namespace {
+
+constexpr int kGrainEntries = 6;  // x, y, theta, vx, vy, omega
+constexpr int kPairEntries = 2;   // xi, delta_max
+constexpr int kPairVariables = 12;
+constexpr int kPairRoots = 4;     // contact onset/loss, normal branch, stick/slip, meniscus rupture
+using D12 = math::Dual<kPairVariables>;
+
+double value_of(double x) { return x; }
+double value_of(const D12& x) { return x.value; }
+
+// A function value f(x) and its derivative df/dx lifted onto x's type (chain rule).
+D12 lift(double f, double df, const D12& x) {
+  D12 r(f);
+  for (int k = 0; k < kPairVariables; ++k) r.grad[k] = df * x.grad[k];
+  return r;
+}
+
+template <typename T>
+struct PairOutput {
+  T fx_i, fy_i;         // force on grain i (grain j gets the opposite)
+  T torque_i, torque_j;
+  T xi_rate, max_overlap_rate;
+};
+
+// The contact law of MODEL.md section 5 in its mode form. Variables v (12): x_i, y_i, x_j, y_j,
+// vx_i, vy_i, vx_j, vy_j, omega_i, omega_j, xi, delta_max. Templated on double (right-hand side)
+// and on a 12-direction dual number (the pair's Jacobian block, exact to rounding).
+template <typename T, typename Capillary>
+PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const ContactParameters& law,
+                            double friction, const T* v, Capillary&& capillary) {
+  using math::sqrt;
+  using std::sqrt;
+  const T lx = v[2] - v[0], ly = v[3] - v[1];
+  const T d = sqrt(lx * lx + ly * ly);
+  const T nx = lx / d, ny = ly / d;
+  const T tx = -ny, ty = nx;
+  const T overlap = (ri + rj) - d;
+  const T dvx = v[6] - v[4], dvy = v[7] - v[5];
+  const T vn = dvx * nx + dvy * ny;                            // > 0: separating
+  const T vt = dvx * tx + dvy * ty - v[8] * ri - v[9] * rj;    // sliding velocity of j on i
+  PairOutput<T> out{T(0.0), T(0.0), T(0.0), T(0.0), T(0.0), T(0.0)};
+  T normal(0.0), tangential(0.0);
+  if (mode.contact_mode) {
+    T spring(0.0), spring_rate(0.0);
+    if (!mode.unloading) {
+      spring = law.normal_stiffness * overlap;
+      spring_rate = -law.normal_stiffness * vn;
+      out.max_overlap_rate = -vn;  // virgin loading: delta_max follows delta
+    } else {
+      const T plastic = v[11] * (1.0 - law.normal_stiffness / law.unloading_stiffness);
+      spring = law.unloading_stiffness * (overlap - plastic);
+      spring_rate = -law.unloading_stiffness * vn;
+      // Slack below the plastic overlap: a kink, left to error control (measured choice,
+      // docs/theory/integration.md).
+      if (value_of(spring) < 0.0) spring = spring_rate = T(0.0);
+    }
+    normal = spring - law.normal_damping * vn;
+    if (mode.slip_sign == 0) {
+      tangential = law.tangential_stiffness * v[10] + law.tangential_damping * vt;
+      out.xi_rate = vt;
+    } else {
+      // Sliding: T = +-mu N_delta; xi follows it so that it is consistent when sticking resumes.
+      tangential = (mode.slip_sign * friction) * spring;
+      out.xi_rate = (mode.slip_sign * friction / law.tangential_stiffness) * spring_rate;
+    }
+  }
+  const T capillary_force = mode.has_meniscus ? capillary(-overlap) : T(0.0);
+  const T normal_on_i = capillary_force - normal;
+  out.fx_i = normal_on_i * nx + tangential * tx;
+  out.fy_i = normal_on_i * ny + tangential * ty;
+  out.torque_i = ri * tangential;
+  out.torque_j = rj * tangential;
+  return out;
+}
+
+}  // namespace
+
+MechanicsSystem::MechanicsSystem(GranularModel& model, std::function<Controls(double)> controls,
+                                 double position_tolerance)
+    : model_(model), controls_(std::move(controls)), position_tolerance_(position_tolerance) {
+  model_.update_neighbours(true);
+  reference_ = model_.particles.position;
+  initialise_modes();
+  model_.update_boundary();
+  build_layout();
+}
+
+void MechanicsSystem::initialise_modes() {
+  const Particles& p = model_.particles;
+  const Controls c = controls_(0.0);
+  const bool capillarity = model_.settings.water_mode != WaterMode::dry && c.suction > model_.settings.saturation_suction;
+  for (Contact& k : model_.contacts) {
+    const double gap = norm(p.position[k.j] - p.position[k.i]) - p.radius[k.i] - p.radius[k.j];
+    k.gap = gap;
+    k.contact_mode = gap < 0.0;
+    if (!k.contact_mode) {
+      k.tangential_displacement = 0.0;
+      k.max_overlap = 0.0;
+    }
+    k.unloading = k.contact_mode && -gap < k.max_overlap;
+    if (k.contact_mode && !k.unloading) k.max_overlap = -gap;
+    const double limit = c.friction * normal_spring_force(model_.settings.law, -gap, k.max_overlap);
+    k.slip_sign = 0;
+    if (k.contact_mode && std::fabs(model_.settings.law.tangential_stiffness * k.tangential_displacement) > limit) {
+      k.slip_sign = k.tangential_displacement > 0 ? 1 : -1;
+      k.tangential_displacement = k.slip_sign * limit / model_.settings.law.tangential_stiffness;
+    }
+    if (!capillarity) k.has_meniscus = false;
+    if (capillarity && k.contact_mode) k.has_meniscus = true;
+  }
+}
+
+void MechanicsSystem::build_layout() {
+  const Particles& p = model_.particles;
+  layout_ = StateLayout();
+  const double vel_tol = position_tolerance_ * 1e6;  // m/s: positions over a ~1 us mechanical time
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const double r = p.radius[k];
+    layout_.add("grain " + std::to_string(k), {"x", "y", "theta", "vx", "vy", "omega"},
+                {"m", "m", "rad", "m/s", "m/s", "rad/s"},
+                {position_tolerance_, position_tolerance_, position_tolerance_ / r, vel_tol, vel_tol, vel_tol / r});
+  }
+  pair_offset_ = layout_.size();
+  for (const Contact& c : model_.contacts) {
+    layout_.add("pair " + std::to_string(c.i) + "-" + std::to_string(c.j), {"xi", "delta_max"}, {"m", "m"},
+                {position_tolerance_, position_tolerance_});
+  }
+  // Pattern: every grain's own 6x6 block (kinematics, damping; diagonal always stored), and for
+  // each pair the rows of both grains' velocities and spins and of the pair's two states against
+  // the pair's 12 variables. Boundary tractions couple walk neighbours, which are bonded pairs.
+  const int n = layout_.size();
+  std::vector<std::vector<std::int64_t>> rows(n);
+  auto grain_column = [](int g, int e) { return static_cast<std::int64_t>(kGrainEntries * g + e); };
+  for (std::size_t g = 0; g < p.size(); ++g) {
+    for (int e = 0; e < kGrainEntries; ++e) {
+      for (int f = 0; f < kGrainEntries; ++f) rows[kGrainEntries * g + e].push_back(grain_column(static_cast<int>(g), f));
+    }
+  }
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    const Contact& c = model_.contacts[q];
+    std::vector<std::int64_t> cols;
+    for (int g : {c.i, c.j}) {
+      for (int e = 0; e < kGrainEntries; ++e) cols.push_back(grain_column(g, e));
+    }
+    const std::int64_t pair = pair_offset_ + kPairEntries * static_cast<std::int64_t>(q);
+    cols.push_back(pair);
+    cols.push_back(pair + 1);
+    std::vector<std::int64_t> pair_rows;
+    for (int g : {c.i, c.j}) {
+      for (int e = 0; e < kGrainEntries; ++e) pair_rows.push_back(grain_column(g, e));
+    }
+    pair_rows.push_back(pair);
+    pair_rows.push_back(pair + 1);
+    for (std::int64_t r : pair_rows) rows[r].insert(rows[r].end(), cols.begin(), cols.end());
+  }
+  pattern_.row_start.assign(1, 0);
+  pattern_.columns.clear();
+  for (auto& r : rows) {
+    std::sort(r.begin(), r.end());
+    r.erase(std::unique(r.begin(), r.end()), r.end());
+    pattern_.columns.insert(pattern_.columns.end(), r.begin(), r.end());
+    pattern_.row_start.push_back(static_cast<std::int64_t>(pattern_.columns.size()));
+  }
+  saved_state_.assign(n, 0.0);
+  for (std::size_t g = 0; g < p.size(); ++g) {
+    double* s = &saved_state_[kGrainEntries * g];
+    s[0] = p.position[g].x;
+    s[1] = p.position[g].y;
+    s[2] = p.angle[g];
+    s[3] = p.velocity[g].x;
+    s[4] = p.velocity[g].y;
+    s[5] = p.spin[g];
+  }
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    saved_state_[pair_offset_ + kPairEntries * q] = model_.contacts[q].tangential_displacement;
+    saved_state_[pair_offset_ + kPairEntries * q + 1] = model_.contacts[q].max_overlap;
+  }
+}
+
+void MechanicsSystem::state(double* y) const { std::copy(saved_state_.begin(), saved_state_.end(), y); }
+
+void MechanicsSystem::absolute_tolerances(double* atol) const {
+  for (int i = 0; i < layout_.size(); ++i) atol[i] = layout_.tolerance(i);
+}
+
+double MechanicsSystem::max_suction(double r1, double r2, double gap) {
+  if (gap <= 0.0) return std::numeric_limits<double>::infinity();
+  if (r1 > r2) std::swap(r1, r2);
+  const auto key = std::make_tuple(r1, r2, model_.settings.contact_angle);
+  auto it = max_suction_tables_.find(key);
+  if (it == max_suction_tables_.end()) {
+    std::vector<std::pair<double, double>> table;
+    capillary::PairGeometry g;
+    g.r1 = r1;
+    g.r2 = r2;
+    g.contact_angle = model_.settings.contact_angle;
+    g.surface_tension = model_.settings.surface_tension;
+    const double lo = 1e-6 * r1, hi = r1;
+    for (int k = 0; k < 400; ++k) {
+      g.gap = lo * std::pow(hi / lo, k / 399.0);
+      const double s = capillary::toroidal_max_suction(g);
+      if (s > 0.0) table.emplace_back(std::log(g.gap), std::log(s));
+    }
+    it = max_suction_tables_.emplace(key, std::move(table)).first;
+  }
+  const auto& t = it->second;
+  const double x = std::log(gap);
+  if (t.empty() || x >= t.back().first) return 0.0;
+  if (x <= t.front().first) return std::numeric_limits<double>::infinity();
+  const auto upper = std::lower_bound(t.begin(), t.end(), std::make_pair(x, -1e300));
+  const auto lower = upper - 1;
+  const double w = (x - lower->first) / (upper->first - lower->first);
+  return std::exp(lower->second + w * (upper->second - lower->second));
+}
+
+int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
+  const Particles& p = model_.particles;
+  const ContactParameters& law = model_.settings.law;
+  const Controls c = controls_(t);
+  const int n = p.count();
+  std::fill(ydot, ydot + layout_.size(), 0.0);
+  std::vector<Vec2> force(n);
+  std::vector<double> torque(n, 0.0);
+  capillary::PairGeometry geometry;
+  geometry.contact_angle = model_.settings.contact_angle;
+  geometry.surface_tension = model_.settings.surface_tension;
+  bool no_bridge = false;
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    const Contact& k = model_.contacts[q];
+    const double* gi = y + kGrainEntries * k.i;
+    const double* gj = y + kGrainEntries * k.j;
+    const double* s = y + pair_offset_ + kPairEntries * q;
+    const double v[kPairVariables] = {gi[0], gi[1], gj[0], gj[1], gi[3], gi[4], gj[3], gj[4], gi[5], gj[5], s[0], s[1]};
+    geometry.r1 = p.radius[k.i];
+    geometry.r2 = p.radius[k.j];
+    auto capillary_force = [&](double gap) {
+      geometry.gap = gap;
+      try {
+        return capillary::toroidal_from_suction(geometry, c.suction, nullptr, k.psi_hint).force;
+      } catch (const capillary::NoBridge&) {
+        no_bridge = true;  // a trial state past rupture: ask CVODE for a smaller step
+        return 0.0;
+      }
+    };
+    const PairOutput<double> out = pair_dynamics(k, geometry.r1, geometry.r2, law, c.friction, v, capillary_force);
+    force[k.i] += Vec2{out.fx_i, out.fy_i};
+    force[k.j] -= Vec2{out.fx_i, out.fy_i};
+    torque[k.i] += out.torque_i;
+    torque[k.j] += out.torque_j;
+    ydot[pair_offset_ + kPairEntries * q] = out.xi_rate;
+    ydot[pair_offset_ + kPairEntries * q + 1] = out.max_overlap_rate;
+  }
+  if (no_bridge) return 1;
+  if (model_.apply_boundary_stress && c.p != 0.0) {
+    std::vector<Vec2> position(n);
+    for (int g = 0; g < n; ++g) position[g] = {y[kGrainEntries * g], y[kGrainEntries * g + 1]};
+    StressControl stress{c.p, c.phi_mob};
+    add_boundary_tractions(model_.boundary, position, stress.sigma_horizontal(), stress.sigma_vertical(),
+                           model_.thickness, force);
+  }
+  for (int g = 0; g < n; ++g) {
+    const double* s = y + kGrainEntries * g;
+    double* d = ydot + kGrainEntries * g;
+    d[0] = s[3];
+    d[1] = s[4];
+    d[2] = s[5];
+    d[3] = (force[g].x - law.global_damping * s[3]) / p.mass[g];
+    d[4] = (force[g].y - law.global_damping * s[4]) / p.mass[g];
+    d[5] = (torque[g] - law.global_rotational_damping * s[5]) / p.inertia[g];
+  }
+  return 0;
+}
+
+int MechanicsSystem::jacobian(double t, const double* y, double* values) {
+  const Particles& p = model_.particles;
+  const ContactParameters& law = model_.settings.law;
+  const Controls c = controls_(t);
+  std::fill(values, values + pattern_.nonzeros(), 0.0);
+  auto add = [&](int row, int column, double value) {
+    const std::int64_t at = pattern_.find(row, column);
+    if (at < 0) throw std::logic_error("MechanicsSystem: Jacobian entry outside the pattern");
+    values[at] += value;
+  };
+  const int n = p.count();
+  for (int g = 0; g < n; ++g) {
+    const int o = kGrainEntries * g;
+    add(o + 0, o + 3, 1.0);
+    add(o + 1, o + 4, 1.0);
+    add(o + 2, o + 5, 1.0);
+    add(o + 3, o + 3, -law.global_damping / p.mass[g]);
+    add(o + 4, o + 4, -law.global_damping / p.mass[g]);
+    add(o + 5, o + 5, -law.global_rotational_damping / p.inertia[g]);
+    for (int e = 0; e < 3; ++e) add(o + e, o + e, 0.0);  // stored diagonal
+  }
+  capillary::PairGeometry geometry;
+  geometry.contact_angle = model_.settings.contact_angle;
+  geometry.surface_tension = model_.settings.surface_tension;
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    const Contact& k = model_.contacts[q];
+    const double* gi = y + kGrainEntries * k.i;
+    const double* gj = y + kGrainEntries * k.j;
+    const int pair = pair_offset_ + kPairEntries * static_cast<int>(q);
+    const double raw[kPairVariables] = {gi[0], gi[1], gj[0], gj[1], gi[3], gi[4], gj[3], gj[4], gi[5], gj[5], y[pair], y[pair + 1]};
+    D12 v[kPairVariables];
+    for (int a = 0; a < kPairVariables; ++a) v[a] = D12::variable(raw[a], a);
+    geometry.r1 = p.radius[k.i];
+    geometry.r2 = p.radius[k.j];
+    auto capillary_force = [&](const D12& gap) {
+      geometry.gap = gap.value;
+      capillary::BridgeDerivatives d;
+      try {
+        const capillary::BridgeState b = capillary::toroidal_from_suction(geometry, c.suction, &d, k.psi_hint);
+        return lift(b.force, d.dforce_dgap_at_suction, gap);
+      } catch (const capillary::NoBridge&) {
+        return D12(0.0);
+      }
+    };
+    const PairOutput<D12> out = pair_dynamics(k, geometry.r1, geometry.r2, law, c.friction, v, capillary_force);
+    // Columns of the 12 variables in the state.
+    const int column[kPairVariables] = {kGrainEntries * k.i, kGrainEntries * k.i + 1, kGrainEntries * k.j,
+                                        kGrainEntries * k.j + 1, kGrainEntries * k.i + 3, kGrainEntries * k.i + 4,
+                                        kGrainEntries * k.j + 3, kGrainEntries * k.j + 4, kGrainEntries * k.i + 5,
+                                        kGrainEntries * k.j + 5, pair, pair + 1};
+    const double mi = p.mass[k.i], mj = p.mass[k.j];
+    for (int a = 0; a < kPairVariables; ++a) {
+      const int col = column[a];
+      add(kGrainEntries * k.i + 3, col, out.fx_i.d(a) / mi);
+      add(kGrainEntries * k.i + 4, col, out.fy_i.d(a) / mi);
+      add(kGrainEntries * k.j + 3, col, -out.fx_i.d(a) / mj);
+      add(kGrainEntries * k.j + 4, col, -out.fy_i.d(a) / mj);
+      add(kGrainEntries * k.i + 5, col, out.torque_i.d(a) / p.inertia[k.i]);
+      add(kGrainEntries * k.j + 5, col, out.torque_j.d(a) / p.inertia[k.j]);
+      add(pair, col, out.xi_rate.d(a));
+      add(pair + 1, col, out.max_overlap_rate.d(a));
+    }
+  }
+  // Boundary tractions: linear in the walk's positions (segment e = x_c - x_a carries
+  // (-sigma_h e_y t, sigma_v e_x t) / 2 to each end).
+  if (model_.apply_boundary_stress && c.p != 0.0) {
+    const StressControl stress{c.p, c.phi_mob};
+    const double sh = stress.sigma_horizontal() * model_.thickness, sv = stress.sigma_vertical() * model_.thickness;
+    const std::vector<int>& walk = model_.boundary.walk;
+    for (std::size_t k = 0; k < walk.size(); ++k) {
+      const int a = walk[k], b = walk[(k + 1) % walk.size()];
+      for (int end : {a, b}) {
+        const double m = p.mass[end];
+        // d F_x / d e_y = -sh/2, d F_y / d e_x = +sv/2; de/dx_b = +1, de/dx_a = -1
+        add(kGrainEntries * end + 3, kGrainEntries * b + 1, -0.5 * sh / m);
+        add(kGrainEntries * end + 3, kGrainEntries * a + 1, 0.5 * sh / m);
+        add(kGrainEntries * end + 4, kGrainEntries * b + 0, 0.5 * sv / m);
+        add(kGrainEntries * end + 4, kGrainEntries * a + 0, -0.5 * sv / m);
+      }
+    }
+  }
+  return 0;
+}
+
+int MechanicsSystem::root_count() const { return kPairRoots * static_cast<int>(model_.contacts.size()) + 1; }
+
+void MechanicsSystem::root_directions(int* direction) const {
+  for (int k = 0; k < root_count(); ++k) direction[k] = -1;
+}
+
+void MechanicsSystem::roots(double t, const double* y, double* g) {
+  const Particles& p = model_.particles;
+  const ContactParameters& law = model_.settings.law;
+  const Controls c = controls_(t);
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    const Contact& k = model_.contacts[q];
+    const double* gi = y + kGrainEntries * k.i;
+    const double* gj = y + kGrainEntries * k.j;
+    const double* s = y + pair_offset_ + kPairEntries * q;
+    const Vec2 l{gj[0] - gi[0], gj[1] - gi[1]};
+    const double d = norm(l);
+    const Vec2 n = (1.0 / d) * l, tangent = perp(n);
+    const double gap = d - p.radius[k.i] - p.radius[k.j];
+    const Vec2 dv{gj[3] - gi[3], gj[4] - gi[4]};
+    const double vn = dot(dv, n);
+    const double vt = dot(dv, tangent) - gi[5] * p.radius[k.i] - gj[5] * p.radius[k.j];
+    double* r = g + kPairRoots * q;
+    // Every root function falls through zero at its event and, after the mode switch, the next
+    // mode's function starts at zero rising (or positive): so the same root cannot fire again.
+    r[0] = k.contact_mode ? -gap : gap;  // loss / onset
+    r[1] = 1.0;
+    r[2] = 1.0;
+    r[3] = 1.0;
+    if (k.contact_mode) {
+      // Loading ends when the overlap stops growing; reloading starts past delta_max.
+      r[1] = k.unloading ? s[1] - (-gap) : -vn;
+      if (k.slip_sign == 0) {
+        const double spring = k.unloading ? std::max(0.0, law.unloading_stiffness * (-gap - s[1] * (1.0 - law.normal_stiffness / law.unloading_stiffness)))
+                                          : law.normal_stiffness * (-gap);
+        r[2] = c.friction * spring - std::fabs(law.tangential_stiffness * s[0]);
+      } else {
+        r[2] = k.slip_sign * vt;  // sliding ends when the relative motion reverses
+      }
+    }
+    if (k.has_meniscus && gap > 0.0) {
+      // Rupture where the gap can no longer hold a bridge at this suction (0.1 % early, so that
+      // the root comes before the bridge ceases), or beyond Lian's distance.
+      const double smax = max_suction(p.radius[k.i], p.radius[k.j], gap);
+      double margin = smax > 0.0 ? std::log(smax) - std::log(c.suction) - 1e-3 : -1.0;
+      if (margin > 0.0) {
+        capillary::PairGeometry geometry{p.radius[k.i], p.radius[k.j], gap, model_.settings.contact_angle,
+                                         model_.settings.surface_tension};
+        try {
+          const double v = capillary::toroidal_from_suction(geometry, c.suction, nullptr, k.psi_hint).volume;
+          margin = std::min(margin, lian_rupture_distance(v, model_.settings.contact_angle) / gap - 1.0);
+        } catch (const capillary::NoBridge&) {
+          margin = -1.0;
+        }
+      }
+      r[3] = margin;
+    }
+  }
+  // Neighbour-list expiry: some grain has moved half the skin since the last build.
+  double largest = 0.0;
+  for (int k = 0; k < p.count(); ++k) {
+    const double dx = y[kGrainEntries * k] - reference_[k].x, dy = y[kGrainEntries * k + 1] - reference_[k].y;
+    largest = std::max(largest, dx * dx + dy * dy);
+  }
+  const double half_skin = 0.5 * model_.neighbours.skin();
+  g[kPairRoots * model_.contacts.size()] = half_skin * half_skin - largest;
+}
+
+void MechanicsSystem::sync_model(double t, const double* y) {
+  Particles& p = model_.particles;
+  {
+    // Unbalanced force of each grain: m dv/dt + eta_GL v, the contact and boundary forces.
+    std::vector<double> ydot(layout_.size());
+    rhs(t, y, ydot.data());
+    model_.force.assign(p.size(), Vec2{});
+    for (int g = 0; g < p.count(); ++g) {
+      const double* s = y + kGrainEntries * g;
+      const double* d = ydot.data() + kGrainEntries * g;
+      model_.force[g] = {p.mass[g] * d[3] + model_.settings.law.global_damping * s[3],
+                         p.mass[g] * d[4] + model_.settings.law.global_damping * s[4]};
+    }
+  }
+  for (int g = 0; g < p.count(); ++g) {
+    const double* s = y + kGrainEntries * g;
+    p.position[g] = {s[0], s[1]};
+    p.angle[g] = s[2];
+    p.velocity[g] = {s[3], s[4]};
+    p.spin[g] = s[5];
+  }
+  const ContactParameters& law = model_.settings.law;
+  const Controls c = controls_(t);
+  capillary::PairGeometry geometry;
+  geometry.contact_angle = model_.settings.contact_angle;
+  geometry.surface_tension = model_.settings.surface_tension;
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    Contact& k = model_.contacts[q];
+    k.tangential_displacement = y[pair_offset_ + kPairEntries * q];
+    k.max_overlap = y[pair_offset_ + kPairEntries * q + 1];
+    const Vec2 l = p.position[k.j] - p.position[k.i];
+    const double d = norm(l);
+    k.normal = (1.0 / d) * l;
+    k.gap = d - p.radius[k.i] - p.radius[k.j];
+    k.sliding = k.slip_sign != 0;
+    k.spring_force = k.damping_force = k.tangential_force = k.capillary_force = 0.0;
+    const Vec2 dv = p.velocity[k.j] - p.velocity[k.i];
+    const double vn = dot(dv, k.normal);
+    const double vt = dot(dv, perp(k.normal)) - p.spin[k.i] * p.radius[k.i] - p.spin[k.j] * p.radius[k.j];
+    if (k.contact_mode) {
+      k.spring_force = k.unloading ? std::max(0.0, law.unloading_stiffness * (-k.gap - k.max_overlap * (1.0 - law.normal_stiffness / law.unloading_stiffness)))
+                                   : law.normal_stiffness * -k.gap;
+      k.damping_force = -law.normal_damping * vn;
+      k.tangential_force = k.slip_sign == 0 ? law.tangential_stiffness * k.tangential_displacement + law.tangential_damping * vt
+                                            : k.slip_sign * c.friction * k.spring_force;
+    }
+    k.meniscus_volume = k.suction = 0.0;
+    if (k.has_meniscus) {
+      geometry.r1 = p.radius[k.i];
+      geometry.r2 = p.radius[k.j];
+      geometry.gap = k.gap;
+      try {
+        const capillary::BridgeState b = capillary::toroidal_from_suction(geometry, c.suction, nullptr, k.psi_hint);
+        k.capillary_force = b.force;
+        k.meniscus_volume = b.volume;
+        k.suction = c.suction;
+        k.psi_hint = b.psi1;
+      } catch (const capillary::NoBridge&) {
+      }
+    }
+  }
+}
+
+void MechanicsSystem::observe(double t, const double* y) { sync_model(t, y); }
+
+void MechanicsSystem::set_state(double t, const std::vector<double>& y) {
+  if (static_cast<int>(y.size()) != layout_.size()) throw std::logic_error("MechanicsSystem::set_state: wrong size");
+  saved_state_ = y;
+  sync_model(t, y.data());
+}
+
+EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int* found) {
+  EventOutcome out;
+  out.modes_changed = true;
+  sync_model(t, y);
+  std::vector<double> state(y, y + layout_.size());
+  const ContactParameters& law = model_.settings.law;
+  const Controls c = controls_(t);
+  const bool capillarity = model_.settings.water_mode != WaterMode::dry && c.suction > model_.settings.saturation_suction;
+  bool bonds_changed = false;
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    Contact& k = model_.contacts[q];
+    const int* f = found + kPairRoots * q;
+    double& xi = state[pair_offset_ + kPairEntries * q];
+    double& dmax = state[pair_offset_ + kPairEntries * q + 1];
+    if (f[0] != 0) {
+      // Decided by the mode, not by the sign of the gap: at a located root the gap is zero to
+      // within CVODE's root tolerance, of either sign.
+      if (!k.contact_mode) {  // onset: a new contact, virgin loading
+        k.contact_mode = true;
+        k.unloading = false;
+        k.slip_sign = 0;
+        xi = 0.0;
+        dmax = std::max(0.0, -k.gap);
+        ++counts_.contact_onsets;
+        if (capillarity && !k.has_meniscus) {
+          k.has_meniscus = true;
+          ++counts_.menisci_formed;
+        }
+        bonds_changed = true;
+      } else {  // loss: the history goes with it
+        k.contact_mode = false;
+        k.unloading = false;
+        k.slip_sign = 0;
+        xi = 0.0;
+        dmax = 0.0;
+        ++counts_.contact_losses;
+        bonds_changed = true;
+      }
+    }
+    if (k.contact_mode && f[1] != 0) {
+      if (!k.unloading) {
+        k.unloading = true;
+        ++counts_.unloadings;
+      } else {
+        k.unloading = false;
+        dmax = std::max(dmax, -k.gap);
+        ++counts_.reloadings;
+      }
+    }
+    if (k.contact_mode && f[2] != 0) {
+      if (k.slip_sign == 0) {
+        k.slip_sign = xi > 0.0 ? 1 : -1;
+        const double spring = normal_spring_force(law, -k.gap, k.unloading ? dmax : -k.gap);
+        xi = k.slip_sign * c.friction * spring / law.tangential_stiffness;
+        ++counts_.slips;
+      } else {
+        k.slip_sign = 0;
+        ++counts_.sticks;
+      }
+    }
+    if (k.has_meniscus && f[3] != 0) {
+      k.has_meniscus = false;
+      k.psi_hint = 0.0;
+      ++counts_.menisci_ruptured;
+      bonds_changed = true;
+    }
+  }
+  out.state_changed = true;
+  saved_state_ = state;
+  if (found[kPairRoots * model_.contacts.size()] != 0) {
+    // Neighbour list expired: rebuild, carry the histories over, and lay the state out anew.
+    for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+      model_.contacts[q].tangential_displacement = state[pair_offset_ + kPairEntries * q];
+      model_.contacts[q].max_overlap = state[pair_offset_ + kPairEntries * q + 1];
+    }
+    model_.update_neighbours(true);
+    reference_ = model_.particles.position;
+    for (Contact& k : model_.contacts) {  // pairs new to the list start apart
+      const double gap = norm(model_.particles.position[k.j] - model_.particles.position[k.i]) -
+                         model_.particles.radius[k.i] - model_.particles.radius[k.j];
+      if (!k.contact_mode && gap < 0.0) {
+        throw std::runtime_error("MechanicsSystem: a pair entered the neighbour list already overlapping");
+      }
+      k.gap = gap;
+    }
+    ++counts_.neighbour_rebuilds;
+    const SparsityPattern old = pattern_;
+    build_layout();
+    out.layout_changed = true;
+    out.pattern_changed = !(old == pattern_);
+    bonds_changed = true;
+  }
+  if (bonds_changed) model_.update_boundary();
+  return out;
+}
+
+}  // namespace wetgrain

@@ -1,0 +1,143 @@
+// The grains as one ODE system for CVODE (system/mechanics_system.hpp): the analytic Jacobian
+// against finite differences in every mode, and two-grain problems with analytic solutions,
+// events included, integrated by CVODE.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "wetgrain/capillary/toroidal_bridge.hpp"
+#include "wetgrain/integrators/cvode_integrator.hpp"
+#include "wetgrain/system/jacobian_check.hpp"
+#include "wetgrain/system/mechanics_system.hpp"
+
+using namespace wetgrain;
+
+namespace {
+
+Controls constant(double p, double suction, double friction) {
+  Controls c;
+  c.p = p;
+  c.suction = suction;
+  c.friction = friction;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("mechanics Jacobian matches finite differences in every contact mode", "[cvode][jacobian]") {
+  const ContactParameters law = ContactParameters::stiff();
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 6; ++trial) {
+    GranularModel m;
+    // A small cluster: touching pairs (overlaps ~0.1 um), a quasi-contact with a meniscus, and
+    // pairs in the neighbour list that do not interact.
+    m.particles.add({0, 0}, 20e-6, law.density);
+    m.particles.add({39.9e-6 + 0.02e-6 * u(rng), 1e-6}, 20e-6, law.density);
+    m.particles.add({20e-6, 30.0e-6 + 0.05e-6 * u(rng)}, 15e-6, law.density);
+    m.particles.add({-34.9e-6, 0.5e-6}, 15e-6, law.density);
+    m.particles.add({5e-6, -35.2e-6}, 15e-6, law.density);
+    for (std::size_t k = 0; k < m.particles.size(); ++k) {
+      m.particles.velocity[k] = {0.01 * u(rng), 0.01 * u(rng)};
+      m.particles.spin[k] = 300 * u(rng);
+    }
+    m.settings.law = law;
+    m.settings.water_mode = WaterMode::uniform;
+    m.settings.suction = 60e3;
+    m.settings.friction = law.friction;
+    m.thickness = 40e-6;
+    m.update_neighbours(true);
+    for (Contact& c : m.contacts) {
+      c.max_overlap = 0.2e-6 * (1 + u(rng));
+      c.tangential_displacement = 2e-9 * u(rng);
+      c.has_meniscus = true;
+    }
+    MechanicsSystem system(m, [](double) { return constant(5e3, 60e3, 0.5); }, 1e-12);
+    // Visit the modes: loading / unloading, sticking / sliding either way.
+    int q = 0;
+    for (Contact& c : m.contacts) {
+      if (c.contact_mode) {
+        c.unloading = (q + trial) % 2 == 0;
+        c.slip_sign = (q + trial) % 3 - 1;
+      }
+      ++q;
+    }
+    std::vector<double> y(system.size());
+    system.state(y.data());
+    const JacobianComparison cmp = compare_jacobian(system, 0.0, y);
+    INFO("trial " << trial << ": worst " << system.entry_name(cmp.worst.row) << " / " << system.entry_name(cmp.worst.column));
+    // 1e-6 relative, with the finite difference's own error accounted for by the comparison.
+    CHECK(cmp.max_relative_error < 1e-6);
+    CHECK(cmp.outside_pattern.empty());
+  }
+}
+
+TEST_CASE("CVODE: an undamped impact restitutes sqrt(K_N/K_D) with events at the analytic times", "[cvode]") {
+  ContactParameters law = ContactParameters::stiff();
+  law.normal_damping = law.tangential_damping = law.global_damping = law.global_rotational_damping = 0.0;
+  const double r = 20e-6, gap0 = 1e-8, v0 = 0.01;
+  GranularModel m;
+  m.particles.add({0, 0}, r, law.density);
+  m.particles.add({2 * r + gap0, 0}, r, law.density);
+  m.particles.velocity[0] = {0.5 * v0, 0};
+  m.particles.velocity[1] = {-0.5 * v0, 0};
+  m.settings.law = law;
+  m.settings.water_mode = WaterMode::dry;
+  m.apply_boundary_stress = false;
+  // Tolerances far below the overlap scale (v0/w ~ 7e-10 m): the error then follows rtol
+  // (measured: 2e-5, 3e-7, 1e-8 at rtol 1e-6, 1e-8, 1e-10).
+  MechanicsSystem system(m, [](double) { return constant(0, 0, 0.5); }, 1e-19);
+  CvodeOptions options;
+  options.rtol = 1e-10;
+  CvodeIntegrator cvode(system, options);
+  // Analytic: onset at gap0/v0; loading quarter period on K_N; unloading on K_D to the plastic
+  // overlap; then free flight apart at v1 = v0 sqrt(K_N/K_D) until the solids separate.
+  const double m_red = 0.5 * m.particles.mass[0];
+  const double wn = std::sqrt(law.normal_stiffness / m_red), wd = std::sqrt(law.unloading_stiffness / m_red);
+  const double t_onset = gap0 / v0, d_max = v0 / wn;
+  const double plastic = d_max * (1 - law.normal_stiffness / law.unloading_stiffness);
+  const double v1 = (d_max - plastic) * wd;
+  const double t_slack = t_onset + 0.5 * M_PI / wn + 0.5 * M_PI / wd;
+  const double t_loss = t_slack + plastic / v1;
+  cvode.advance_to(t_loss * 1.5);
+  const MechanicsEventCounts& e = system.event_counts();
+  CHECK(e.contact_onsets == 1);
+  CHECK(e.unloadings == 1);
+  CHECK(e.contact_losses == 1);
+  const std::vector<double> y = cvode.state();
+  const double v_after = y[6 + 3] - y[3];
+  // rtol 1e-10: the restitution to 1e-7 (the error accumulates over the contact's ~200 steps)
+  CHECK(v_after / v0 == Approx(std::sqrt(law.normal_stiffness / law.unloading_stiffness)).epsilon(1e-7));
+  // Position after the impact: free flight from the loss event.
+  const double gap_end = y[6] - y[0] - 2 * r;
+  CHECK(gap_end == Approx(v1 * (t_loss * 1.5 - t_loss)).epsilon(1e-6));
+  CHECK(cvode.stats().roots_found >= 3);
+}
+
+TEST_CASE("CVODE: two grains held by a meniscus settle where spring and capillary force balance", "[cvode]") {
+  const ContactParameters law = ContactParameters::stiff();
+  const double r = 20e-6, s = 90e3;
+  GranularModel m;
+  m.particles.add({0, 0}, r, law.density);
+  m.particles.add({2 * r - 1e-10, 0}, r, law.density);
+  m.settings.law = law;
+  m.settings.water_mode = WaterMode::uniform;
+  m.settings.suction = s;
+  m.apply_boundary_stress = false;
+  MechanicsSystem system(m, [&](double) { return constant(0, s, 0.5); }, 1e-14);
+  CvodeOptions options;
+  options.rtol = 1e-9;
+  CvodeIntegrator cvode(system, options);
+  cvode.advance_to(2e-4);
+  const Contact& c = m.contacts.front();
+  REQUIRE(c.has_meniscus);
+  REQUIRE(c.contact_mode);
+  capillary::PairGeometry g;
+  g.r1 = g.r2 = r;
+  g.gap = c.gap;
+  const double capillary = capillary::toroidal_from_suction(g, s).force;
+  CHECK(normal_spring_force(law, -c.gap, c.max_overlap) == Approx(capillary).epsilon(1e-6));
+  // Settled in few steps: the point of the implicit integrator on a slow, stiff problem.
+  CHECK(cvode.stats().steps < 2000);
+}
