@@ -124,6 +124,7 @@ int run_command(int argc, char** argv) {
       ("set", po::value<std::vector<std::string>>()->composing(), "override a key: --set key=value (repeatable)")
       ("out", po::value<std::string>(), "output directory (default: out/<scene name>)")
       ("help-keys", "print every scene key, its unit, default and meaning (Markdown)")
+      ("print-layout", "print the implicit integrator's state layout (every entry, unit, tolerance) and stop")
       ("quiet", "no progress line")
       ("help", "this help");
   po::positional_options_description positional;
@@ -226,6 +227,15 @@ int run_command(int argc, char** argv) {
     }
   }
 
+  if (vm.count("print-layout")) {  // nothing is written
+    MechanicsSystem layout_only(model, [&path](double time) { return path.at(time); },
+                                scene.quantity("cvode.atol_position"));
+    std::cout << "# state layout of " << scene_path << " (water mode " << mode_name << "): " << layout_only.size()
+              << " entries, " << layout_only.pattern().nonzeros() << " Jacobian non-zeros, "
+              << layout_only.root_count() << " root functions\n"
+              << layout_only.layout().describe();
+    return 0;
+  }
   make_directory(out_dir);
   const double output_interval = scene.quantity("output.interval");
   const double snapshot_interval = scene.quantity("output.snapshot_interval");

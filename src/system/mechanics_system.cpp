@@ -177,8 +177,11 @@ void MechanicsSystem::build_layout() {
   saved_state_.assign(n, 0.0);
   for (std::size_t g = 0; g < p.size(); ++g) {
     double* s = &saved_state_[kGrainEntries * g];
-    s[0] = p.position[g].x;
-    s[1] = p.position[g].y;
+    // Positions are states as displacements from the neighbour list's reference positions, so
+    // that CVODE's error weights rtol |y| + atol see the displacement (~ overlaps), not the
+    // distance from an arbitrary origin (which would make rtol |x| larger than the overlaps).
+    s[0] = p.position[g].x - reference_[g].x;
+    s[1] = p.position[g].y - reference_[g].y;
     s[2] = p.angle[g];
     s[3] = p.velocity[g].x;
     s[4] = p.velocity[g].y;
@@ -243,7 +246,8 @@ int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
     const double* gi = y + kGrainEntries * k.i;
     const double* gj = y + kGrainEntries * k.j;
     const double* s = y + pair_offset_ + kPairEntries * q;
-    const double v[kPairVariables] = {gi[0], gi[1], gj[0], gj[1], gi[3], gi[4], gj[3], gj[4], gi[5], gj[5], s[0], s[1]};
+    const Vec2 ri = reference_[k.i], rj = reference_[k.j];
+    const double v[kPairVariables] = {gi[0] + ri.x, gi[1] + ri.y, gj[0] + rj.x, gj[1] + rj.y, gi[3], gi[4], gj[3], gj[4], gi[5], gj[5], s[0], s[1]};
     geometry.r1 = p.radius[k.i];
     geometry.r2 = p.radius[k.j];
     auto capillary_force = [&](double gap) {
@@ -266,7 +270,7 @@ int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
   if (no_bridge) return 1;
   if (model_.apply_boundary_stress && c.p != 0.0) {
     std::vector<Vec2> position(n);
-    for (int g = 0; g < n; ++g) position[g] = {y[kGrainEntries * g], y[kGrainEntries * g + 1]};
+    for (int g = 0; g < n; ++g) position[g] = {y[kGrainEntries * g] + reference_[g].x, y[kGrainEntries * g + 1] + reference_[g].y};
     StressControl stress{c.p, c.phi_mob};
     add_boundary_tractions(model_.boundary, position, stress.sigma_horizontal(), stress.sigma_vertical(),
                            model_.thickness, force);
@@ -313,7 +317,8 @@ int MechanicsSystem::jacobian(double t, const double* y, double* values) {
     const double* gi = y + kGrainEntries * k.i;
     const double* gj = y + kGrainEntries * k.j;
     const int pair = pair_offset_ + kPairEntries * static_cast<int>(q);
-    const double raw[kPairVariables] = {gi[0], gi[1], gj[0], gj[1], gi[3], gi[4], gj[3], gj[4], gi[5], gj[5], y[pair], y[pair + 1]};
+    const Vec2 ri = reference_[k.i], rj = reference_[k.j];
+    const double raw[kPairVariables] = {gi[0] + ri.x, gi[1] + ri.y, gj[0] + rj.x, gj[1] + rj.y, gi[3], gi[4], gj[3], gj[4], gi[5], gj[5], y[pair], y[pair + 1]};
     D12 v[kPairVariables];
     for (int a = 0; a < kPairVariables; ++a) v[a] = D12::variable(raw[a], a);
     geometry.r1 = p.radius[k.i];
@@ -383,7 +388,7 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
     const double* gi = y + kGrainEntries * k.i;
     const double* gj = y + kGrainEntries * k.j;
     const double* s = y + pair_offset_ + kPairEntries * q;
-    const Vec2 l{gj[0] - gi[0], gj[1] - gi[1]};
+    const Vec2 l{gj[0] + reference_[k.j].x - gi[0] - reference_[k.i].x, gj[1] + reference_[k.j].y - gi[1] - reference_[k.i].y};
     const double d = norm(l);
     const Vec2 n = (1.0 / d) * l, tangent = perp(n);
     const double gap = d - p.radius[k.i] - p.radius[k.j];
@@ -429,7 +434,7 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
   // Neighbour-list expiry: some grain has moved half the skin since the last build.
   double largest = 0.0;
   for (int k = 0; k < p.count(); ++k) {
-    const double dx = y[kGrainEntries * k] - reference_[k].x, dy = y[kGrainEntries * k + 1] - reference_[k].y;
+    const double dx = y[kGrainEntries * k], dy = y[kGrainEntries * k + 1];  // displacements
     largest = std::max(largest, dx * dx + dy * dy);
   }
   const double half_skin = 0.5 * model_.neighbours.skin();
@@ -452,7 +457,7 @@ void MechanicsSystem::sync_model(double t, const double* y) {
   }
   for (int g = 0; g < p.count(); ++g) {
     const double* s = y + kGrainEntries * g;
-    p.position[g] = {s[0], s[1]};
+    p.position[g] = {s[0] + reference_[g].x, s[1] + reference_[g].y};
     p.angle[g] = s[2];
     p.velocity[g] = {s[3], s[4]};
     p.spin[g] = s[5];

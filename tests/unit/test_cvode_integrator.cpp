@@ -227,6 +227,14 @@ TEST_CASE("CVODE matches the matrix exponential of a stiff spring-dashpot chain"
   INFO(check.report(chain));
   CHECK(check.passes(1e-8));
   CHECK(check.max_finite_difference_relative_error < 1e-6);
+  // The velocities start at zero, so the default scale atol / 1e-6 = 1e-6 m/s is far below their
+  // natural 0.1 m/s; the natural scales can be given instead.
+  JacobianCheckOptions natural;
+  for (int i = 0; i < chain.size(); ++i) natural.finite_difference.typical_scale.push_back(i % 2 == 0 ? 1e-3 : 0.1);
+  const JacobianComparison natural_check = compare_jacobian(chain, 0.0, y0, natural);
+  INFO(natural_check.report(chain));
+  CHECK(natural_check.passes(1e-8));
+  CHECK(natural_check.finite_difference.steps[1] == Approx(6e-7));
 
   const Eigen::MatrixXd a = dense_jacobian(chain, 0.0, y0);
   const Eigen::Map<const Eigen::VectorXd> start(y0.data(), static_cast<Eigen::Index>(y0.size()));
@@ -270,6 +278,7 @@ class BouncingBall : public System {
     int direction = -1;                // of the root
     bool restart_at_exact_zero = false;  // put y = 0 at the bounce rather than keep CVODE's y
     bool flip_velocity = true;         // false: a broken handler that never moves away from zero
+    int stop_at_bounce = 0;            // ask the integrator to stop at this bounce (0: never)
   };
   explicit BouncingBall(const Setup& setup)
       : setup_(setup), height_(setup.height), velocity_(setup.velocity),
@@ -306,11 +315,13 @@ class BouncingBall : public System {
     velocity_ = setup_.flip_velocity ? -restitution * y[1] : y[1];
     EventOutcome outcome;
     outcome.state_changed = true;
+    outcome.stop = static_cast<int>(bounce_times.size()) == setup_.stop_at_bounce;
     return outcome;
   }
+  void observe(double t, const double*) override { observed_times.push_back(t); }
 
   static constexpr double gravity = 9.81, restitution = 0.8;
-  std::vector<double> bounce_times;
+  std::vector<double> bounce_times, observed_times;
   int rising_crossings_ignored = 0;
 
  private:
@@ -372,6 +383,34 @@ TEST_CASE("CVODE finds the bounces of a falling ball and restarts after each", "
   // way out of the floor after each flip is a rising crossing too: reported (by CVODE, or by the
   // driver's restart check when y is exactly 0) and ignored by the handler, without a restart.
   CHECK(ball.rising_crossings_ignored == (setup.direction == 0 ? 5 : 0));
+}
+
+TEST_CASE("An event can stop the integration, and advance_to then carries on", "[cvode][events]") {
+  const double g = BouncingBall::gravity, e = BouncingBall::restitution;
+  const double first = std::sqrt(2.0 / g), impact_speed = g * first;
+  const double second = first + 2.0 * e * impact_speed / g, third = second + 2.0 * e * e * impact_speed / g;
+  BouncingBall::Setup setup;
+  setup.stop_at_bounce = 2;
+  BouncingBall ball(setup);
+  CvodeOptions options;
+  options.rtol = 1e-10;
+  options.max_step = 0.01;
+  options.initial_step = 1e-6;
+  CvodeIntegrator cvode(ball, options);
+
+  REQUIRE(cvode.advance_to(2.0) == AdvanceResult::stopped_by_event);
+  REQUIRE(ball.bounce_times.size() == 2);
+  CHECK(cvode.time() == ball.bounce_times[1]);
+  CHECK(cvode.time() == Approx(second).epsilon(1e-9));
+  CHECK(ball.observed_times == std::vector<double>{cvode.time()});
+  CHECK(cvode.state()[1] > 0.0);  // observed and returned after the bounce
+
+  REQUIRE(cvode.advance_to(2.0) == AdvanceResult::reached_output_time);
+  CHECK(cvode.time() == 2.0);
+  REQUIRE(ball.bounce_times.size() >= 3);
+  CHECK(ball.bounce_times[2] == Approx(third).epsilon(1e-9));
+  // The bound on the step holds across the restarts.
+  CHECK(cvode.stats().steps >= 200);
 }
 
 TEST_CASE("A root exactly zero at the start is an event only if it leaves zero the accepted way",
@@ -522,15 +561,18 @@ class CouplingSwitch : public System {
   int root_count() const override { return 1; }
   void roots(double t, const double*, double* g) override { g[0] = coupled_ ? 1.0 : t - switch_time; }
   void root_directions(int* direction) const override { direction[0] = +1; }
+  explicit CouplingSwitch(bool reports_pattern_change = true) : reports_pattern_change_(reports_pattern_change) {}
   EventOutcome handle_events(double, const double* y, const int*) override {
     state_ = {y[0], y[1]};
     coupled_ = true;
     EventOutcome outcome;
-    outcome.modes_changed = outcome.pattern_changed = true;
+    outcome.modes_changed = true;
+    outcome.pattern_changed = reports_pattern_change_;
     return outcome;
   }
 
  private:
+  bool reports_pattern_change_;
   bool coupled_ = false;
   std::vector<double> state_ = {1.0, 1.0};
   SparsityPattern diagonal_pattern_ = pattern_from_rows({{}, {}});
@@ -718,6 +760,11 @@ TEST_CASE("CVODE driver failures are errors that say what and when", "[cvode]") 
     CHECK_THROWS_AS(cvode.advance_to(0.5), std::invalid_argument);
     cvode.advance_to(1.0);  // the same time only observes
     CHECK(decay.observed.size() == 2);
+  }
+  SECTION("a pattern changed at an event without saying so") {
+    CouplingSwitch sneaky(false);
+    CvodeIntegrator cvode(sneaky);
+    CHECK_THROWS_WITH(cvode.advance_to(1.0), Catch::Contains("without EventOutcome::pattern_changed"));
   }
   SECTION("a pattern without its diagonal") {
     NoDiagonal broken;

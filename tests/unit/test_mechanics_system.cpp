@@ -110,7 +110,8 @@ TEST_CASE("CVODE: an undamped impact restitutes sqrt(K_N/K_D) with events at the
   // rtol 1e-10: the restitution to 1e-7 (the error accumulates over the contact's ~200 steps)
   CHECK(v_after / v0 == Approx(std::sqrt(law.normal_stiffness / law.unloading_stiffness)).epsilon(1e-7));
   // Position after the impact: free flight from the loss event.
-  const double gap_end = y[6] - y[0] - 2 * r;
+  // (state positions are displacements; the model's grains hold the absolute ones after observe)
+  const double gap_end = m.particles.position[1].x - m.particles.position[0].x - 2 * r;
   CHECK(gap_end == Approx(v1 * (t_loss * 1.5 - t_loss)).epsilon(1e-6));
   CHECK(cvode.stats().roots_found >= 3);
 }

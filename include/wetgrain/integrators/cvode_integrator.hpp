@@ -15,11 +15,11 @@
 // Roots exactly zero at a (re)start: CVODE deactivates such a root until it leaves zero and never
 // reports that departure, so a crossing that begins exactly at the start would be lost. The driver
 // therefore evaluates the roots at every (re)start; for each one exactly zero it takes an explicit
-// Euler probe of 0.1 tolerance unit (see check_roots_at_restart) and, when the root leaves zero in
-// a direction the system accepts, reports an event there and then. A system that has just put a
-// root at zero and moves away from it in an accepted direction is told again; it must switch the
-// mode or the direction. More than max_events_at_same_time events without time advancing is an
-// event storm and throws.
+// Euler probe of 0.1 tolerance unit (check_roots_at_restart in the .cpp) and, when the root leaves
+// zero in a direction the system accepts, reports an event there and then. A system that has just
+// put a root at zero and moves away from it in an accepted direction is told again; it must
+// switch the mode or the direction. More than max_events_at_same_time events without time
+// advancing is an event storm and throws.
 #include <memory>
 #include <string>
 #include <vector>

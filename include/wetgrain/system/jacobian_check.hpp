@@ -24,7 +24,9 @@ struct FiniteDifferenceOptions {
   // s_j = max(|y_j|, atol_j / reference_rtol): a state entry near zero still has the size its
   // tolerance implies (atol ~ rtol x typical magnitude), so that y_j = 0 gets a sensible step.
   double reference_rtol = 1e-6;
-  // Overrides s_j when not empty (one value per state entry, in the entry's unit).
+  // Overrides s_j when not empty (one value per state entry, in the entry's unit). Give it when
+  // atol_j / reference_rtol misjudges an entry that sits at zero (velocities at rest): a step far
+  // below the natural scale inflates the rounding bound and so blunts the check on that column.
   std::vector<double> typical_scale;
   // A finite-difference entry outside the pattern is reported when it is distinguishable from its
   // own error (above 4 x the estimate) and larger, scaled by s_j, than this fraction of its row's
