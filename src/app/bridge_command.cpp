@@ -11,6 +11,7 @@
 #include "cli.hpp"
 #include "wetgrain/capillary/toroidal_bridge.hpp"
 #include "wetgrain/capillary/young_laplace.hpp"
+#include "wetgrain/io/csv_writer.hpp"
 
 namespace po = boost::program_options;
 using wetgrain::units::Dimension;
@@ -69,15 +70,6 @@ const char* contact_kind(double gap) {
   return gap > 0.0 ? "quasi-contact" : (gap < 0.0 ? "over-contact" : "strict contact");
 }
 
-// The shortest decimal that reads back as the same double (15 to 17 significant digits).
-std::string json_number(double x) {
-  char buffer[32];
-  for (int precision = 15; precision <= 17; ++precision) {
-    std::snprintf(buffer, sizeof buffer, "%.*g", precision, x);
-    if (std::strtod(buffer, nullptr) == x) break;
-  }
-  return buffer;
-}
 
 void print_json(const PairOptions& p, const capillary::BridgeState& b, double rupture,
                 bool rupture_by_geometry, const capillary::BridgeDerivatives* d) {
@@ -88,7 +80,7 @@ void print_json(const PairOptions& p, const capillary::BridgeState& b, double ru
       {"neck_radius", b.neck_radius}, {"interface_area", b.interface_area},
       {"rupture_distance", rupture}};
   std::string out = "{\"model\": \"" + p.model + "\"";
-  for (const auto& [key, value] : fields) out += std::string(", \"") + key + "\": " + json_number(value);
+  for (const auto& [key, value] : fields) out += std::string(", \"") + key + "\": " + io::format_round_trip(value);
   out += std::string(", \"rupture_criterion\": \"") +
          (rupture_by_geometry ? "neck closes" : "Lian et al. 1993") + "\"";
   if (d) {
@@ -101,7 +93,7 @@ void print_json(const PairOptions& p, const capillary::BridgeState& b, double ru
     out += ", \"derivatives\": {";
     bool first = true;
     for (const auto& [key, value] : partials) {
-      out += std::string(first ? "" : ", ") + "\"" + key + "\": " + json_number(value);
+      out += std::string(first ? "" : ", ") + "\"" + key + "\": " + io::format_round_trip(value);
       first = false;
     }
     out += "}";

@@ -15,14 +15,12 @@ double quantity_option(const po::variables_map& vm, const std::string& name,
 }
 
 void parse_options(int argc, char** argv, const po::options_description& options,
-                   po::variables_map& vm) {
+                   po::variables_map& vm, const po::positional_options_description* positional) {
   try {
-    // Negative numbers ("--gap -0.2um") must read as values, not options.
-    po::store(po::command_line_parser(argc, argv)
-                  .options(options)
-                  .style(po::command_line_style::unix_style ^ po::command_line_style::allow_short)
-                  .run(),
-              vm);
+    po::command_line_parser parser(argc, argv);
+    parser.options(options).style(po::command_line_style::unix_style ^ po::command_line_style::allow_short);
+    if (positional) parser.positional(*positional);
+    po::store(parser.run(), vm);
     po::notify(vm);
   } catch (const po::error& e) {
     throw CliError(e.what());

@@ -20,9 +20,11 @@ class CliError : public std::runtime_error {
 double quantity_option(const boost::program_options::variables_map& vm, const std::string& name,
                        units::Dimension dimension);
 
-// Parses argv into vm; unknown options and malformed ones become CliError.
+// Parses argv into vm; unknown options and malformed ones become CliError. Negative numbers
+// ("--gap -0.2um") read as values: there are no short options.
 void parse_options(int argc, char** argv, const boost::program_options::options_description& options,
-                   boost::program_options::variables_map& vm);
+                   boost::program_options::variables_map& vm,
+                   const boost::program_options::positional_options_description* positional = nullptr);
 
 int bridge_command(int argc, char** argv);
 int bridge_table_command(int argc, char** argv);

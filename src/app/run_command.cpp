@@ -130,17 +130,7 @@ int run_command(int argc, char** argv) {
   po::positional_options_description positional;
   positional.add("scene", 1);
   po::variables_map vm;
-  try {
-    po::store(po::command_line_parser(argc, argv)
-                  .options(options)
-                  .positional(positional)
-                  .style(po::command_line_style::unix_style ^ po::command_line_style::allow_short)
-                  .run(),
-              vm);
-    po::notify(vm);
-  } catch (const po::error& e) {
-    throw CliError(e.what());
-  }
+  parse_options(argc, argv, options, vm, &positional);
   if (vm.count("help")) {
     std::cout << options << "\n";
     return 0;

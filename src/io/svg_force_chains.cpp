@@ -1,4 +1,5 @@
 #include "wetgrain/io/svg_force_chains.hpp"
+#include "wetgrain/io/xml_escape.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -31,19 +32,6 @@ std::string width(double value) {
   return text;
 }
 
-std::string xml_text(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 double force_magnitude(const SnapshotContact& c) {
   return std::hypot(c.total_normal, c.tangential);
@@ -199,7 +187,7 @@ std::string force_chains_svg(const Snapshot& snapshot, const ForceChainOptions& 
     out += "<text class=\"caption\" x=\"" + pixels(options.margin_px) + "\" y=\"" +
            pixels(options.image_height_px - options.margin_px) +
            "\" font-family=\"sans-serif\" font-size=\"13\" fill=\"black\">" +
-           xml_text(caption(snapshot, options, max_force)) + "</text>\n";
+           xml_escape(caption(snapshot, options, max_force)) + "</text>\n";
   }
   out += "</svg>\n";
   return out;

@@ -1,4 +1,5 @@
 #include "wetgrain/io/vtk_writer.hpp"
+#include "wetgrain/io/xml_escape.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -12,19 +13,6 @@ namespace wetgrain::io {
 
 namespace {
 
-std::string xml_attribute(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 void open_array(std::string& out, const char* type, const char* name, int components) {
   out += "        <DataArray type=\"";
@@ -234,9 +222,9 @@ std::string VtkSeriesWriter::collection() const {
   for (const Entry& e : entries_) {
     const std::string time = format_round_trip(e.time);
     out += "    <DataSet timestep=\"" + time + "\" part=\"0\" name=\"grains\" file=\"" +
-           xml_attribute(e.grains_file) + "\"/>\n";
+           xml_escape(e.grains_file) + "\"/>\n";
     out += "    <DataSet timestep=\"" + time + "\" part=\"1\" name=\"contacts\" file=\"" +
-           xml_attribute(e.contacts_file) + "\"/>\n";
+           xml_escape(e.contacts_file) + "\"/>\n";
   }
   out += "  </Collection>\n";
   out += "</VTKFile>\n";

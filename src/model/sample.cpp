@@ -10,19 +10,12 @@
 #include <stdexcept>
 
 #include "wetgrain/integrators/explicit_scheme.hpp"
+#include "wetgrain/io/csv_writer.hpp"
 
 namespace wetgrain {
 
 namespace {
 
-std::string exact(double x) {
-  char buffer[32];
-  for (int precision = 15; precision <= 17; ++precision) {
-    std::snprintf(buffer, sizeof buffer, "%.*g", precision, x);
-    if (std::strtod(buffer, nullptr) == x) break;
-  }
-  return buffer;
-}
 
 [[noreturn]] void malformed(const std::string& name, int line, const std::string& expected) {
   throw std::runtime_error(name + ":" + std::to_string(line) + ": expected " + expected);
@@ -38,9 +31,9 @@ std::string format_sample(const SampleFile& s) {
   out << "grains " << p.size() << "\n";
   out << "# id x y radius angle vx vy spin   [m, m, m, rad, m/s, m/s, rad/s]\n";
   for (std::size_t k = 0; k < p.size(); ++k) {
-    out << k << ' ' << exact(p.position[k].x) << ' ' << exact(p.position[k].y) << ' ' << exact(p.radius[k])
-        << ' ' << exact(p.angle[k]) << ' ' << exact(p.velocity[k].x) << ' ' << exact(p.velocity[k].y) << ' '
-        << exact(p.spin[k]) << "\n";
+    out << k << ' ' << io::format_round_trip(p.position[k].x) << ' ' << io::format_round_trip(p.position[k].y) << ' ' << io::format_round_trip(p.radius[k])
+        << ' ' << io::format_round_trip(p.angle[k]) << ' ' << io::format_round_trip(p.velocity[k].x) << ' ' << io::format_round_trip(p.velocity[k].y) << ' '
+        << io::format_round_trip(p.spin[k]) << "\n";
   }
   std::vector<const Contact*> kept;
   for (const Contact& c : s.contacts) {
@@ -49,7 +42,7 @@ std::string format_sample(const SampleFile& s) {
   out << "contacts " << kept.size() << "\n";
   out << "# i j tangential_displacement max_overlap has_meniscus   [m, m, 0/1]\n";
   for (const Contact* c : kept) {
-    out << c->i << ' ' << c->j << ' ' << exact(c->tangential_displacement) << ' ' << exact(c->max_overlap)
+    out << c->i << ' ' << c->j << ' ' << io::format_round_trip(c->tangential_displacement) << ' ' << io::format_round_trip(c->max_overlap)
         << ' ' << (c->has_meniscus ? 1 : 0) << "\n";
   }
   return out.str();
