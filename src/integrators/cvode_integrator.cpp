@@ -55,13 +55,28 @@ struct KluCounters {
   SUNLinearSolver klu = nullptr;
   long analyses = 0;
   long factorisations = 0;
+  bool initialised = false;
+  // Set before a CVodeReInit whose pattern is unchanged: the initialisation CVODE then asks for
+  // is not passed on, so KLU refactors with its symbolic analysis and pivot order instead of
+  // analysing and factoring afresh (SUNDIALS 6.4.1 re-analyses at every re-initialisation). KLU's
+  // setup still factors afresh when the refactorisation's condition estimate is poor.
+  bool keep_analysis = false;
 };
 
 KluCounters* counters_of(SUNLinearSolver solver) { return static_cast<KluCounters*>(solver->content); }
 
 SUNLinearSolver_Type counting_type(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
 SUNLinearSolver_ID counting_id(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
-int counting_initialize(SUNLinearSolver solver) { return SUNLinSolInitialize(counters_of(solver)->klu); }
+int counting_initialize(SUNLinearSolver solver) {
+  KluCounters* counters = counters_of(solver);
+  if (counters->initialised && counters->keep_analysis) {
+    counters->keep_analysis = false;
+    return SUNLS_SUCCESS;
+  }
+  counters->keep_analysis = false;
+  counters->initialised = true;
+  return SUNLinSolInitialize(counters->klu);
+}
 int counting_setup(SUNLinearSolver solver, SUNMatrix matrix) {
   KluCounters* counters = counters_of(solver);
   // sunlinsol_klu.h publishes the content struct: its flag says whether this setup analyses.
@@ -251,6 +266,11 @@ void CvodeIntegrator::Impl::build() {
   if (klu == nullptr) throw std::runtime_error("CvodeIntegrator: SUNLinSol_KLU failed");
   // NUMERICS.md: AMD (0) factors ~6x faster than the default COLAMD on DEM-like patterns.
   check_solver(SUNLinSol_KLUSetOrdering(klu, 0), "SUNLinSol_KLUSetOrdering");
+  // Partial-pivoting threshold. In I - gamma J of a stiff mechanical system the off-diagonal
+  // gamma K/m dwarfs the unit diagonal of the position rows, so KLU's default (1e-3) pivots off
+  // the diagonal and destroys the AMD ordering: measured on the 592-grain sample (5760 unknowns)
+  // 1.9e6 entries in L+U instead of 3.4e5 and 330 ms per factorisation instead of 30.
+  SUNLinSol_KLUGetCommon(klu)->tol = options.klu_pivot_tolerance;
   klu_counters.klu = klu;
 
   counting_solver = SUNLinSolNewEmpty(context);
@@ -415,7 +435,10 @@ void CvodeIntegrator::Impl::handle_event(const int* found) {
     }
     const bool roots_changed = system.root_count() != registered_roots;
     if (outcome.pattern_changed) reanalyse_pattern();
-    if (outcome.pattern_changed || outcome.state_changed || outcome.modes_changed || roots_changed) reinitialise();
+    if (outcome.pattern_changed || outcome.state_changed || outcome.modes_changed || roots_changed) {
+      klu_counters.keep_analysis = !outcome.pattern_changed && !outcome.layout_changed;
+      reinitialise();
+    }
   }
   if (outcome.stop) stop_requested = true;
 }

@@ -376,8 +376,10 @@ TEST_CASE("CVODE finds the bounces of a falling ball and restarts after each", "
   CHECK(steps_before_last_restart > 0);
   CHECK(s.steps > steps_before_last_restart);
   CHECK(s.steps >= steps_before_last_restart + session.steps);
-  // Every restart re-initialises the linear solver, so KLU analyses again: once per session.
-  CHECK(s.klu_analyses == 6);
+  // A restart with an unchanged pattern keeps KLU's analysis (the driver does not pass CVODE's
+  // re-initialisation on): one analysis for the six sessions, a factorisation per setup.
+  CHECK(s.klu_analyses == 1);
+  CHECK(s.reinitialisations == 5);
   CHECK(s.klu_factorisations == s.linear_setups);
   // CVODE's y at a root lies on or just past the crossing (y <= 0), so with both directions the
   // way out of the floor after each flip is a rising crossing too: reported (by CVODE, or by the

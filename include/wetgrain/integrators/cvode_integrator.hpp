@@ -35,6 +35,9 @@ struct CvodeOptions {
   long max_steps_per_call = 100000;   // CVodeSetMaxNumSteps, per CVode call (default there is 500)
   int max_order = 5;                  // BDF order limit (1..5)
   int max_events_at_same_time = 1000; // beyond this the driver throws (event storm)
+  // KLU's partial-pivoting threshold (klu_common.tol): a diagonal pivot is kept unless it is
+  // below this fraction of its column's largest entry. KLU's default is 1e-3; see the .cpp.
+  double klu_pivot_tolerance = 1e-6;
 };
 
 struct CvodeStats {
