@@ -345,7 +345,6 @@ int run_command(int argc, char** argv) {
   };
   write_row(model.measure(threshold));
   write_snapshot("start: " + path.describe(0));
-  const double end_time = path.end_time();
   long equilibrium_checks = 0;
   while (segment < path.segment_count()) {
     const bool hold = path.is_hold(segment);
@@ -388,7 +387,6 @@ int run_command(int argc, char** argv) {
     restart_at_breakpoint();
     ++segment;
   }
-  (void)end_time;
   if (!quiet) std::fprintf(stderr, "\n");
   timeseries.finish();
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
