@@ -268,6 +268,7 @@ int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
     ydot[pair_offset_ + kPairEntries * q + 1] = out.max_overlap_rate;
   }
   if (no_bridge) return 1;
+  for (std::size_t g = 0; g < model_.external_force.size() && g < force.size(); ++g) force[g] += model_.external_force[g];
   if (model_.apply_boundary_stress && c.p != 0.0) {
     std::vector<Vec2> position(n);
     for (int g = 0; g < n; ++g) position[g] = {y[kGrainEntries * g] + reference_[g].x, y[kGrainEntries * g + 1] + reference_[g].y};
@@ -536,6 +537,7 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
         xi = 0.0;
         dmax = std::max(0.0, -k.gap);
         ++counts_.contact_onsets;
+        counts_.last_onset = t;
         if (capillarity && !k.has_meniscus) {
           k.has_meniscus = true;
           ++counts_.menisci_formed;
@@ -548,6 +550,7 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
         xi = 0.0;
         dmax = 0.0;
         ++counts_.contact_losses;
+        counts_.last_loss = t;
         bonds_changed = true;
       }
     }
@@ -555,10 +558,12 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
       if (!k.unloading) {
         k.unloading = true;
         ++counts_.unloadings;
+        counts_.last_unloading = t;
       } else {
         k.unloading = false;
         dmax = std::max(dmax, -k.gap);
         ++counts_.reloadings;
+        counts_.last_reloading = t;
       }
     }
     if (k.contact_mode && f[2] != 0) {
@@ -567,15 +572,18 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
         const double spring = normal_spring_force(law, -k.gap, k.unloading ? dmax : -k.gap);
         xi = k.slip_sign * c.friction * spring / law.tangential_stiffness;
         ++counts_.slips;
+        counts_.last_slip = t;
       } else {
         k.slip_sign = 0;
         ++counts_.sticks;
+        counts_.last_stick = t;
       }
     }
     if (k.has_meniscus && f[3] != 0) {
       k.has_meniscus = false;
       k.psi_hint = 0.0;
       ++counts_.menisci_ruptured;
+        counts_.last_rupture = t;
       bonds_changed = true;
     }
   }

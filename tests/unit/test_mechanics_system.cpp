@@ -105,6 +105,12 @@ TEST_CASE("CVODE: an undamped impact restitutes sqrt(K_N/K_D) with events at the
   CHECK(e.contact_onsets == 1);
   CHECK(e.unloadings == 1);
   CHECK(e.contact_losses == 1);
+  // Event times against the analytic ones: onset after free flight (exact), unloading at the
+  // largest overlap a quarter period later, loss after the unloading branch and the flight apart.
+  // Root finding is to rounding; the state's error (rtol 1e-10) bounds the times to ~1e-9.
+  CHECK(e.last_onset == Approx(t_onset).epsilon(1e-9));
+  CHECK(e.last_unloading == Approx(t_onset + 0.5 * M_PI / wn).epsilon(1e-9));
+  CHECK(e.last_loss == Approx(t_loss).epsilon(1e-9));
   const std::vector<double> y = cvode.state();
   const double v_after = y[6 + 3] - y[3];
   // rtol 1e-10: the restitution to 1e-7 (the error accumulates over the contact's ~200 steps)
@@ -141,4 +147,38 @@ TEST_CASE("CVODE: two grains held by a meniscus settle where spring and capillar
   CHECK(normal_spring_force(law, -c.gap, c.max_overlap) == Approx(capillary).epsilon(1e-6));
   // Settled in few steps: the point of the implicit integrator on a slow, stiff problem.
   CHECK(cvode.stats().steps < 2000);
+}
+
+TEST_CASE("CVODE: sliding starts when the falling friction meets the tangential load", "[cvode]") {
+  // A grain pressed on a fixed one by N0 and pushed sideways by F_t < mu0 N0 sits still, its
+  // springs carrying both loads. The path lowers mu linearly, mu(t) = mu0 - rate t: the stick ->
+  // slip event is at t* = (mu0 - F_t / N0) / rate, exactly (nothing moves before it).
+  const ContactParameters law = ContactParameters::stiff();
+  const double r = 20e-6, n0 = 2e-4, ft = 0.3 * n0, mu0 = 0.5, rate = 1e4;
+  GranularModel m;
+  m.particles.add({0, 0}, r, law.density);
+  m.particles.add({0, 2 * r - n0 / law.normal_stiffness}, r, law.density);
+  m.particles.mass[0] *= 1e12;
+  m.particles.inertia[0] *= 1e12;
+  m.particles.inertia[1] *= 1e12;  // no rolling
+  m.settings.law = law;
+  m.settings.water_mode = WaterMode::dry;
+  m.apply_boundary_stress = false;
+  m.external_force = {{0, 0}, {ft, -n0}};
+  m.update_neighbours(true);
+  Contact& c = m.contacts.front();
+  c.max_overlap = n0 / law.normal_stiffness;
+  // Grain 1 is pushed along +x. The pair's tangent (n = +y from 0 to 1) is t = -x, and grain 1
+  // feels -T t = (T, 0): the spring balances the push with T = K_S xi = -F_t.
+  c.tangential_displacement = -ft / law.tangential_stiffness;
+  MechanicsSystem system(m, [&](double t) { return constant(0, 0, mu0 - rate * t); }, 1e-15);
+  CvodeOptions options;
+  options.rtol = 1e-10;
+  CvodeIntegrator cvode(system, options);
+  const double t_slip = (mu0 - ft / n0) / rate;
+  cvode.advance_to(1.5 * t_slip);
+  REQUIRE(system.event_counts().slips >= 1);
+  CHECK(system.event_counts().last_slip == Approx(t_slip).epsilon(1e-9));
+  // before the slip the grain had not moved; after it, it slides along x
+  CHECK(m.particles.velocity[1].x > 0.0);
 }
