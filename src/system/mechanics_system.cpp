@@ -382,6 +382,7 @@ void MechanicsSystem::root_directions(int* direction) const {
 
 void MechanicsSystem::roots(double t, const double* y, double* g) {
   const Particles& p = model_.particles;
+  const double velocity_tolerance = position_tolerance_ * 1e6;  // as in the layout
   const ContactParameters& law = model_.settings.law;
   const Controls c = controls_(t);
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
@@ -403,6 +404,15 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
     r[1] = 1.0;
     r[2] = 1.0;
     r[3] = 1.0;
+    if (!k.contact_mode) {
+      // Closest approach of a near pair (within two skins): falls through zero when the pair
+      // turns from approaching to receding faster than the velocity tolerance. CVODE then looks
+      // for every root inside [t_n, t_closest], so a contact that begins and ends inside one step
+      // is found by its gap root instead of being stepped over. The event changes nothing.
+      const double skin = model_.neighbours.skin();
+      const double weight = std::min(1.0, std::max(0.0, (2.0 * skin - gap) / skin));
+      r[1] = velocity_tolerance - weight * vn;
+    }
     if (k.contact_mode) {
       // Loading ends when the overlap stops growing; reloading starts past delta_max.
       r[1] = k.unloading ? s[1] - (-gap) : -vn;
@@ -515,7 +525,20 @@ void MechanicsSystem::set_state(double t, const std::vector<double>& y) {
 
 EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int* found) {
   EventOutcome out;
+  // Only closest approaches fired: nothing changes, CVODE carries on without a restart.
+  {
+    bool other = found[kPairRoots * model_.contacts.size()] != 0;
+    for (std::size_t q = 0; q < model_.contacts.size() && !other; ++q) {
+      const int* f = found + kPairRoots * q;
+      other = f[0] != 0 || f[2] != 0 || f[3] != 0 || (f[1] != 0 && model_.contacts[q].contact_mode);
+    }
+    if (!other) {
+      ++counts_.closest_approaches;
+      return out;
+    }
+  }
   out.modes_changed = true;
+  long closest_approaches = 0;
   sync_model(t, y);
   std::vector<double> state(y, y + layout_.size());
   const ContactParameters& law = model_.settings.law;
@@ -554,6 +577,7 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
         bonds_changed = true;
       }
     }
+    if (!k.contact_mode && f[1] != 0) ++closest_approaches;  // nothing to switch
     if (k.contact_mode && f[1] != 0) {
       if (!k.unloading) {
         k.unloading = true;
@@ -587,6 +611,7 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
       bonds_changed = true;
     }
   }
+  counts_.closest_approaches += closest_approaches > 0 ? 1 : 0;
   out.state_changed = true;
   saved_state_ = state;
   if (found[kPairRoots * model_.contacts.size()] != 0) {

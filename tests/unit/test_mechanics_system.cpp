@@ -182,3 +182,35 @@ TEST_CASE("CVODE: sliding starts when the falling friction meets the tangential 
   // before the slip the grain had not moved; after it, it slides along x
   CHECK(m.particles.velocity[1].x > 0.0);
 }
+
+TEST_CASE("CVODE: a brief glancing contact inside one would-be step is not missed", "[cvode]") {
+  // Grain 1 flies past a (heavy) grain 0 at 1 m/s, its closest centre distance 1e-10 m below
+  // contact (or above it, for the near miss): the contact lasts ~1e-7 s, while free flight lets
+  // CVODE take steps of microseconds. A wide skin keeps neighbour-list rebuilds from splitting
+  // the steps; the closest-approach root must do it, so that the gap root finds the contact.
+  // (No global damping: it would stop the grain within half a micrometre.)
+  ContactParameters law = ContactParameters::stiff();
+  law.global_damping = law.global_rotational_damping = 0.0;
+  const double r = 20e-6;
+  for (double overlap : {1e-10, -1e-10}) {
+    GranularModel m;
+    m.particles.add({0, 0}, r, law.density);
+    m.particles.add({-3e-6, 2 * r - overlap}, r, law.density);
+    m.particles.mass[0] *= 1e12;
+    m.particles.inertia[0] *= 1e12;
+    m.particles.velocity[1] = {1.0, 0.0};
+    m.settings.law = law;
+    m.settings.water_mode = WaterMode::dry;
+    m.apply_boundary_stress = false;
+    m.skin = 20e-6;
+    MechanicsSystem system(m, [](double) { return constant(0, 0, 0.5); }, 1e-14);
+    CvodeIntegrator cvode(system, CvodeOptions{});
+    cvode.advance_to(6e-6);
+    INFO("overlap " << overlap);
+    CHECK(system.event_counts().neighbour_rebuilds == 0);
+    CHECK(system.event_counts().closest_approaches >= (overlap > 0 ? 0 : 1));
+    CHECK(system.event_counts().contact_onsets == (overlap > 0 ? 1 : 0));
+    CHECK(system.event_counts().contact_losses == (overlap > 0 ? 1 : 0));
+    if (overlap > 0) CHECK(m.particles.velocity[1].y > 0.0);  // pushed away by the contact
+  }
+}

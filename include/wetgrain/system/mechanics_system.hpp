@@ -22,6 +22,7 @@ namespace wetgrain {
 struct MechanicsEventCounts {
   long contact_onsets = 0, contact_losses = 0, unloadings = 0, reloadings = 0;
   long slips = 0, sticks = 0, menisci_formed = 0, menisci_ruptured = 0, neighbour_rebuilds = 0;
+  long closest_approaches = 0;  // events that only split a step (no restart)
   // Time of the latest event of each kind [s] (-1: none yet), for tests and diagnostics.
   double last_onset = -1, last_loss = -1, last_unloading = -1, last_reloading = -1, last_slip = -1,
          last_stick = -1, last_rupture = -1;
