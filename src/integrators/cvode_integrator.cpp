@@ -289,6 +289,9 @@ void CvodeIntegrator::Impl::build() {
 
   check(CVodeSetMaxNumSteps(cvode, options.max_steps_per_call), "CVodeSetMaxNumSteps");
   check(CVodeSetMaxOrd(cvode, options.max_order), "CVodeSetMaxOrd");
+  // How far gamma = h beta may drift before CVODE sets the Newton matrix up again: every setup is
+  // a KLU factorisation, the dominant cost on large samples.
+  check(CVodeSetDeltaGammaMaxLSetup(cvode, options.delta_gamma_max_setup), "CVodeSetDeltaGammaMaxLSetup");
   if (options.max_step > 0.0) check(CVodeSetMaxStep(cvode, options.max_step), "CVodeSetMaxStep");
   if (options.initial_step > 0.0) check(CVodeSetInitStep(cvode, options.initial_step), "CVodeSetInitStep");
   register_roots();

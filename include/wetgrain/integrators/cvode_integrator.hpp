@@ -38,6 +38,9 @@ struct CvodeOptions {
   // KLU's partial-pivoting threshold (klu_common.tol): a diagonal pivot is kept unless it is
   // below this fraction of its column's largest entry. KLU's default is 1e-3; see the .cpp.
   double klu_pivot_tolerance = 1e-6;
+  // CVodeSetDeltaGammaMaxLSetup: relative change of gamma that triggers a new Newton matrix
+  // (CVODE's default 0.3).
+  double delta_gamma_max_setup = 0.3;
 };
 
 struct CvodeStats {
