@@ -10,6 +10,8 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "wetgrain/capillary/toroidal_bridge.hpp"
+#include "wetgrain/geometry/pore_network.hpp"
 #include "wetgrain/integrators/cvode_integrator.hpp"
 #include "wetgrain/integrators/explicit_scheme.hpp"
 #include "wetgrain/io/atomic_file.hpp"
@@ -88,6 +90,31 @@ Snapshot make_snapshot(const GranularModel& m, double t, const std::string& labe
   }
   s.boundary = m.boundary.walk;
   return s;
+}
+
+// The pore-size table of the current state: one row per closed pore (write_pore_sizes_csv).
+std::string pore_table(const GranularModel& m, const std::string& label) {
+  std::vector<std::pair<int, int>> bonds;
+  std::vector<double> meniscus_area;
+  for (const Contact& c : m.contacts) {
+    if (!c.touching() && !c.has_meniscus) continue;
+    bonds.emplace_back(c.i, c.j);
+    double area = 0.0;
+    if (c.has_meniscus && c.suction > 0.0) {
+      capillary::PairGeometry g{m.particles.radius[c.i], m.particles.radius[c.j], c.gap,
+                                m.settings.contact_angle, m.settings.surface_tension};
+      try {
+        const capillary::BridgeState b = capillary::toroidal_from_suction(g, c.suction);
+        area = meniscus_cross_section_area(g.r1, g.r2, g.gap, b.psi1, b.psi2, b.meridian_radius);
+      } catch (const capillary::NoBridge&) {
+      }
+    }
+    meniscus_area.push_back(area);
+  }
+  const PoreNetwork network = build_pore_network(m.particles.position, m.particles.radius, bonds, meniscus_area);
+  std::ostringstream out;
+  write_pore_sizes_csv(out, network, {label, std::to_string(network.closed_pore_count()) + " closed pores"});
+  return out.str();
 }
 
 std::string json_escape(const std::string& s) {
@@ -341,6 +368,9 @@ int run_command(int argc, char** argv) {
     io::ForceChainOptions strong = all;
     strong.threshold_fraction = threshold;
     io::write_force_chains_svg(out_dir + name + ".svg", snap, strong);
+    // Pores (Figures 12 and 21): faces of the bond graph, free areas net of grains and menisci.
+    std::snprintf(name, sizeof name, "/pores_%03d.csv", snapshot_index);
+    io::write_file_atomically(out_dir + name, pore_table(model, label));
     ++snapshot_index;
   };
   write_row(model.measure(threshold));
