@@ -223,6 +223,7 @@ int run_command(int argc, char** argv) {
   model.update_boundary();
   model.evaluate_explicit_forces(0.0);
   model.update_boundary();
+  model.events = ContactEvents{};  // the sample's own contacts are not events of this run
 
   const double critical = critical_time_step(model.particles, model.contacts, law);
   const double dt = scene.quantity_or("explicit.time_step", law.paper_time_step);
