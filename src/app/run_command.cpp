@@ -375,7 +375,7 @@ int run_command(int argc, char** argv) {
     ++snapshot_index;
   };
   write_row(model.measure(threshold));
-  write_snapshot("start: " + path.describe(0));
+  write_snapshot("start (point A)");
   long equilibrium_checks = 0;
   while (segment < path.segment_count()) {
     const bool hold = path.is_hold(segment);
@@ -414,7 +414,12 @@ int run_command(int argc, char** argv) {
     }
     controls = path.at(t, segment);
     write_row(model.measure(threshold));
-    write_snapshot("end of segment " + std::to_string(segment + 1) + ": " + path.describe(segment));
+    {
+      char label[160];
+      std::snprintf(label, sizeof label, "end of segment %d (p = %.4g kPa, phi_mob = %.3g deg, s = %.4g kPa)",
+                    segment + 1, controls.p / 1e3, controls.phi_mob * 180.0 / constants::pi, controls.suction / 1e3);
+      write_snapshot(label);
+    }
     restart_at_breakpoint();
     ++segment;
   }
