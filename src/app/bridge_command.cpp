@@ -135,11 +135,7 @@ int bridge_command(int argc, char** argv) {
       ("json", "print one JSON object of SI values")
       ("help", "this help");
   po::variables_map vm;
-  parse_options(argc, argv, options, vm);
-  if (vm.count("help")) {
-    std::cout << options << "\n";
-    return 0;
-  }
+  if (!parse_options(argc, argv, options, vm)) return 0;
   const PairOptions p = read_pair_options(vm);
   const bool by_suction = vm.count("suction") > 0, by_volume = vm.count("volume") > 0;
   if (by_suction == by_volume) {
@@ -191,11 +187,7 @@ int bridge_table_command(int argc, char** argv) {
       ("points", po::value<int>()->default_value(40), "number of rows")
       ("help", "this help");
   po::variables_map vm;
-  parse_options(argc, argv, options, vm);
-  if (vm.count("help")) {
-    std::cout << options << "\n";
-    return 0;
-  }
+  if (!parse_options(argc, argv, options, vm)) return 0;
   const PairOptions p = read_pair_options(vm);
   const std::string sweep = vm["sweep"].as<std::string>();
   if (sweep != "filling-angle" && sweep != "suction") {

@@ -1,5 +1,7 @@
 #include "cli.hpp"
 
+#include <iostream>
+
 namespace po = boost::program_options;
 
 namespace wetgrain::app {
@@ -14,7 +16,7 @@ double quantity_option(const po::variables_map& vm, const std::string& name,
   }
 }
 
-void parse_options(int argc, char** argv, const po::options_description& options,
+bool parse_options(int argc, char** argv, const po::options_description& options,
                    po::variables_map& vm, const po::positional_options_description* positional) {
   try {
     po::command_line_parser parser(argc, argv);
@@ -25,6 +27,11 @@ void parse_options(int argc, char** argv, const po::options_description& options
   } catch (const po::error& e) {
     throw CliError(e.what());
   }
+  if (vm.count("help")) {
+    std::cout << options << "\n";
+    return false;
+  }
+  return true;
 }
 
 }  // namespace wetgrain::app

@@ -21,8 +21,9 @@ double quantity_option(const boost::program_options::variables_map& vm, const st
                        units::Dimension dimension);
 
 // Parses argv into vm; unknown options and malformed ones become CliError. Negative numbers
-// ("--gap -0.2um") read as values: there are no short options.
-void parse_options(int argc, char** argv, const boost::program_options::options_description& options,
+// ("--gap -0.2um") read as values: there are no short options. With --help (which `options`
+// must declare) it prints the options and returns false: the command then returns 0.
+bool parse_options(int argc, char** argv, const boost::program_options::options_description& options,
                    boost::program_options::variables_map& vm,
                    const boost::program_options::positional_options_description* positional = nullptr);
 

@@ -157,11 +157,7 @@ int run_command(int argc, char** argv) {
   po::positional_options_description positional;
   positional.add("scene", 1);
   po::variables_map vm;
-  parse_options(argc, argv, options, vm, &positional);
-  if (vm.count("help")) {
-    std::cout << options << "\n";
-    return 0;
-  }
+  if (!parse_options(argc, argv, options, vm, &positional)) return 0;
   if (vm.count("help-keys")) {
     std::cout << scene_keys_help();
     return 0;

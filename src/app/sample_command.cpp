@@ -24,11 +24,7 @@ int generate_sample_command(int argc, char** argv) {
       ("out", po::value<std::string>(), "sample file to write (required)")
       ("help", "this help");
   po::variables_map vm;
-  parse_options(argc, argv, options, vm);
-  if (vm.count("help")) {
-    std::cout << options << "\n";
-    return 0;
-  }
+  if (!parse_options(argc, argv, options, vm)) return 0;
   if (!vm.count("out")) throw CliError("--out is required (the sample file to write)");
   GeneratorSettings g;
   g.grains = vm["grains"].as<int>();
