@@ -608,6 +608,7 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
       k.psi_hint = 0.0;
       ++counts_.menisci_ruptured;
         counts_.last_rupture = t;
+        counts_.last_rupture_gap = k.gap;
       bonds_changed = true;
     }
   }

@@ -214,3 +214,42 @@ TEST_CASE("CVODE: a brief glancing contact inside one would-be step is not misse
     if (overlap > 0) CHECK(m.particles.velocity[1].y > 0.0);  // pushed away by the contact
   }
 }
+
+TEST_CASE("CVODE: a meniscus held at 90 kPa ruptures where the gap can no longer hold it", "[cvode]") {
+  // Two grains in contact with a meniscus fly apart at 3 m/s (no global damping): contact loss at
+  // gap 0, then rupture where the largest suction the gap can hold falls to the imposed one
+  // (MODEL.md: the bridge ceases where the toroidal geometry has no solution, here well before
+  // Lian's distance). The rupture root fires 0.1 % early in suction, and its table interpolates
+  // to ~1e-4: the gap at rupture within 0.5 % of the exact one.
+  ContactParameters law = ContactParameters::stiff();
+  law.global_damping = law.global_rotational_damping = 0.0;
+  law.normal_damping = law.tangential_damping = 0.0;
+  const double r = 20e-6, s = 90e3;
+  GranularModel m;
+  m.particles.add({0, 0}, r, law.density);
+  m.particles.add({2 * r - 1e-10, 0}, r, law.density);
+  m.particles.velocity[0] = {-1.5, 0};
+  m.particles.velocity[1] = {1.5, 0};
+  m.settings.law = law;
+  m.settings.water_mode = WaterMode::uniform;
+  m.settings.suction = s;
+  m.apply_boundary_stress = false;
+  MechanicsSystem system(m, [&](double) { return constant(0, s, 0.5); }, 1e-14);
+  REQUIRE(m.contacts.front().has_meniscus);
+  CvodeIntegrator cvode(system, CvodeOptions{});
+  cvode.advance_to(1e-6);
+  const MechanicsEventCounts& e = system.event_counts();
+  CHECK(e.contact_losses == 1);
+  REQUIRE(e.menisci_ruptured == 1);
+  // The exact gap: toroidal_max_suction(gap) = s, by bisection.
+  capillary::PairGeometry g;
+  g.r1 = g.r2 = r;
+  double lo = 1e-9, hi = 5e-6;
+  for (int k = 0; k < 100; ++k) {
+    g.gap = 0.5 * (lo + hi);
+    if (capillary::toroidal_max_suction(g) > s) lo = g.gap; else hi = g.gap;
+  }
+  CHECK(e.last_rupture_gap == Approx(lo).epsilon(5e-3));
+  CHECK(e.last_rupture_gap < lo);  // early, never past the end of the bridge
+  CHECK_FALSE(m.contacts.front().has_meniscus);
+}

@@ -26,6 +26,7 @@ struct MechanicsEventCounts {
   // Time of the latest event of each kind [s] (-1: none yet), for tests and diagnostics.
   double last_onset = -1, last_loss = -1, last_unloading = -1, last_reloading = -1, last_slip = -1,
          last_stick = -1, last_rupture = -1;
+  double last_rupture_gap = 0.0;  // [m]
 };
 
 class MechanicsSystem : public System {
