@@ -322,11 +322,17 @@ BridgeState toroidal_from_volume(const PairGeometry& geometry, double volume,
   });
   const Closed<D2> c = closed_with_derivatives(pair, geometry.gap, psi);
   if (c.where != Where::valid || std::fabs(c.volume.value - volume) > 1e-9 * volume) {
-    const bool small = c.where == Where::below || c.volume.value < volume ? false : true;
+    // The iteration ends at an edge of the admissible angles. Which one: compare with the largest
+    // bridge, just below the equators (the closed forms lose their digits close to pi/2, where
+    // rho grows without bound; 1e-3 rad below it they are sound, and hold all but ~1e-3 of it).
+    const Closed<D1> top = closed_with_psi_derivative(pair, geometry.gap, kHalfPi - 1e-3);
+    const bool too_large = c.where == Where::above || (top.where == Where::valid && volume > top.volume.value);
     no_bridge(geometry, "volume", volume,
-              (c.where == Where::below || !small)
-                  ? "the gap is too wide for this volume: the neck would close (beyond rupture)"
-                  : "the volume is larger than the bridge can hold below the spheres' equators");
+              too_large ? "the volume is larger than the bridge can hold before its contact lines pass the "
+                          "spheres' equators"
+                        : (geometry.gap > 0.0 ? "the gap is too wide for this volume: the neck would close "
+                                                "(beyond rupture)"
+                                              : "the volume is smaller than the overlap admits"));
   }
   if (derivatives) fill_derivatives(c, *derivatives);
   return to_state(c, psi);

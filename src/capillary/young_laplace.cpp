@@ -17,6 +17,7 @@
 #include "wetgrain/capillary/young_laplace.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -26,6 +27,27 @@
 
 namespace wetgrain::capillary {
 namespace {
+
+// Work budget of one public solve: the nested searches of a hard geometry (a large contact angle
+// on an over-contact, say) could otherwise run for minutes. Past the budget the solve ends with
+// NoBridge saying so, never with a hang. Checked every 4096 integration steps.
+constexpr double kWallBudgetSeconds = 5.0;
+thread_local std::chrono::steady_clock::time_point solve_started;
+thread_local unsigned long steps_taken = 0;
+struct BudgetScope {
+  BudgetScope() {
+    solve_started = std::chrono::steady_clock::now();
+    steps_taken = 0;
+  }
+};
+void spend_step() {
+  if ((++steps_taken & 4095u) != 0u) return;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_started).count();
+  if (seconds > kWallBudgetSeconds) {
+    throw NoBridge("Young-Laplace solver: no converged profile within its " + std::to_string(static_cast<int>(kWallBudgetSeconds)) +
+                   " s budget (this geometry is outside its reliable range)");
+  }
+}
 
 using constants::pi;
 
@@ -246,6 +268,7 @@ Shot shoot_impl(const Geometry& g, double rn, double k, double frac, Stops stops
       h = (*stops.t)[next] - t;
       land = true;
     }
+    spend_step();
     const State qn = rk4_step<W>(q, h, par);
     for (int i = 0; i < 2; ++i) {
       if (shot.at[i].found) continue;
@@ -329,6 +352,10 @@ double liquid_volume(const Geometry& g, const Shot& shot, double x0) {
 // G of the bridge candidate (rn, k); false if the shot fails (no profile meets the spheres
 // within the supported range).
 bool try_G(const Geometry& g, double rn, double k, double frac, double& G) {
+  // Every trial profile counts against the solve's budget, so that no search can loop forever,
+  // and a non-finite trial (a search that ran off its range) is a failed shot.
+  for (int tick = 0; tick < 4096; ++tick) spend_step();
+  if (!std::isfinite(rn) || !std::isfinite(k) || !(rn > 0.0)) return false;
   const Shot shot = shoot(g, rn, k, frac);
   if (!shot.ok) return false;
   G = place(g, shot).G;
@@ -683,6 +710,8 @@ struct Family {
   // G(rn, u) falls with the neck curvature u = k + 1/rn > 0 (a tighter meridian brings the
   // spheres closer), from +(shot fails) as u -> 0 to sum sqrt(r_i^2 - rn^2) - d < 0 as u -> inf.
   bool curvature(double rn, double& k) {
+    for (int tick = 0; tick < 4096; ++tick) spend_step();  // every search step counts
+    if (!std::isfinite(rn) || !(rn > 0.0)) return false;  // a search past the family's range
     const double u_seed = u_ratio / toroidal_rho(g, rn);
     // G as a function of w = ln u; `ok` false where the shot fails (counted as G > 0).
     auto eval = [&](double w, bool& ok) {
@@ -716,7 +745,7 @@ struct Family {
     // negative values (the family ends): bisect until a successful shot with G > 0 is found,
     // or the bracket has shrunk to nothing (no bridge of this neck radius).
     while (!okp) {
-      if (wn - wp < 1e-7) return false;
+      if (!(wn - wp >= 1e-7)) return false;  // also when a bound is not finite
       const double wm = 0.5 * (wp + wn);
       bool okm;
       const double fm = eval(wm, okm);
@@ -848,6 +877,7 @@ void check_options(const YoungLaplaceOptions& o) {
 
 BridgeState young_laplace_from_suction(const PairGeometry& geometry, double suction,
                                        const YoungLaplaceOptions& options) {
+  const BudgetScope budget;
   check_options(options);
   const Geometry g = make_geometry(geometry);
   if (!std::isfinite(suction))
@@ -858,6 +888,7 @@ BridgeState young_laplace_from_suction(const PairGeometry& geometry, double suct
 
 BridgeState young_laplace_from_volume(const PairGeometry& geometry, double volume,
                                       const YoungLaplaceOptions& options) {
+  const BudgetScope budget;
   check_options(options);
   const Geometry g = make_geometry(geometry);
   if (!std::isfinite(volume))

@@ -270,3 +270,18 @@ TEST_CASE("rupture distance: Lian's law unless the neck closes first", "[bridge]
   // A larger contact angle allows a longer bridge under Lian's law.
   CHECK(rupture_distance(R, R, v, 0.3) >= d);
 }
+
+TEST_CASE("no-bridge messages say which way the volume is off", "[bridge][toroidal]") {
+  auto message = [](const PairGeometry& g, double v) {
+    try {
+      toroidal_from_volume(g, v);
+    } catch (const NoBridge& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  CHECK(message(pair(20e-6, 20e-6, 0.0), 1e-12).find("larger") != std::string::npos);
+  CHECK(message(pair(5e-6, 25e-6, -0.5e-6, 80.0 * pi / 180.0), 1e-17).find("larger") != std::string::npos);
+  CHECK(message(pair(20e-6, 20e-6, 50e-6), 1e-17).find("neck would close") != std::string::npos);
+  CHECK(message(pair(20e-6, 20e-6, -0.5e-6), 1e-25).find("smaller") != std::string::npos);
+}
