@@ -183,9 +183,13 @@ int run_command(int argc, char** argv) {
   }
   const std::string mode_name = scene.text("water.mode");
   const WaterMode mode = water_mode_by_name(mode_name);
-  if (mode == WaterMode::liquid || mode == WaterMode::full) {
-    throw CliError(scene.origin("water.mode") + ": water.mode = '" + mode_name +
-                   "': water as state (liquid, full) is not implemented yet; expected dry or uniform");
+  if (mode == WaterMode::full) {
+    throw CliError(scene.origin("water.mode") + ": water.mode = 'full': vapour and air in the pores are "
+                   "not implemented yet; expected dry, uniform or liquid");
+  }
+  if (mode == WaterMode::liquid && scene.text("integrator") == "cvode") {
+    throw CliError(scene.origin("water.mode") + ": water.mode = 'liquid' runs with integrator = explicit only "
+                   "so far (the CVODE system has no water states yet)");
   }
   try {
     sample = read_sample(scene.sample_path(), law.density);
@@ -220,6 +224,7 @@ int run_command(int argc, char** argv) {
   model.evaluate_explicit_forces(0.0);
   model.update_boundary();
   model.events = ContactEvents{};  // the sample's own contacts are not events of this run
+  if (mode == WaterMode::liquid) model.initialise_liquid(controls.suction);
 
   const double critical = critical_time_step(model.particles, model.contacts, law);
   const double dt = scene.quantity_or("explicit.time_step", law.paper_time_step);
@@ -260,7 +265,7 @@ int run_command(int argc, char** argv) {
   const std::vector<std::string> columns{
       "t", "p", "phi_mob", "s", "mu", "porosity", "l11", "l22", "coordination", "kinetic_energy",
       "negative_normal_fraction", "negative_drawn_fraction", "love_weber_p", "unbalanced_force", "menisci", "solid_contacts",
-      "segment"};
+      "segment", "water_volume", "boundary_inflow", "water_balance_error", "mean_suction"};
   io::write_units_csv(out_dir + "/units.csv",
                       {{"t", "s"}, {"p", "Pa"}, {"phi_mob", "rad"}, {"s", "Pa"}, {"mu", "1"},
                        {"porosity", "1"}, {"l11", "m"}, {"l22", "m"}, {"coordination", "1"},
@@ -268,13 +273,17 @@ int run_command(int argc, char** argv) {
                        {"negative_drawn_fraction", "1 (among contacts above output.force_threshold of the largest force)"},
                        {"love_weber_p", "Pa"},
                        {"unbalanced_force", "1 (largest unbalanced force / mean contact force)"},
-                       {"menisci", "count"}, {"solid_contacts", "count"}, {"segment", "index (0-based)"}});
+                       {"menisci", "count"}, {"solid_contacts", "count"}, {"segment", "index (0-based)"},
+                       {"water_volume", "m3 (menisci and grain films)"}, {"boundary_inflow", "m3 (cumulative)"},
+                       {"water_balance_error", "1 ((water - initial - inflow) / initial)"},
+                       {"mean_suction", "Pa (volume-weighted over the menisci)"}});
   io::CsvWriter timeseries(out_dir + "/timeseries.csv", columns,
                            {"wetgrain run " + scene_path, "SI units; see units.csv",
                             "title: " + scene.text("title")});
   io::VtkSeriesWriter vtk(out_dir, "snapshot");
 
   // --- the integrator: the paper's explicit scheme or CVODE, behind one "advance to t" ---
+  const long flow_every = std::max(1L, std::lround(scene.quantity("explicit.flow_time_step") / dt));
   const bool use_cvode = scene.text("integrator") == "cvode";
   int segment = 0;
   ExplicitScheme scheme(model, dt);
@@ -319,6 +328,10 @@ int run_command(int argc, char** argv) {
         model.stress.phi_mob = controls.phi_mob;
         scheme.step(t);
         t = static_cast<double>(scheme.steps()) * dt;  // on the step grid, no drift from summing
+        // The paper's flow scheme at its own, larger step, interleaved with the mechanics.
+        if (mode == WaterMode::liquid && scheme.steps() % flow_every == 0) {
+          model.water_flow_step(static_cast<double>(flow_every) * dt, path.at(t, segment).suction);
+        }
       }
     } else {
       if (!cvode) cvode = std::make_unique<CvodeIntegrator>(*system, cvode_options, t);
@@ -352,7 +365,9 @@ int run_command(int argc, char** argv) {
                           s.boundary.porosity, s.boundary.l11, s.boundary.l22, s.coordination,
                           s.kinetic_energy, s.negative_normal_fraction, s.negative_drawn_fraction, s.love_weber_p,
                           model.unbalanced_force_ratio(), static_cast<double>(s.menisci),
-                          static_cast<double>(s.solid_contacts), static_cast<double>(segment)});
+                          static_cast<double>(s.solid_contacts), static_cast<double>(segment),
+                          model.total_water(), model.boundary_inflow, model.water_balance_error(),
+                          model.mean_suction()});
   };
   auto write_snapshot = [&](const std::string& label) {
     const Snapshot snap = make_snapshot(model, t, label, controls);

@@ -71,7 +71,10 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
   force.assign(n, Vec2{});
   torque.assign(n, 0.0);
   const ContactParameters& law = s.law;
-  const bool capillarity = s.water_mode != WaterMode::dry && s.suction > s.saturation_suction;
+  // In the liquid mode the water is a state of each meniscus: its suction is its own, whatever the
+  // boundary's (menisci keep their water when the boundary floods).
+  const bool liquid = s.water_mode == WaterMode::liquid;
+  const bool capillarity = liquid || (s.water_mode != WaterMode::dry && s.suction > s.saturation_suction);
   for (Contact& c : contacts) {
     const int i = c.i, j = c.j;
     const Vec2 branch = p.position[j] - p.position[i];
@@ -126,8 +129,12 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
       if (!c.has_meniscus && overlap >= 0.0) {  // a meniscus forms when the solids touch
         c.has_meniscus = true;
         ++events.menisci_formed;
+        // Liquid mode: it forms empty ("pending"); the next flow step gives it water from the
+        // menisci of its two grains (GranularModel::water_flow_step), so water is conserved.
+        if (liquid) c.meniscus_volume = 0.0;
       }
-      if (c.has_meniscus) {
+      const bool pending = liquid && c.has_meniscus && !(c.meniscus_volume > 0.0);
+      if (c.has_meniscus && !pending) {
         capillary::PairGeometry g;
         g.r1 = p.radius[i];
         g.r2 = p.radius[j];
@@ -136,19 +143,27 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
         g.surface_tension = s.surface_tension;
         bool ruptured = false;
         try {
-          const capillary::BridgeState b = capillary::toroidal_from_suction(g, s.suction, nullptr, c.psi_hint);
+          const capillary::BridgeState b =
+              liquid ? capillary::toroidal_from_volume(g, c.meniscus_volume, nullptr, c.psi_hint)
+                     : capillary::toroidal_from_suction(g, s.suction, nullptr, c.psi_hint);
           c.psi_hint = b.psi1;
           if (gap > lian_rupture_distance(b.volume, s.contact_angle)) {
             ruptured = true;
           } else {
             c.capillary_force = b.force;
-            c.meniscus_volume = b.volume;
-            c.suction = s.suction;
+            if (!liquid) c.meniscus_volume = b.volume;  // liquid: the volume is the state, untouched
+            c.suction = b.suction;
           }
         } catch (const capillary::NoBridge&) {
-          ruptured = true;  // the gap can no longer hold a bridge at this suction
+          ruptured = true;  // the gap can no longer hold a bridge (at this suction or volume)
         }
         if (ruptured) {
+          // Liquid mode: the water goes to the film of the two grains, half each, and from there
+          // to their remaining menisci at the next flow step.
+          if (liquid && s.grain_water) {
+            (*s.grain_water)[i] += 0.5 * c.meniscus_volume;
+            (*s.grain_water)[j] += 0.5 * c.meniscus_volume;
+          }
           c.has_meniscus = false;
           c.psi_hint = 0.0;
           c.meniscus_volume = 0.0;

@@ -1,5 +1,8 @@
 #include "wetgrain/model/granular_model.hpp"
 
+#include "wetgrain/capillary/toroidal_bridge.hpp"
+#include "wetgrain/water/film_network.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -17,6 +20,8 @@ void GranularModel::update_neighbours(bool force_rebuild) {
 void GranularModel::update_boundary() { boundary = outer_boundary(particles.position, bond_pairs(contacts)); }
 
 void GranularModel::evaluate_explicit_forces(double dt) {
+  if (grain_water.size() != particles.size()) grain_water.assign(particles.size(), 0.0);
+  settings.grain_water = &grain_water;
   explicit_contact_forces(particles, contacts, settings, dt, force, torque, events);
   if (apply_boundary_stress && stress.p != 0.0) {
     add_boundary_tractions(boundary, particles.position, stress.sigma_horizontal(),
@@ -38,6 +43,151 @@ double GranularModel::unbalanced_force_ratio() const {
   for (std::size_t k = 0; k < force.size(); ++k) largest = std::max(largest, norm(force[k]));
   const double mean = n ? sum / n : 0.0;
   return mean > 0.0 ? largest / mean : (largest > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
+}
+
+}  // namespace wetgrain
+
+namespace wetgrain {
+
+double GranularModel::total_water() const {
+  double total = 0.0;
+  for (const Contact& c : contacts) total += c.has_meniscus ? c.meniscus_volume : 0.0;
+  for (double w : grain_water) total += w;
+  return total;
+}
+
+void GranularModel::initialise_liquid(double suction) {
+  grain_water.assign(particles.size(), 0.0);
+  for (Contact& c : contacts) {
+    if (!c.has_meniscus) continue;
+    capillary::PairGeometry g{particles.radius[c.i], particles.radius[c.j], c.gap, settings.contact_angle,
+                              settings.surface_tension};
+    try {
+      const capillary::BridgeState b = capillary::toroidal_from_suction(g, suction);
+      c.meniscus_volume = b.volume;
+      c.suction = suction;
+      c.psi_hint = b.psi1;
+    } catch (const capillary::NoBridge&) {
+      c.has_meniscus = false;
+      c.meniscus_volume = 0.0;
+    }
+  }
+  boundary_inflow = 0.0;
+  initial_water = total_water();
+}
+
+double GranularModel::water_balance_error() const {
+  return initial_water > 0.0 ? (total_water() - initial_water - boundary_inflow) / initial_water : 0.0;
+}
+
+double GranularModel::mean_suction() const {
+  double weighted = 0.0, volume = 0.0;
+  for (const Contact& c : contacts) {
+    if (c.has_meniscus && c.meniscus_volume > 0.0) {
+      weighted += c.suction * c.meniscus_volume;
+      volume += c.meniscus_volume;
+    }
+  }
+  return volume > 0.0 ? weighted / volume : 0.0;
+}
+
+void GranularModel::water_flow_step(double dt, double boundary_suction) {
+  const int n = particles.count();
+  if (grain_water.size() != particles.size()) grain_water.assign(particles.size(), 0.0);
+  std::vector<std::vector<int>> menisci_of(n);  // contacts holding water, by grain
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const Contact& c = contacts[k];
+    if (c.has_meniscus && c.meniscus_volume > 0.0) {
+      menisci_of[c.i].push_back(static_cast<int>(k));
+      menisci_of[c.j].push_back(static_cast<int>(k));
+    }
+  }
+  std::vector<char> on_boundary(particles.size(), 0);
+  for (int g : boundary.walk) on_boundary[g] = 1;
+  // 1. Pending menisci (formed empty at contact) take the volume of their bridge at the mean
+  //    suction of their grains' menisci, from those menisci in proportion to their water; with
+  //    none, a boundary grain's film supplies it at the boundary suction (counted as inflow).
+  for (Contact& c : contacts) {
+    if (!c.has_meniscus || c.meniscus_volume > 0.0) continue;
+    std::vector<int> donors = menisci_of[c.i];
+    donors.insert(donors.end(), menisci_of[c.j].begin(), menisci_of[c.j].end());
+    std::sort(donors.begin(), donors.end());
+    donors.erase(std::unique(donors.begin(), donors.end()), donors.end());
+    double donor_water = 0.0, weighted = 0.0;
+    for (int d : donors) {
+      donor_water += contacts[d].meniscus_volume;
+      weighted += contacts[d].suction * contacts[d].meniscus_volume;
+    }
+    const bool from_boundary = donors.empty() && (on_boundary[c.i] || on_boundary[c.j]);
+    if (donors.empty() && !from_boundary) continue;  // stays pending: no water can reach it yet
+    const double suction = from_boundary ? boundary_suction : weighted / donor_water;
+    capillary::PairGeometry g{particles.radius[c.i], particles.radius[c.j], c.gap, settings.contact_angle,
+                              settings.surface_tension};
+    double wanted = 0.0;
+    try {
+      wanted = capillary::toroidal_from_suction(g, suction).volume;
+    } catch (const capillary::NoBridge&) {
+      continue;
+    }
+    if (from_boundary) {
+      c.meniscus_volume = wanted;
+      boundary_inflow += wanted;
+    } else {
+      const double taken = std::min(wanted, 0.5 * donor_water);  // never drain the donors
+      const double fraction = taken / donor_water;
+      double given = 0.0;
+      for (int d : donors) {
+        const double part = contacts[d].meniscus_volume * fraction;
+        contacts[d].meniscus_volume -= part;
+        given += part;
+      }
+      c.meniscus_volume = given;  // exactly what the donors lost
+    }
+    c.suction = suction;
+    menisci_of[c.i].push_back(static_cast<int>(&c - contacts.data()));
+    menisci_of[c.j].push_back(static_cast<int>(&c - contacts.data()));
+  }
+  // 2. Grain films go to the grain's menisci, equally.
+  for (int g = 0; g < n; ++g) {
+    if (grain_water[g] <= 0.0 || menisci_of[g].empty()) continue;
+    const double share = grain_water[g] / static_cast<double>(menisci_of[g].size());
+    double given = 0.0;
+    for (std::size_t k = 0; k + 1 < menisci_of[g].size(); ++k) {
+      contacts[menisci_of[g][k]].meniscus_volume += share;
+      given += share;
+    }
+    contacts[menisci_of[g].back()].meniscus_volume += grain_water[g] - given;  // the rest, exactly
+    grain_water[g] = 0.0;
+  }
+  // 3. Film flow (eq 13) by the paper's explicit pairwise relaxation.
+  Vec2 centre;
+  for (int g : boundary.walk) centre += particles.position[g];
+  if (!boundary.walk.empty()) centre *= 1.0 / static_cast<double>(boundary.walk.size());
+  std::vector<water::FilmGrain> grains(particles.size());
+  for (int g = 0; g < n; ++g) {
+    grains[g].centre = particles.position[g];
+    grains[g].radius = particles.radius[g];
+    grains[g].on_boundary = on_boundary[g];
+    const Vec2 out = particles.position[g] - centre;
+    grains[g].outward = norm(out) > 0.0 ? out : Vec2{1.0, 0.0};
+  }
+  std::vector<water::FilmMeniscus> menisci;
+  std::vector<int> contact_of;
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const Contact& c = contacts[k];
+    if (!c.has_meniscus || !(c.meniscus_volume > 0.0)) continue;
+    water::FilmMeniscus m;
+    m.grain_a = c.i;
+    m.grain_b = c.j;
+    m.geometry = {particles.radius[c.i], particles.radius[c.j], c.gap, settings.contact_angle, settings.surface_tension};
+    m.volume = c.meniscus_volume;
+    m.psi_hint = c.psi_hint;
+    menisci.push_back(m);
+    contact_of.push_back(static_cast<int>(k));
+  }
+  const water::FilmStepResult r = water::film_relaxation_step(grains, menisci, boundary_suction, dt);
+  boundary_inflow += r.boundary_inflow;
+  for (std::size_t k = 0; k < menisci.size(); ++k) contacts[contact_of[k]].meniscus_volume = menisci[k].volume;
 }
 
 }  // namespace wetgrain

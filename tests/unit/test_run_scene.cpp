@@ -192,3 +192,21 @@ TEST_CASE("the explicit scheme and CVODE agree on the 40-grain loading", "[scene
   const std::string stats = read(b + "/stats.json");
   CHECK(stats.find("\"integrator\": \"cvode\"") != std::string::npos);
 }
+
+TEST_CASE("liquid mode: wetting from the boundary keeps the water balance", "[scene][run][water]") {
+  const std::string dir = temp_dir();
+  const Outcome o = run(scene + " --set water.mode=liquid --set path.segment=\"ramp 20us s=10kPa\""
+                                " --set path.segment=\"hold 60us min=60us\" --out " + dir);
+  REQUIRE(o.exit_code == 0);
+  std::vector<std::string> header;
+  const auto table = rows(read(dir + "/timeseries.csv"), header);
+  const std::size_t error = column(header, "water_balance_error"), inflow = column(header, "boundary_inflow"),
+                    suction = column(header, "mean_suction"), water = column(header, "water_volume");
+  // Target of the issue: 1e-12 per step, 1e-9 over a run (events included); measured ~1e-14.
+  for (const auto& row : table) CHECK(std::fabs(row[error]) < 1e-12);
+  // Water comes in through the boundary films and the mean suction falls towards 10 kPa.
+  CHECK(table.back()[inflow] > 0.0);
+  CHECK(table.back()[water] > table.front()[water]);
+  CHECK(table.back()[suction] < 0.2 * table.front()[suction]);
+  CHECK(table.back()[suction] > 10e3);
+}

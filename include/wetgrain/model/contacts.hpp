@@ -55,6 +55,8 @@ struct ForceSettings {
   double contact_angle = 0.0;       // [rad]
   double surface_tension = constants::surface_tension;
   double friction = 0.5;            // current mu
+  // Liquid mode: the film water of each grain (from ruptured menisci), owned by the model.
+  std::vector<double>* grain_water = nullptr;
 };
 
 // Counts of discrete changes, for statistics.

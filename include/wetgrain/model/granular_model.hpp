@@ -47,6 +47,24 @@ class GranularModel {
   SampleMeasures measure(double drawn_fraction = 0.15) const {
     return measure_sample(particles, contacts, boundary, thickness, drawn_fraction);
   }
+  // --- liquid water mode (water as state) ---
+  std::vector<double> grain_water;       // film water of each grain, from ruptured menisci [m^3]
+  double boundary_inflow = 0.0;          // cumulative water in through the boundary films [m^3]
+  double initial_water = 0.0;            // water at the start of the run [m^3]
+  // Menisci + grain films [m^3].
+  double total_water() const;
+  // Starts the liquid mode: every meniscus gets the volume of its bridge at `suction`.
+  void initialise_liquid(double suction);
+  // One step of the paper's explicit flow scheme (MODEL.md section 4): pending menisci get their
+  // first water from their grains' menisci, grain films go to their grains' menisci, then film
+  // flow between the menisci of each grain and with the boundary films at `boundary_suction`
+  // (water/film_network.hpp). Water is conserved; what crosses the boundary is counted.
+  void water_flow_step(double dt, double boundary_suction);
+  // (total - initial - inflow) / initial.
+  double water_balance_error() const;
+  // Mean suction of the menisci (volume-weighted) [Pa].
+  double mean_suction() const;
+
   // Largest |F| / mean contact force over grains, with the boundary tractions included: the
   // equilibrium measure of the hold segments.
   double unbalanced_force_ratio() const;
