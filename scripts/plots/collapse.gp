@@ -1,0 +1,22 @@
+# Test 6.2 (Gili & Alonso 2002, Figure 17): porosity, the menisci's mean suction and the kinetic
+# energy against time while the boundary suction is lowered. `dir` holds timeseries.csv.
+set datafile separator ','
+set datafile commentschars '#'
+set datafile columnheaders
+set terminal pngcairo size 900,750 font 'Sans,11' noenhanced
+set grid
+set output dir.'/figure17_collapse.png'
+set multiplot layout 4,1 title 'Wetting collapse: porosity, suction and kinetic energy against time (cf. Figure 17)'
+set ylabel 'porosity n'
+plot dir.'/timeseries.csv' u (column("t")*1e3):(column("porosity")) w l lw 2 lc 1 notitle
+set ylabel 'suction [kPa]'
+set key top right
+plot dir.'/timeseries.csv' u (column("t")*1e3):(column("s")/1000) w l lw 2 lc 2 t 'boundary', \
+     ''                    u (column("t")*1e3):(column("mean_suction")/1000) w l lw 2 lc 3 t 'menisci (volume-weighted mean)'
+set ylabel 'water balance error'
+plot dir.'/timeseries.csv' u (column("t")*1e3):(column("water_balance_error")) w l lw 1 lc 6 notitle
+set xlabel 't [ms]'
+set ylabel 'kinetic energy [J]'
+set logscale y
+plot dir.'/timeseries.csv' u (column("t")*1e3):(column("kinetic_energy")) w l lw 2 lc 4 notitle
+unset multiplot
