@@ -117,6 +117,23 @@ std::string pore_table(const GranularModel& m, const std::string& label) {
   return out.str();
 }
 
+// One row per meniscus: its distance from the centre of the boundary walk, suction and volume.
+std::string menisci_table(const GranularModel& m, double t, const std::string& label) {
+  Vec2 centre;
+  for (int g : m.boundary.walk) centre += m.particles.position[g];
+  if (!m.boundary.walk.empty()) centre *= 1.0 / static_cast<double>(m.boundary.walk.size());
+  std::ostringstream out;
+  out << "# " << label << "\n# t = " << io::format_round_trip(t) << " s; SI units\n"
+      << "i,j,radius,suction,volume\n";
+  for (const Contact& c : m.contacts) {
+    if (!c.has_meniscus) continue;
+    const Vec2 mid = 0.5 * (m.particles.position[c.i] + m.particles.position[c.j]);
+    out << c.i << ',' << c.j << ',' << io::format_round_trip(norm(mid - centre)) << ','
+        << io::format_round_trip(c.suction) << ',' << io::format_round_trip(c.meniscus_volume) << "\n";
+  }
+  return out.str();
+}
+
 std::string json_escape(const std::string& s) {
   std::string out;
   for (char ch : s) {
@@ -383,6 +400,9 @@ int run_command(int argc, char** argv) {
     // Pores (Figures 12 and 21): faces of the bond graph, free areas net of grains and menisci.
     std::snprintf(name, sizeof name, "/pores_%03d.csv", snapshot_index);
     io::write_file_atomically(out_dir + name, pore_table(model, label));
+    // Menisci (Figure 15): the suction of each against its distance from the sample's centre.
+    std::snprintf(name, sizeof name, "/menisci_%03d.csv", snapshot_index);
+    io::write_file_atomically(out_dir + name, menisci_table(model, t, label));
     ++snapshot_index;
   };
   write_row(model.measure(threshold));
