@@ -119,9 +119,7 @@ std::string pore_table(const GranularModel& m, const std::string& label) {
 
 // One row per meniscus: its distance from the centre of the boundary walk, suction and volume.
 std::string menisci_table(const GranularModel& m, double t, const std::string& label) {
-  Vec2 centre;
-  for (int g : m.boundary.walk) centre += m.particles.position[g];
-  if (!m.boundary.walk.empty()) centre *= 1.0 / static_cast<double>(m.boundary.walk.size());
+  const Vec2 centre = walk_centre(m.boundary, m.particles.position);
   std::ostringstream out;
   out << "# " << label << "\n# t = " << io::format_round_trip(t) << " s; SI units\n"
       << "i,j,radius,suction,volume\n";

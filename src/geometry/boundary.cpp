@@ -99,6 +99,13 @@ Boundary outer_boundary(const std::vector<Vec2>& position, const std::vector<std
   return b;
 }
 
+Vec2 walk_centre(const Boundary& b, const std::vector<Vec2>& position) {
+  Vec2 centre;
+  for (int g : b.walk) centre += position[g];
+  if (!b.walk.empty()) centre *= 1.0 / static_cast<double>(b.walk.size());
+  return centre;
+}
+
 double boundary_area(const Boundary& b, const std::vector<Vec2>& position) {
   double twice = 0.0;
   const std::size_t m = b.walk.size();

@@ -160,9 +160,7 @@ void GranularModel::water_flow_step(double dt, double boundary_suction) {
     grain_water[g] = 0.0;
   }
   // 3. Film flow (eq 13) by the paper's explicit pairwise relaxation.
-  Vec2 centre;
-  for (int g : boundary.walk) centre += particles.position[g];
-  if (!boundary.walk.empty()) centre *= 1.0 / static_cast<double>(boundary.walk.size());
+  const Vec2 centre = walk_centre(boundary, particles.position);
   std::vector<water::FilmGrain> grains(particles.size());
   for (int g = 0; g < n; ++g) {
     grains[g].centre = particles.position[g];

@@ -22,6 +22,10 @@ struct Boundary {
 // (empty) boundary when no component of three or more grains exists.
 Boundary outer_boundary(const std::vector<Vec2>& position, const std::vector<std::pair<int, int>>& bonds);
 
+// Mean position of the walk's entries (a dangling grain counts once per visit): the sample's
+// centre for radial measures and the boundary films' outward directions. Origin if empty.
+Vec2 walk_centre(const Boundary& b, const std::vector<Vec2>& position);
+
 // Shoelace area of the walk [m^2] (out-and-back chains add nothing).
 double boundary_area(const Boundary& b, const std::vector<Vec2>& position);
 
