@@ -202,10 +202,6 @@ int run_command(int argc, char** argv) {
     throw CliError(scene.origin("water.mode") + ": water.mode = 'full': vapour and air in the pores are "
                    "not implemented yet; expected dry, uniform or liquid");
   }
-  if (mode == WaterMode::liquid && scene.text("integrator") == "cvode") {
-    throw CliError(scene.origin("water.mode") + ": water.mode = 'liquid' runs with integrator = explicit only "
-                   "so far (the CVODE system has no water states yet)");
-  }
   try {
     sample = read_sample(scene.sample_path(), law.density);
   } catch (const std::runtime_error& e) {
@@ -472,13 +468,19 @@ int run_command(int argc, char** argv) {
         << ", \"menisci_ruptured\": " << model.events.menisci_ruptured << ", \"slips\": " << model.events.slips << "},\n"
         << "  \"grains\": " << model.particles.size() << ",\n  \"final_porosity\": " << final_state.boundary.porosity
         << ",\n  \"snapshots\": " << snapshot_index;
+  if (mode == WaterMode::liquid) {
+    stats << ",\n  \"water\": {\"initial\": " << model.initial_water << ", \"final\": " << model.total_water()
+          << ", \"boundary_inflow\": " << model.boundary_inflow << ", \"balance_error\": " << model.water_balance_error()
+          << "}";
+  }
   if (use_cvode) {
     const MechanicsEventCounts& e = system->event_counts();
     stats << ",\n  \"cvode\": " << cvode_totals.to_json() << ",\n  \"cvode_events\": {\"contact_onsets\": "
           << e.contact_onsets << ", \"contact_losses\": " << e.contact_losses << ", \"unloadings\": " << e.unloadings
           << ", \"reloadings\": " << e.reloadings << ", \"slips\": " << e.slips << ", \"sticks\": " << e.sticks
           << ", \"menisci_formed\": " << e.menisci_formed << ", \"menisci_ruptured\": " << e.menisci_ruptured
-          << ", \"neighbour_rebuilds\": " << e.neighbour_rebuilds << "}";
+          << ", \"neighbour_rebuilds\": " << e.neighbour_rebuilds << ", \"water_settlements\": " << e.water_settlements
+          << "}";
   }
   stats << "\n}\n";
   io::write_file_atomically(out_dir + "/stats.json", stats.str());

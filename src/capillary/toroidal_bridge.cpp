@@ -166,6 +166,10 @@ void fill_derivatives(const Closed<D2>& c, BridgeDerivatives& out) {
   out.dsuction_dvolume = s_p / v_p;
   out.darea_dgap_at_volume = a_g + a_p * dpsi_dgap_v;
   out.darea_dvolume = a_p / v_p;
+  out.dpsi1_dgap_at_volume = dpsi_dgap_v;
+  out.dpsi1_dvolume = 1.0 / v_p;
+  out.dpsi2_dgap_at_volume = c.psi2.d(kGap) + c.psi2.d(kPsi) * dpsi_dgap_v;
+  out.dpsi2_dvolume = c.psi2.d(kPsi) / v_p;
   // Fixed suction: dpsi/dgap = -s_gap / s_psi.
   const double dpsi_dgap_s = -s_g / s_p;
   out.dforce_dgap_at_suction = f_g + f_p * dpsi_dgap_s;

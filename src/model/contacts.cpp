@@ -160,10 +160,7 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
         if (ruptured) {
           // Liquid mode: the water goes to the film of the two grains, half each, and from there
           // to their remaining menisci at the next flow step.
-          if (liquid && s.grain_water) {
-            (*s.grain_water)[i] += 0.5 * c.meniscus_volume;
-            (*s.grain_water)[j] += 0.5 * c.meniscus_volume;
-          }
+          if (liquid && s.grain_water) release_meniscus_water(c, *s.grain_water);
           c.has_meniscus = false;
           c.psi_hint = 0.0;
           c.meniscus_volume = 0.0;
@@ -181,6 +178,16 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
     torque[i] += p.radius[i] * c.tangential_force;
     torque[j] += p.radius[j] * c.tangential_force;
   }
+}
+
+void release_meniscus_water(Contact& c, std::vector<double>& grain_water) {
+  const double half = 0.5 * c.meniscus_volume;
+  grain_water[c.i] += half;
+  grain_water[c.j] += c.meniscus_volume - half;
+  c.has_meniscus = false;
+  c.psi_hint = 0.0;
+  c.meniscus_volume = 0.0;
+  c.suction = 0.0;
 }
 
 }  // namespace wetgrain

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace wetgrain {
 
@@ -14,7 +15,22 @@ void GranularModel::update_neighbours(bool force_rebuild) {
   if (skin <= 0.0) skin = 0.05 * particles.mean_diameter();
   const double reach = meniscus_reach(settings, particles.max_radius());
   neighbours.build(particles.position, particles.radius, reach, skin);
+  // A meniscus whose pair leaves the list (liquid water can make a bridge outreach the list's
+  // reach, which is sized at the scene's suction) ruptures: its water goes to its grains' films.
+  std::vector<Contact> wet;
+  const bool water_state = settings.water_mode == WaterMode::liquid || settings.water_mode == WaterMode::full;
+  for (const Contact& c : contacts) {
+    if (water_state && c.has_meniscus && c.meniscus_volume > 0.0) wet.push_back(c);
+  }
   refresh_contacts(contacts, neighbours);
+  std::size_t k = 0;
+  for (Contact& c : wet) {
+    while (k < contacts.size() && std::make_pair(contacts[k].i, contacts[k].j) < std::make_pair(c.i, c.j)) ++k;
+    if (k < contacts.size() && contacts[k].i == c.i && contacts[k].j == c.j) continue;
+    if (grain_water.size() != particles.size()) grain_water.assign(particles.size(), 0.0);
+    release_meniscus_water(c, grain_water);
+    ++events.menisci_ruptured;
+  }
 }
 
 void GranularModel::update_boundary() { boundary = outer_boundary(particles.position, bond_pairs(contacts)); }
@@ -91,7 +107,7 @@ double GranularModel::mean_suction() const {
   return volume > 0.0 ? weighted / volume : 0.0;
 }
 
-void GranularModel::water_flow_step(double dt, double boundary_suction) {
+void GranularModel::settle_water(double boundary_suction) {
   const int n = particles.count();
   if (grain_water.size() != particles.size()) grain_water.assign(particles.size(), 0.0);
   std::vector<std::vector<int>> menisci_of(n);  // contacts holding water, by grain
@@ -103,7 +119,21 @@ void GranularModel::water_flow_step(double dt, double boundary_suction) {
     }
   }
   std::vector<char> on_boundary(particles.size(), 0);
-  for (int g : boundary.walk) on_boundary[g] = 1;
+  if (boundary_films) {
+    for (int g : boundary.walk) on_boundary[g] = 1;
+  }
+  // 0. A pending meniscus on a grain whose film holds water (from a ruptured meniscus) takes that
+  //    film water first: it is the water nearest to it.
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    Contact& c = contacts[k];
+    if (!c.has_meniscus || c.meniscus_volume > 0.0) continue;
+    const double film = grain_water[c.i] + grain_water[c.j];
+    if (!(film > 0.0)) continue;
+    c.meniscus_volume = film;
+    grain_water[c.i] = grain_water[c.j] = 0.0;
+    menisci_of[c.i].push_back(static_cast<int>(k));
+    menisci_of[c.j].push_back(static_cast<int>(k));
+  }
   // 1. Pending menisci (formed empty at contact) take the volume of their bridge at the mean
   //    suction of their grains' menisci, from those menisci in proportion to their water; with
   //    none, a boundary grain's film supplies it at the boundary suction (counted as inflow).
@@ -158,6 +188,15 @@ void GranularModel::water_flow_step(double dt, double boundary_suction) {
     }
     contacts[menisci_of[g].back()].meniscus_volume += grain_water[g] - given;  // the rest, exactly
     grain_water[g] = 0.0;
+  }
+}
+
+void GranularModel::water_flow_step(double dt, double boundary_suction) {
+  const int n = particles.count();
+  settle_water(boundary_suction);
+  std::vector<char> on_boundary(particles.size(), 0);
+  if (boundary_films) {
+    for (int g : boundary.walk) on_boundary[g] = 1;
   }
   // 3. Film flow (eq 13) by the paper's explicit pairwise relaxation.
   const Vec2 centre = walk_centre(boundary, particles.position);

@@ -13,10 +13,9 @@ namespace wetgrain {
 namespace {
 
 constexpr int kGrainEntries = 6;  // x, y, theta, vx, vy, omega
-constexpr int kPairEntries = 2;   // xi, delta_max
-constexpr int kPairVariables = 12;
+constexpr int kPairVariables = 13;  // the 12 mechanical variables and the meniscus volume
 constexpr int kPairRoots = 4;     // contact onset/loss, normal branch, stick/slip, meniscus rupture
-using D12 = math::Dual<kPairVariables>;
+using D12 = math::Dual<kPairVariables>;  // (13 directions; the name is historical)
 
 double value_of(double x) { return x; }
 double value_of(const D12& x) { return x.value; }
@@ -35,9 +34,10 @@ struct PairOutput {
   T xi_rate, max_overlap_rate;
 };
 
-// The contact law of MODEL.md section 5 in its mode form. Variables v (12): x_i, y_i, x_j, y_j,
-// vx_i, vy_i, vx_j, vy_j, omega_i, omega_j, xi, delta_max. Templated on double (right-hand side)
-// and on a 12-direction dual number (the pair's Jacobian block, exact to rounding).
+// The contact law of MODEL.md section 5 in its mode form. Variables v (13): x_i, y_i, x_j, y_j,
+// vx_i, vy_i, vx_j, vy_j, omega_i, omega_j, xi, delta_max, V (the meniscus volume in liquid
+// mode, else unused). Templated on double (right-hand side) and on a 13-direction dual number
+// (the pair's Jacobian block, exact to rounding). capillary(gap, V) is the meniscus force.
 template <typename T, typename Capillary>
 PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const ContactParameters& law,
                             double friction, const T* v, Capillary&& capillary) {
@@ -77,7 +77,7 @@ PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const Con
       out.xi_rate = (mode.slip_sign * friction / law.tangential_stiffness) * spring_rate;
     }
   }
-  const T capillary_force = mode.has_meniscus ? capillary(-overlap) : T(0.0);
+  const T capillary_force = mode.has_meniscus ? capillary(-overlap, v[12]) : T(0.0);
   const T normal_on_i = capillary_force - normal;
   out.fx_i = normal_on_i * nx + tangential * tx;
   out.fy_i = normal_on_i * ny + tangential * ty;
@@ -91,17 +91,37 @@ PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const Con
 MechanicsSystem::MechanicsSystem(GranularModel& model, std::function<Controls(double)> controls,
                                  double position_tolerance)
     : model_(model), controls_(std::move(controls)), position_tolerance_(position_tolerance) {
+  liquid_ = model_.settings.water_mode == WaterMode::liquid;
+  pair_entries_ = liquid_ ? 3 : 2;
   model_.update_neighbours(true);
   reference_ = model_.particles.position;
   initialise_modes();
   model_.update_boundary();
+  if (liquid_) {
+    // A meniscus volume's tolerance: the position tolerance relative to the mean radius, times
+    // the water of a contact meniscus between mean grains at the initial suction (or 5e-3 R^3).
+    const double r = 0.5 * model_.particles.mean_diameter();
+    double scale = 5e-3 * r * r * r;
+    try {
+      capillary::PairGeometry g{r, r, 0.0, model_.settings.contact_angle, model_.settings.surface_tension};
+      scale = capillary::toroidal_from_suction(g, std::max(controls_(0.0).suction, 1e3)).volume;
+    } catch (const capillary::NoBridge&) {
+    }
+    water_tolerance_ = position_tolerance_ / r * scale;
+    model_.settle_water(boundary_suction(0.0));
+    refresh_water_topology();
+  }
   build_layout();
 }
+
+double MechanicsSystem::boundary_suction(double t) const { return controls_(t).suction; }
 
 void MechanicsSystem::initialise_modes() {
   const Particles& p = model_.particles;
   const Controls c = controls_(0.0);
-  const bool capillarity = model_.settings.water_mode != WaterMode::dry && c.suction > model_.settings.saturation_suction;
+  // Liquid mode: menisci carry their own water; the path's suction is only the boundary's.
+  const bool capillarity = model_.settings.water_mode != WaterMode::dry &&
+                           (liquid_ || c.suction > model_.settings.saturation_suction);
   for (Contact& k : model_.contacts) {
     const double gap = norm(p.position[k.j] - p.position[k.i]) - p.radius[k.i] - p.radius[k.j];
     k.gap = gap;
@@ -135,9 +155,45 @@ void MechanicsSystem::build_layout() {
   }
   pair_offset_ = layout_.size();
   for (const Contact& c : model_.contacts) {
-    layout_.add("pair " + std::to_string(c.i) + "-" + std::to_string(c.j), {"xi", "delta_max"}, {"m", "m"},
-                {position_tolerance_, position_tolerance_});
+    const std::string owner = "pair " + std::to_string(c.i) + "-" + std::to_string(c.j);
+    if (liquid_) {
+      layout_.add(owner, {"xi", "delta_max", "V"}, {"m", "m", "m^3"},
+                  {position_tolerance_, position_tolerance_, water_tolerance_});
+    } else {
+      layout_.add(owner, {"xi", "delta_max"}, {"m", "m"}, {position_tolerance_, position_tolerance_});
+    }
   }
+  inflow_index_ = -1;
+  if (liquid_) {
+    inflow_index_ = layout_.add("water", {"boundary_inflow"}, {"m^3"},
+                                {water_tolerance_ * std::sqrt(static_cast<double>(model_.contacts.size()) + 1.0)});
+  }
+  build_pattern();
+  const int n = layout_.size();
+  saved_state_.assign(n, 0.0);
+  for (std::size_t g = 0; g < p.size(); ++g) {
+    double* s = &saved_state_[kGrainEntries * g];
+    // Positions are states as displacements from the neighbour list's reference positions, so
+    // that CVODE's error weights rtol |y| + atol see the displacement (~ overlaps), not the
+    // distance from an arbitrary origin (which would make rtol |x| larger than the overlaps).
+    s[0] = p.position[g].x - reference_[g].x;
+    s[1] = p.position[g].y - reference_[g].y;
+    s[2] = p.angle[g];
+    s[3] = p.velocity[g].x;
+    s[4] = p.velocity[g].y;
+    s[5] = p.spin[g];
+  }
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    const Contact& c = model_.contacts[q];
+    saved_state_[pair_offset_ + pair_entries_ * q] = c.tangential_displacement;
+    saved_state_[pair_offset_ + pair_entries_ * q + 1] = c.max_overlap;
+    if (liquid_) saved_state_[volume_index(q)] = c.has_meniscus ? c.meniscus_volume : 0.0;
+  }
+  if (liquid_) saved_state_[inflow_index_] = model_.boundary_inflow;
+}
+
+void MechanicsSystem::build_pattern() {
+  const Particles& p = model_.particles;
   // Pattern: every grain's own 6x6 block (kinematics, damping; diagonal always stored), and for
   // each pair the rows of both grains' velocities and spins and of the pair's two states against
   // the pair's 12 variables. Boundary tractions couple walk neighbours, which are bonded pairs.
@@ -155,16 +211,14 @@ void MechanicsSystem::build_layout() {
     for (int g : {c.i, c.j}) {
       for (int e = 0; e < kGrainEntries; ++e) cols.push_back(grain_column(g, e));
     }
-    const std::int64_t pair = pair_offset_ + kPairEntries * static_cast<std::int64_t>(q);
-    cols.push_back(pair);
-    cols.push_back(pair + 1);
-    std::vector<std::int64_t> pair_rows;
-    for (int g : {c.i, c.j}) {
-      for (int e = 0; e < kGrainEntries; ++e) pair_rows.push_back(grain_column(g, e));
-    }
-    pair_rows.push_back(pair);
-    pair_rows.push_back(pair + 1);
+    const std::int64_t pair = pair_offset_ + pair_entries_ * static_cast<std::int64_t>(q);
+    for (int e = 0; e < pair_entries_; ++e) cols.push_back(pair + e);
+    std::vector<std::int64_t> pair_rows(cols);  // the same entries' rows
     for (std::int64_t r : pair_rows) rows[r].insert(rows[r].end(), cols.begin(), cols.end());
+  }
+  if (liquid_) {
+    rows[inflow_index_].push_back(inflow_index_);  // stored diagonal
+    water_pattern(rows);
   }
   pattern_.row_start.assign(1, 0);
   pattern_.columns.clear();
@@ -173,23 +227,6 @@ void MechanicsSystem::build_layout() {
     r.erase(std::unique(r.begin(), r.end()), r.end());
     pattern_.columns.insert(pattern_.columns.end(), r.begin(), r.end());
     pattern_.row_start.push_back(static_cast<std::int64_t>(pattern_.columns.size()));
-  }
-  saved_state_.assign(n, 0.0);
-  for (std::size_t g = 0; g < p.size(); ++g) {
-    double* s = &saved_state_[kGrainEntries * g];
-    // Positions are states as displacements from the neighbour list's reference positions, so
-    // that CVODE's error weights rtol |y| + atol see the displacement (~ overlaps), not the
-    // distance from an arbitrary origin (which would make rtol |x| larger than the overlaps).
-    s[0] = p.position[g].x - reference_[g].x;
-    s[1] = p.position[g].y - reference_[g].y;
-    s[2] = p.angle[g];
-    s[3] = p.velocity[g].x;
-    s[4] = p.velocity[g].y;
-    s[5] = p.spin[g];
-  }
-  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
-    saved_state_[pair_offset_ + kPairEntries * q] = model_.contacts[q].tangential_displacement;
-    saved_state_[pair_offset_ + kPairEntries * q + 1] = model_.contacts[q].max_overlap;
   }
 }
 
@@ -240,17 +277,18 @@ int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
   capillary::PairGeometry geometry;
   geometry.contact_angle = model_.settings.contact_angle;
   geometry.surface_tension = model_.settings.surface_tension;
-  bool no_bridge = false;
-  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+  bool no_bridge = liquid_ && !solve_menisci(y, false);
+  for (std::size_t q = 0; q < model_.contacts.size() && !no_bridge; ++q) {
     const Contact& k = model_.contacts[q];
     const double* gi = y + kGrainEntries * k.i;
     const double* gj = y + kGrainEntries * k.j;
-    const double* s = y + pair_offset_ + kPairEntries * q;
+    const double* s = y + pair_offset_ + pair_entries_ * q;
     const Vec2 ri = reference_[k.i], rj = reference_[k.j];
-    const double v[kPairVariables] = {gi[0] + ri.x, gi[1] + ri.y, gj[0] + rj.x, gj[1] + rj.y, gi[3], gi[4], gj[3], gj[4], gi[5], gj[5], s[0], s[1]};
+    const double v[kPairVariables] = {gi[0] + ri.x, gi[1] + ri.y, gj[0] + rj.x, gj[1] + rj.y, gi[3], gi[4], gj[3], gj[4], gi[5], gj[5], s[0], s[1], liquid_ ? s[2] : 0.0};
     geometry.r1 = p.radius[k.i];
     geometry.r2 = p.radius[k.j];
-    auto capillary_force = [&](double gap) {
+    auto capillary_force = [&](double gap, double /*volume*/) {
+      if (liquid_) return wet_[q] ? bridge_[q].force : 0.0;  // solved from V by solve_menisci
       geometry.gap = gap;
       try {
         return capillary::toroidal_from_suction(geometry, c.suction, nullptr, k.psi_hint).force;
@@ -264,10 +302,11 @@ int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
     force[k.j] -= Vec2{out.fx_i, out.fy_i};
     torque[k.i] += out.torque_i;
     torque[k.j] += out.torque_j;
-    ydot[pair_offset_ + kPairEntries * q] = out.xi_rate;
-    ydot[pair_offset_ + kPairEntries * q + 1] = out.max_overlap_rate;
+    ydot[pair_offset_ + pair_entries_ * q] = out.xi_rate;
+    ydot[pair_offset_ + pair_entries_ * q + 1] = out.max_overlap_rate;
   }
   if (no_bridge) return 1;
+  if (liquid_) water_rhs(y, c.suction, ydot);
   for (std::size_t g = 0; g < model_.external_force.size() && g < force.size(); ++g) force[g] += model_.external_force[g];
   if (model_.apply_boundary_stress && c.p != 0.0) {
     std::vector<Vec2> position(n);
@@ -299,6 +338,7 @@ int MechanicsSystem::jacobian(double t, const double* y, double* values) {
     if (at < 0) throw std::logic_error("MechanicsSystem: Jacobian entry outside the pattern");
     values[at] += value;
   };
+  if (liquid_ && !solve_menisci(y, true)) return 1;
   const int n = p.count();
   for (int g = 0; g < n; ++g) {
     const int o = kGrainEntries * g;
@@ -317,14 +357,20 @@ int MechanicsSystem::jacobian(double t, const double* y, double* values) {
     const Contact& k = model_.contacts[q];
     const double* gi = y + kGrainEntries * k.i;
     const double* gj = y + kGrainEntries * k.j;
-    const int pair = pair_offset_ + kPairEntries * static_cast<int>(q);
+    const int pair = pair_offset_ + pair_entries_ * static_cast<int>(q);
     const Vec2 ri = reference_[k.i], rj = reference_[k.j];
-    const double raw[kPairVariables] = {gi[0] + ri.x, gi[1] + ri.y, gj[0] + rj.x, gj[1] + rj.y, gi[3], gi[4], gj[3], gj[4], gi[5], gj[5], y[pair], y[pair + 1]};
+    const double raw[kPairVariables] = {gi[0] + ri.x, gi[1] + ri.y, gj[0] + rj.x, gj[1] + rj.y, gi[3], gi[4], gj[3], gj[4], gi[5], gj[5], y[pair], y[pair + 1], liquid_ ? y[pair + 2] : 0.0};
     D12 v[kPairVariables];
     for (int a = 0; a < kPairVariables; ++a) v[a] = D12::variable(raw[a], a);
     geometry.r1 = p.radius[k.i];
     geometry.r2 = p.radius[k.j];
-    auto capillary_force = [&](const D12& gap) {
+    auto capillary_force = [&](const D12& gap, const D12& volume) {
+      if (liquid_) {
+        if (!wet_[q]) return D12(0.0);
+        D12 r = lift(bridge_[q].force, bridge_d_[q].dforce_dgap_at_volume, gap);
+        for (int a = 0; a < kPairVariables; ++a) r.grad[a] += bridge_d_[q].dforce_dvolume * volume.grad[a];
+        return r;
+      }
       geometry.gap = gap.value;
       capillary::BridgeDerivatives d;
       try {
@@ -339,9 +385,9 @@ int MechanicsSystem::jacobian(double t, const double* y, double* values) {
     const int column[kPairVariables] = {kGrainEntries * k.i, kGrainEntries * k.i + 1, kGrainEntries * k.j,
                                         kGrainEntries * k.j + 1, kGrainEntries * k.i + 3, kGrainEntries * k.i + 4,
                                         kGrainEntries * k.j + 3, kGrainEntries * k.j + 4, kGrainEntries * k.i + 5,
-                                        kGrainEntries * k.j + 5, pair, pair + 1};
+                                        kGrainEntries * k.j + 5, pair, pair + 1, pair + 2};
     const double mi = p.mass[k.i], mj = p.mass[k.j];
-    for (int a = 0; a < kPairVariables; ++a) {
+    for (int a = 0; a < (liquid_ ? kPairVariables : kPairVariables - 1); ++a) {
       const int col = column[a];
       add(kGrainEntries * k.i + 3, col, out.fx_i.d(a) / mi);
       add(kGrainEntries * k.i + 4, col, out.fy_i.d(a) / mi);
@@ -371,6 +417,10 @@ int MechanicsSystem::jacobian(double t, const double* y, double* values) {
       }
     }
   }
+  if (liquid_) {
+    add(inflow_index_, inflow_index_, 0.0);  // stored diagonal
+    water_jacobian(y, c.suction, add);
+  }
   return 0;
 }
 
@@ -389,7 +439,7 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
     const Contact& k = model_.contacts[q];
     const double* gi = y + kGrainEntries * k.i;
     const double* gj = y + kGrainEntries * k.j;
-    const double* s = y + pair_offset_ + kPairEntries * q;
+    const double* s = y + pair_offset_ + pair_entries_ * q;
     const Vec2 l{gj[0] + reference_[k.j].x - gi[0] - reference_[k.i].x, gj[1] + reference_[k.j].y - gi[1] - reference_[k.i].y};
     const double d = norm(l);
     const Vec2 n = (1.0 / d) * l, tangent = perp(n);
@@ -424,7 +474,12 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
         r[2] = k.slip_sign * vt;  // sliding ends when the relative motion reverses
       }
     }
-    if (k.has_meniscus && gap > 0.0) {
+    if (liquid_ && wet_[q] && gap > 0.0) {
+      // Liquid mode: rupture 0.1 % before the rupture distance of the meniscus's own water
+      // (Lian's, or where the neck closes first).
+      r[3] = s[2] > 0.0 ? (1.0 - 1e-3) * capillary::rupture_distance(p.radius[k.i], p.radius[k.j], s[2], model_.settings.contact_angle) / gap - 1.0
+                        : -1.0;
+    } else if (!liquid_ && k.has_meniscus && gap > 0.0) {
       // Rupture where the gap can no longer hold a bridge at this suction (0.1 % early, so that
       // the root comes before the bridge ceases), or beyond Lian's distance.
       const double smax = max_suction(p.radius[k.i], p.radius[k.j], gap);
@@ -480,8 +535,8 @@ void MechanicsSystem::sync_model(double t, const double* y) {
   geometry.surface_tension = model_.settings.surface_tension;
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
     Contact& k = model_.contacts[q];
-    k.tangential_displacement = y[pair_offset_ + kPairEntries * q];
-    k.max_overlap = y[pair_offset_ + kPairEntries * q + 1];
+    k.tangential_displacement = y[pair_offset_ + pair_entries_ * q];
+    k.max_overlap = y[pair_offset_ + pair_entries_ * q + 1];
     const Vec2 l = p.position[k.j] - p.position[k.i];
     const double d = norm(l);
     k.normal = (1.0 / d) * l;
@@ -498,6 +553,23 @@ void MechanicsSystem::sync_model(double t, const double* y) {
       k.tangential_force = k.slip_sign == 0 ? law.tangential_stiffness * k.tangential_displacement + law.tangential_damping * vt
                                             : k.slip_sign * c.friction * k.spring_force;
     }
+    if (liquid_) {
+      k.meniscus_volume = k.has_meniscus ? y[volume_index(q)] : 0.0;
+      k.suction = 0.0;
+      if (k.has_meniscus && k.meniscus_volume > 0.0) {
+        geometry.r1 = p.radius[k.i];
+        geometry.r2 = p.radius[k.j];
+        geometry.gap = k.gap;
+        try {
+          const capillary::BridgeState b = capillary::toroidal_from_volume(geometry, k.meniscus_volume, nullptr, k.psi_hint);
+          k.capillary_force = b.force;
+          k.suction = b.suction;
+          k.psi_hint = b.psi1;
+        } catch (const capillary::NoBridge&) {
+        }
+      }
+      continue;
+    }
     k.meniscus_volume = k.suction = 0.0;
     if (k.has_meniscus) {
       geometry.r1 = p.radius[k.i];
@@ -513,9 +585,11 @@ void MechanicsSystem::sync_model(double t, const double* y) {
       }
     }
   }
+  if (liquid_) model_.boundary_inflow = y[inflow_index_];
 }
 
 void MechanicsSystem::observe(double t, const double* y) { sync_model(t, y); }
+
 
 void MechanicsSystem::set_state(double t, const std::vector<double>& y) {
   if (static_cast<int>(y.size()) != layout_.size()) throw std::logic_error("MechanicsSystem::set_state: wrong size");
@@ -543,13 +617,14 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
   std::vector<double> state(y, y + layout_.size());
   const ContactParameters& law = model_.settings.law;
   const Controls c = controls_(t);
-  const bool capillarity = model_.settings.water_mode != WaterMode::dry && c.suction > model_.settings.saturation_suction;
+  const bool capillarity = model_.settings.water_mode != WaterMode::dry &&
+                           (liquid_ || c.suction > model_.settings.saturation_suction);
   bool bonds_changed = false;
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
     Contact& k = model_.contacts[q];
     const int* f = found + kPairRoots * q;
-    double& xi = state[pair_offset_ + kPairEntries * q];
-    double& dmax = state[pair_offset_ + kPairEntries * q + 1];
+    double& xi = state[pair_offset_ + pair_entries_ * q];
+    double& dmax = state[pair_offset_ + pair_entries_ * q + 1];
     if (f[0] != 0) {
       // Decided by the mode, not by the sign of the gap: at a located root the gap is zero to
       // within CVODE's root tolerance, of either sign.
@@ -567,6 +642,7 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
         }
         bonds_changed = true;
       } else {  // loss: the history goes with it
+        if (liquid_ && k.has_meniscus && !(state[volume_index(q)] > 0.0)) k.has_meniscus = false;  // never got water
         k.contact_mode = false;
         k.unloading = false;
         k.slip_sign = 0;
@@ -604,22 +680,48 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
       }
     }
     if (k.has_meniscus && f[3] != 0) {
+      if (liquid_) {
+        // The water goes to the two grains' films, and from there (settle_water below) to their
+        // remaining menisci.
+        k.meniscus_volume = state[volume_index(q)];
+        release_meniscus_water(k, model_.grain_water);
+        state[volume_index(q)] = 0.0;
+      }
       k.has_meniscus = false;
       k.psi_hint = 0.0;
       ++counts_.menisci_ruptured;
-        counts_.last_rupture = t;
-        counts_.last_rupture_gap = k.gap;
+      counts_.last_rupture = t;
+      counts_.last_rupture_gap = k.gap;
       bonds_changed = true;
     }
   }
   counts_.closest_approaches += closest_approaches > 0 ? 1 : 0;
   out.state_changed = true;
+  if (liquid_) {
+    // Carry the water over exactly: the volumes into the contacts, the life cycle (pending
+    // menisci and grain films), and back into the state.
+    for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+      Contact& k = model_.contacts[q];
+      k.meniscus_volume = k.has_meniscus ? state[volume_index(q)] : 0.0;
+    }
+    model_.boundary_inflow = state[inflow_index_];
+    if (bonds_changed) model_.update_boundary();
+    model_.settle_water(c.suction);
+    bool moved = false;
+    for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+      const double v = model_.contacts[q].has_meniscus ? model_.contacts[q].meniscus_volume : 0.0;
+      moved = moved || v != state[volume_index(q)];
+      state[volume_index(q)] = v;
+    }
+    state[inflow_index_] = model_.boundary_inflow;
+    if (moved) ++counts_.water_settlements;
+  }
   saved_state_ = state;
   if (found[kPairRoots * model_.contacts.size()] != 0) {
     // Neighbour list expired: rebuild, carry the histories over, and lay the state out anew.
     for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
-      model_.contacts[q].tangential_displacement = state[pair_offset_ + kPairEntries * q];
-      model_.contacts[q].max_overlap = state[pair_offset_ + kPairEntries * q + 1];
+      model_.contacts[q].tangential_displacement = state[pair_offset_ + pair_entries_ * q];
+      model_.contacts[q].max_overlap = state[pair_offset_ + pair_entries_ * q + 1];
     }
     model_.update_neighbours(true);
     reference_ = model_.particles.position;
@@ -632,6 +734,10 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
       k.gap = gap;
     }
     ++counts_.neighbour_rebuilds;
+    if (liquid_) {
+      model_.update_boundary();
+      refresh_water_topology();
+    }
     const SparsityPattern old = pattern_;
     build_layout();
     out.layout_changed = true;
@@ -639,6 +745,15 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
     bonds_changed = true;
   }
   if (bonds_changed) model_.update_boundary();
+  if (liquid_) {
+    // The menisci holding water, the boundary grains and the pattern that follows from them.
+    refresh_water_topology();
+    if (!out.layout_changed) {
+      const SparsityPattern old = pattern_;
+      build_pattern();
+      out.pattern_changed = !(old == pattern_);
+    }
+  }
   return out;
 }
 

@@ -95,29 +95,18 @@ double conductance(const std::vector<FilmGrain>& grains, const std::vector<FilmM
                    const capillary::WaterTransferParameters& parameters,
                    const FilmStepOptions& options) {
   const FilmGrain& grain = grains[g];
-  const double R = grain.radius;
   const Vec2 di = direction_from(grains, menisci[i], g);
   const double psi_i = filling_angle_on(menisci[i], state[i].bridge, g);
   const double s_i = state[i].bridge.suction;
-  const double min_length = options.minimum_free_length_fraction * R;
   if (j >= 0) {
     const Vec2 dj = direction_from(grains, menisci[j], g);
-    const double psi_j = filling_angle_on(menisci[j], state[j].bridge, g);
-    const capillary::FilmGeometry geo =
-        capillary::film_geometry(R, angle_between(di, dj), psi_i, psi_j, min_length);
-    return capillary::film_water_flow(geo, s_i, state[j].bridge.suction, parameters).conductance;
+    return film_exchange_flow(grain.radius, angle_between(di, dj), psi_i, filling_angle_on(menisci[j], state[j].bridge, g),
+                              s_i, state[j].bridge.suction, false, parameters, options)
+        .conductance;
   }
-  // DECISION (boundary film): the exposed surface of a boundary grain is a virtual meniscus at
-  // the imposed suction, sitting at the outward direction with zero filling angle. l_C is the
-  // free length from the real meniscus's contact line to that point, R (angle - psi_i). The band
-  // width l_T = 2 R min(sin psi_i, sin 0) would vanish, so the real meniscus's own contact
-  // circle, l_T = 2 R sin(psi_i), is used instead.
-  capillary::FilmGeometry geo =
-      capillary::film_geometry(R, angle_between(di, grain.outward), psi_i, 0.0, min_length);
-  geo.width = 2.0 * R * std::sin(psi_i);
-  geo.dwidth_dfilling_angle_i = 2.0 * R * std::cos(psi_i);
-  geo.dwidth_dfilling_angle_j = 0.0;
-  return capillary::film_water_flow(geo, s_i, boundary_suction, parameters).conductance;
+  return film_exchange_flow(grain.radius, angle_between(di, grain.outward), psi_i, 0.0, s_i, boundary_suction, true,
+                            parameters, options)
+      .conductance;
 }
 
 // (1 - exp(-x)) / x, continuous at x = 0.
@@ -301,6 +290,27 @@ FilmStepResult film_relaxation_step(const std::vector<FilmGrain>& grains,
   if (!std::isfinite(boundary_suction)) fail("boundary_suction must be finite");
   validate(grains, menisci);
   return Stepper(grains, menisci, boundary_suction, dt, parameters, options).run();
+}
+
+capillary::FilmWaterFlow film_exchange_flow(double radius, double angle, double psi_i, double psi_j,
+                                            double suction_i, double suction_j, bool boundary_film,
+                                            const capillary::WaterTransferParameters& parameters,
+                                            const FilmStepOptions& options) {
+  const double min_length = options.minimum_free_length_fraction * radius;
+  if (!boundary_film) {
+    return capillary::film_water_flow(capillary::film_geometry(radius, angle, psi_i, psi_j, min_length), suction_i,
+                                      suction_j, parameters);
+  }
+  // DECISION (boundary film): the exposed surface of a boundary grain is a virtual meniscus at
+  // the imposed suction, sitting at the outward direction with zero filling angle. l_C is the
+  // free length from the real meniscus's contact line to that point, R (angle - psi_i). The band
+  // width l_T = 2 R min(sin psi_i, sin 0) would vanish, so the real meniscus's own contact
+  // circle, l_T = 2 R sin(psi_i), is used instead.
+  capillary::FilmGeometry geo = capillary::film_geometry(radius, angle, psi_i, 0.0, min_length);
+  geo.width = 2.0 * radius * std::sin(psi_i);
+  geo.dwidth_dfilling_angle_i = 2.0 * radius * std::cos(psi_i);
+  geo.dwidth_dfilling_angle_j = 0.0;
+  return capillary::film_water_flow(geo, suction_i, suction_j, parameters);
 }
 
 std::vector<double> meniscus_suctions(const std::vector<FilmMeniscus>& menisci) {

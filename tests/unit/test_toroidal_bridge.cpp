@@ -176,12 +176,19 @@ TEST_CASE("derivatives match central differences", "[bridge][toroidal][jacobian]
       CHECK(std::fabs((vp.suction - vm.suction) / (2 * hD) - dv.dsuction_dgap_at_volume) < 1e-6 * scale_s);
       const double scale_a = std::fabs(dv.darea_dgap_at_volume) + b.interface_area / b.neck_radius * 1e-3;
       CHECK(std::fabs((vp.interface_area - vm.interface_area) / (2 * hD) - dv.darea_dgap_at_volume) < 1e-6 * scale_a);
+      // filling angles at fixed volume (the film flow's Jacobian needs them); scale: psi / neck
+      const double scale_p1 = std::fabs(dv.dpsi1_dgap_at_volume) + b.psi1 / b.neck_radius * 1e-3;
+      CHECK(std::fabs((vp.psi1 - vm.psi1) / (2 * hD) - dv.dpsi1_dgap_at_volume) < 1e-6 * scale_p1);
+      const double scale_p2 = std::fabs(dv.dpsi2_dgap_at_volume) + b.psi2 / b.neck_radius * 1e-3;
+      CHECK(std::fabs((vp.psi2 - vm.psi2) / (2 * hD) - dv.dpsi2_dgap_at_volume) < 1e-6 * scale_p2);
       // with respect to volume
       const double hV = 1e-4 * b.volume;
       const BridgeState wp = toroidal_from_volume(g, b.volume + hV), wm = toroidal_from_volume(g, b.volume - hV);
       CHECK(rel((wp.force - wm.force) / (2 * hV), dv.dforce_dvolume) < 1e-6);
       CHECK(rel((wp.suction - wm.suction) / (2 * hV), dv.dsuction_dvolume) < 1e-6);
       CHECK(rel((wp.interface_area - wm.interface_area) / (2 * hV), dv.darea_dvolume) < 1e-6);
+      CHECK(rel((wp.psi1 - wm.psi1) / (2 * hV), dv.dpsi1_dvolume) < 1e-6);
+      CHECK(rel((wp.psi2 - wm.psi2) / (2 * hV), dv.dpsi2_dvolume) < 1e-6);
       // the same numbers from either solve
       CHECK(rel(d.dforce_dvolume, dv.dforce_dvolume) < 1e-8);
       // at fixed suction

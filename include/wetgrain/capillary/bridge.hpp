@@ -54,6 +54,10 @@ struct BridgeDerivatives {
   double dvolume_dsuction = 0.0;         // [m^3/Pa]
   double darea_dgap_at_volume = 0.0;     // [m^2/m]
   double darea_dvolume = 0.0;            // [m^2/m^3]
+  double dpsi1_dgap_at_volume = 0.0;     // filling angle on sphere 1 [rad/m]
+  double dpsi1_dvolume = 0.0;            // [rad/m^3]
+  double dpsi2_dgap_at_volume = 0.0;     // filling angle on sphere 2 [rad/m]
+  double dpsi2_dvolume = 0.0;            // [rad/m^3]
 };
 
 // Thrown where no bridge exists (gap beyond the rupture distance, suction above the largest a

@@ -75,6 +75,11 @@ inline double normal_spring_force(const ContactParameters& law, double overlap, 
   return f > 0.0 ? f : 0.0;
 }
 
+// Liquid mode, at rupture: the meniscus's water goes to the films of its two grains, half each
+// (exactly: the halves sum to the volume), and from there to their remaining menisci
+// (GranularModel::settle_water). The meniscus is left empty and gone.
+void release_meniscus_water(Contact& c, std::vector<double>& grain_water);
+
 // Lian et al. (1993) rupture distance, (1 + theta/2) V^(1/3) (MODEL.md decision).
 double lian_rupture_distance(double volume, double contact_angle);
 

@@ -51,6 +51,9 @@ class GranularModel {
   std::vector<double> grain_water;       // film water of each grain, from ruptured menisci [m^3]
   double boundary_inflow = 0.0;          // cumulative water in through the boundary films [m^3]
   double initial_water = 0.0;            // water at the start of the run [m^3]
+  // The boundary grains' exposed films exchange water at the imposed suction (MODEL.md); false:
+  // a closed sample whose water stays in it (tests, drained-free studies).
+  bool boundary_films = true;
   // Menisci + grain films [m^3].
   double total_water() const;
   // Starts the liquid mode: every meniscus gets the volume of its bridge at `suction`.
@@ -60,6 +63,12 @@ class GranularModel {
   // flow between the menisci of each grain and with the boundary films at `boundary_suction`
   // (water/film_network.hpp). Water is conserved; what crosses the boundary is counted.
   void water_flow_step(double dt, double boundary_suction);
+  // The life-cycle part of a flow step, also called by the implicit integrator at its events:
+  // pending menisci (has_meniscus with no water yet) take their first water from their grains'
+  // menisci (in proportion to their water, at most half of it) or, on a boundary grain with no
+  // meniscus, from the boundary film at `boundary_suction` (counted as inflow); each grain's film
+  // water goes to its menisci in equal shares. Exactly conservative.
+  void settle_water(double boundary_suction);
   // (total - initial - inflow) / initial.
   double water_balance_error() const;
   // Mean suction of the menisci (volume-weighted) [Pa].

@@ -1,8 +1,12 @@
 #pragma once
-// The grains, their contacts and their menisci at a prescribed suction (water modes dry and
-// uniform) as one ODE system for the implicit integrator (MODEL.md section 7):
+// The grains, their contacts and their menisci as one ODE system for the implicit integrator
+// (MODEL.md section 7), in water modes dry, uniform (menisci at the path's suction) and liquid
+// (every meniscus's water volume a state, film flow by eq 13 between the menisci of each grain
+// and with the boundary grains' films):
 //   state: per grain (x, y, theta, vx, vy, omega); per neighbour-list pair (xi, delta_max), the
-//   tangential spring and the largest overlap, as states with their own equations;
+//   tangential spring and the largest overlap, as states with their own equations, and in liquid
+//   mode its meniscus volume V; in liquid mode one last entry, the cumulative boundary inflow
+//   (so that sum V - inflow is a linear invariant of the ODE, which BDF keeps to rounding);
 //   modes (changed only by events): solids touching, loading/unloading of the normal law,
 //   stick/slip, meniscus present, and the boundary walk that follows from the bonds.
 // The pair list is the neighbour list (a superset of the interacting pairs), so the state layout
@@ -12,6 +16,7 @@
 #include <tuple>
 #include <vector>
 
+#include "wetgrain/capillary/bridge.hpp"
 #include "wetgrain/model/granular_model.hpp"
 #include "wetgrain/model/loading_path.hpp"
 #include "wetgrain/system/state_layout.hpp"
@@ -23,6 +28,7 @@ struct MechanicsEventCounts {
   long contact_onsets = 0, contact_losses = 0, unloadings = 0, reloadings = 0;
   long slips = 0, sticks = 0, menisci_formed = 0, menisci_ruptured = 0, neighbour_rebuilds = 0;
   long closest_approaches = 0;  // events that only split a step (no restart)
+  long water_settlements = 0;   // liquid mode: events at which pending menisci or grain films got water
   // Time of the latest event of each kind [s] (-1: none yet), for tests and diagnostics.
   double last_onset = -1, last_loss = -1, last_unloading = -1, last_reloading = -1, last_slip = -1,
          last_stick = -1, last_rupture = -1;
@@ -57,7 +63,21 @@ class MechanicsSystem : public System {
 
  private:
   void build_layout();
+  void build_pattern();
   void initialise_modes();
+  // Liquid mode (mechanics_water.cpp). The menisci holding water, per grain, the boundary
+  // grains and the walk's centre are modes, refreshed at events.
+  void refresh_water_topology();
+  // Solves every wet meniscus from its volume in y (with derivatives if asked) into bridge_;
+  // false where one has no bridge (a trial state past rupture).
+  bool solve_menisci(const double* y, bool derivatives);
+  void water_rhs(const double* y, double boundary_suction, double* ydot) const;
+  void water_jacobian(const double* y, double boundary_suction, const std::function<void(int, int, double)>& add) const;
+  void water_pattern(std::vector<std::vector<std::int64_t>>& rows) const;
+  int volume_index(std::size_t pair) const { return pair_offset_ + pair_entries_ * static_cast<int>(pair) + 2; }
+  Vec2 position(const double* y, int grain) const;
+  // The path's suction, as the boundary suction in liquid mode.
+  double boundary_suction(double t) const;
   // Largest suction a meniscus can hold at `gap` between radii (r1, r2), from a table built
   // once per radius pair (log-log interpolation; 400 points over six decades of gap).
   double max_suction(double r1, double r2, double gap);
@@ -68,6 +88,16 @@ class MechanicsSystem : public System {
   StateLayout layout_;
   SparsityPattern pattern_;
   int pair_offset_ = 0;
+  int pair_entries_ = 2;   // xi, delta_max (+ V in liquid mode)
+  bool liquid_ = false;
+  int inflow_index_ = -1;  // liquid mode: the cumulative boundary inflow entry
+  double water_tolerance_ = 0.0;  // absolute tolerance of a meniscus volume [m^3]
+  std::vector<char> wet_;                       // per pair: a meniscus holding water (liquid)
+  std::vector<std::vector<int>> menisci_of_;    // per grain: its wet pairs
+  std::vector<char> on_boundary_;
+  Vec2 walk_centre_;
+  std::vector<capillary::BridgeState> bridge_;       // per pair, last solve (liquid)
+  std::vector<capillary::BridgeDerivatives> bridge_d_;
   std::vector<Vec2> reference_;  // positions at the last neighbour-list build
   std::vector<double> saved_state_;
   MechanicsEventCounts counts_;

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "wetgrain/capillary/bridge.hpp"
+#include "wetgrain/capillary/film.hpp"
 #include "wetgrain/capillary/water_parameters.hpp"
 #include "wetgrain/geometry/vec2.hpp"
 
@@ -91,6 +92,17 @@ double film_pair_conductance(const std::vector<FilmGrain>& grains,
                              double boundary_suction,
                              const capillary::WaterTransferParameters& parameters = {},
                              const FilmStepOptions& options = {});
+
+// The eq 13 exchange on one grain of radius R [m] between meniscus i and meniscus j, seen from
+// the grain: `angle` [rad] between their directions at the grain's centre, their filling angles on
+// this grain and their suctions [Pa]. With boundary_film, j is the grain's exposed film at the
+// imposed suction suction_j, at the outward direction, with zero filling angle and the band width
+// of meniscus i's own contact circle (DECISION, film_network.cpp). The flow into i, its
+// conductance and every partial derivative (film.hpp); both integrators use this one law.
+capillary::FilmWaterFlow film_exchange_flow(double radius, double angle, double psi_i, double psi_j,
+                                            double suction_i, double suction_j, bool boundary_film,
+                                            const capillary::WaterTransferParameters& parameters = {},
+                                            const FilmStepOptions& options = {});
 
 // Sum of the menisci's volumes [m^3], summed in index order.
 double total_water(const std::vector<FilmMeniscus>& menisci);

@@ -1,0 +1,238 @@
+// Liquid water in the implicit system (water.mode = liquid): every meniscus's volume V is a state,
+// and film flow by eq 13 moves water between the menisci of each grain and between a boundary
+// grain's menisci and its exposed film at the imposed suction (MODEL.md section 4). The exchange
+// law is the explicit scheme's own (water::film_exchange_flow), here as a continuous right-hand
+// side:
+//   dV_a/dt = sum over grains g of a, over the other wet menisci b on g:  q_g(a, b)
+//             + on a boundary grain g:                                  q_g(a, film)
+//   d(inflow)/dt = sum of the boundary terms,
+// with q_g(a, b) = K (s_a - s_b) = -q_g(b, a). So sum V - inflow is constant along solutions, and
+// the Jacobian's column sums over (V, -inflow) vanish term by term: Newton's corrections keep the
+// invariant to rounding, as BDF does for any linear invariant.
+// Modes (changed only at events): which menisci hold water, the grains on the boundary and the
+// walk's centre (the outward direction of a boundary grain's film is its position minus that
+// centre, the centre held fixed between events).
+#include <algorithm>
+#include <cmath>
+
+#include "wetgrain/capillary/toroidal_bridge.hpp"
+#include "wetgrain/math/dual.hpp"
+#include "wetgrain/system/mechanics_system.hpp"
+#include "wetgrain/water/film_network.hpp"
+
+namespace wetgrain {
+
+namespace {
+
+// Variables of one exchange: x, y of the grain g, of the other grain of meniscus a, of the other
+// grain of meniscus b; V_a, V_b.
+constexpr int kExchangeVariables = 8;
+using D8 = math::Dual<kExchangeVariables>;
+
+D8 abs_of(const D8& x) { return std::signbit(x.value) ? -1.0 * x : x; }  // -0 too: atan2(-0, -1) = -pi
+
+// The values and first derivatives of one meniscus as seen from one of its grains.
+struct MeniscusView {
+  D8 suction, psi;  // on this grain
+};
+
+// Meniscus q (gap from the grains at positions pg and po, volume slot `volume_variable`),
+// as seen from the grain `g` whose filling angle is psi1 when g is the pair's grain i.
+MeniscusView view(const capillary::BridgeState& b, const capillary::BridgeDerivatives& d, bool g_is_first,
+                  const D8 (&pg)[2], const D8 (&po)[2], double rg, double ro, int volume_variable) {
+  const D8 dx = po[0] - pg[0], dy = po[1] - pg[1];
+  const D8 gap = math::sqrt(dx * dx + dy * dy) - (rg + ro);
+  MeniscusView v;
+  const double ds_dgap = d.dsuction_dgap_at_volume, ds_dv = d.dsuction_dvolume;
+  const double dp_dgap = g_is_first ? d.dpsi1_dgap_at_volume : d.dpsi2_dgap_at_volume;
+  const double dp_dv = g_is_first ? d.dpsi1_dvolume : d.dpsi2_dvolume;
+  v.suction = D8(b.suction);
+  v.psi = D8(g_is_first ? b.psi1 : b.psi2);
+  for (int k = 0; k < kExchangeVariables; ++k) {
+    v.suction.grad[k] = ds_dgap * gap.grad[k];
+    v.psi.grad[k] = dp_dgap * gap.grad[k];
+  }
+  v.suction.grad[volume_variable] += ds_dv;
+  v.psi.grad[volume_variable] += dp_dv;
+  return v;
+}
+
+D8 angle_between(const D8& ux, const D8& uy, const D8& vx, const D8& vy) {
+  return math::atan2(abs_of(ux * vy - uy * vx), ux * vx + uy * vy);  // in [0, pi]
+}
+
+// The flow into a, with its derivatives along the exchange's variables.
+D8 flow_dual(const capillary::FilmWaterFlow& f, const MeniscusView& a, const D8& sb, const D8& psib, const D8& angle) {
+  D8 q(f.water_flow_into_i);
+  for (int k = 0; k < kExchangeVariables; ++k) {
+    q.grad[k] = f.dflow_dsuction_i * a.suction.grad[k] + f.dflow_dsuction_j * sb.grad[k] +
+                f.dflow_dfilling_angle_i * a.psi.grad[k] + f.dflow_dfilling_angle_j * psib.grad[k] +
+                f.dflow_dangle * angle.grad[k];
+  }
+  return q;
+}
+
+}  // namespace
+
+Vec2 MechanicsSystem::position(const double* y, int grain) const {
+  return {y[6 * grain] + reference_[grain].x, y[6 * grain + 1] + reference_[grain].y};
+}
+
+void MechanicsSystem::refresh_water_topology() {
+  const std::size_t n = model_.particles.size();
+  wet_.assign(model_.contacts.size(), 0);
+  menisci_of_.assign(n, {});
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    const Contact& c = model_.contacts[q];
+    if (!(c.has_meniscus && c.meniscus_volume > 0.0)) continue;
+    wet_[q] = 1;
+    menisci_of_[c.i].push_back(static_cast<int>(q));
+    menisci_of_[c.j].push_back(static_cast<int>(q));
+  }
+  on_boundary_.assign(n, 0);
+  if (model_.boundary_films) {
+    for (int g : model_.boundary.walk) on_boundary_[g] = 1;
+  }
+  walk_centre_ = walk_centre(model_.boundary, model_.particles.position);
+  bridge_.assign(model_.contacts.size(), capillary::BridgeState{});
+  bridge_d_.assign(model_.contacts.size(), capillary::BridgeDerivatives{});
+}
+
+bool MechanicsSystem::solve_menisci(const double* y, bool derivatives) {
+  const Particles& p = model_.particles;
+  capillary::PairGeometry geometry;
+  geometry.contact_angle = model_.settings.contact_angle;
+  geometry.surface_tension = model_.settings.surface_tension;
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    if (!wet_[q]) continue;
+    const Contact& k = model_.contacts[q];
+    const double volume = y[volume_index(q)];
+    if (!(volume > 0.0)) return false;  // a trial state that drained a meniscus: a smaller step
+    geometry.r1 = p.radius[k.i];
+    geometry.r2 = p.radius[k.j];
+    geometry.gap = norm(position(y, k.j) - position(y, k.i)) - geometry.r1 - geometry.r2;
+    try {
+      bridge_[q] = capillary::toroidal_from_volume(geometry, volume, derivatives ? &bridge_d_[q] : nullptr, k.psi_hint);
+    } catch (const capillary::NoBridge&) {
+      return false;
+    }
+  }
+  return true;
+}
+
+void MechanicsSystem::water_rhs(const double* y, double boundary_suction, double* ydot) const {
+  const Particles& p = model_.particles;
+  auto seen_from = [&](int q, int g, Vec2& direction, double& psi) {
+    const Contact& k = model_.contacts[q];
+    const int other = k.i == g ? k.j : k.i;
+    direction = position(y, other) - position(y, g);
+    psi = k.i == g ? bridge_[q].psi1 : bridge_[q].psi2;
+  };
+  auto angle = [](const Vec2& u, const Vec2& v) { return std::atan2(std::fabs(cross(u, v)), dot(u, v)); };
+  for (int g = 0; g < p.count(); ++g) {
+    const std::vector<int>& list = menisci_of_[g];
+    for (std::size_t a = 0; a < list.size(); ++a) {
+      Vec2 da;
+      double psi_a;
+      seen_from(list[a], g, da, psi_a);
+      const double sa = bridge_[list[a]].suction;
+      for (std::size_t b = a + 1; b < list.size(); ++b) {
+        Vec2 db;
+        double psi_b;
+        seen_from(list[b], g, db, psi_b);
+        const double q = water::film_exchange_flow(p.radius[g], angle(da, db), psi_a, psi_b, sa,
+                                                   bridge_[list[b]].suction, false)
+                             .water_flow_into_i;
+        ydot[volume_index(list[a])] += q;
+        ydot[volume_index(list[b])] -= q;
+      }
+      if (on_boundary_[g]) {
+        const double q = water::film_exchange_flow(p.radius[g], angle(da, position(y, g) - walk_centre_), psi_a, 0.0,
+                                                   sa, boundary_suction, true)
+                             .water_flow_into_i;
+        ydot[volume_index(list[a])] += q;
+        ydot[inflow_index_] += q;
+      }
+    }
+  }
+}
+
+void MechanicsSystem::water_jacobian(const double* y, double boundary_suction,
+                                     const std::function<void(int, int, double)>& add) const {
+  const Particles& p = model_.particles;
+  for (int g = 0; g < p.count(); ++g) {
+    const std::vector<int>& list = menisci_of_[g];
+    if (list.empty()) continue;
+    const Vec2 xg = position(y, g);
+    const D8 pg[2] = {D8::variable(xg.x, 0), D8::variable(xg.y, 1)};
+    for (std::size_t a = 0; a < list.size(); ++a) {
+      const Contact& ka = model_.contacts[list[a]];
+      const int oa = ka.i == g ? ka.j : ka.i;
+      const Vec2 xa = position(y, oa);
+      const D8 pa[2] = {D8::variable(xa.x, 2), D8::variable(xa.y, 3)};
+      const MeniscusView va = view(bridge_[list[a]], bridge_d_[list[a]], ka.i == g, pg, pa, p.radius[g], p.radius[oa], 6);
+      const D8 dax = pa[0] - pg[0], day = pa[1] - pg[1];
+      const int va_row = volume_index(list[a]);
+      for (std::size_t b = a + 1; b < list.size(); ++b) {
+        const Contact& kb = model_.contacts[list[b]];
+        const int ob = kb.i == g ? kb.j : kb.i;
+        const Vec2 xb = position(y, ob);
+        const D8 pb[2] = {D8::variable(xb.x, 4), D8::variable(xb.y, 5)};
+        const MeniscusView vb = view(bridge_[list[b]], bridge_d_[list[b]], kb.i == g, pg, pb, p.radius[g], p.radius[ob], 7);
+        const D8 ang = angle_between(dax, day, pb[0] - pg[0], pb[1] - pg[1]);
+        const capillary::FilmWaterFlow f = water::film_exchange_flow(p.radius[g], ang.value, va.psi.value, vb.psi.value,
+                                                                     va.suction.value, vb.suction.value, false);
+        const D8 q = flow_dual(f, va, vb.suction, vb.psi, ang);
+        const int columns[kExchangeVariables] = {6 * g, 6 * g + 1, 6 * oa, 6 * oa + 1, 6 * ob, 6 * ob + 1, va_row,
+                                                 volume_index(list[b])};
+        for (int v = 0; v < kExchangeVariables; ++v) {
+          add(va_row, columns[v], q.d(v));
+          add(volume_index(list[b]), columns[v], -q.d(v));
+        }
+      }
+      if (on_boundary_[g]) {
+        const D8 ox = pg[0] - walk_centre_.x, oy = pg[1] - walk_centre_.y;
+        const D8 ang = angle_between(dax, day, ox, oy);
+        const capillary::FilmWaterFlow f = water::film_exchange_flow(p.radius[g], ang.value, va.psi.value, 0.0,
+                                                                     va.suction.value, boundary_suction, true);
+        const D8 q = flow_dual(f, va, D8(boundary_suction), D8(0.0), ang);
+        const int columns[7] = {6 * g, 6 * g + 1, 6 * oa, 6 * oa + 1, -1, -1, va_row};
+        for (int v = 0; v < 7; ++v) {
+          if (columns[v] < 0) continue;
+          add(va_row, columns[v], q.d(v));
+          add(inflow_index_, columns[v], q.d(v));
+        }
+      }
+    }
+  }
+}
+
+void MechanicsSystem::water_pattern(std::vector<std::vector<std::int64_t>>& rows) const {
+  for (std::size_t g = 0; g < menisci_of_.size(); ++g) {
+    const std::vector<int>& list = menisci_of_[g];
+    auto other = [&](int q) {
+      const Contact& k = model_.contacts[q];
+      return static_cast<std::size_t>(k.i) == g ? k.j : k.i;
+    };
+    for (std::size_t a = 0; a < list.size(); ++a) {
+      const int oa = other(list[a]);
+      const std::int64_t va = volume_index(list[a]);
+      for (std::size_t b = a + 1; b < list.size(); ++b) {
+        const int ob = other(list[b]);
+        const std::int64_t vb = volume_index(list[b]);
+        const std::int64_t columns[] = {static_cast<std::int64_t>(6 * g), static_cast<std::int64_t>(6 * g + 1), 6 * oa,
+                                        6 * oa + 1, 6 * ob, 6 * ob + 1, va, vb};
+        for (std::int64_t r : {va, vb}) rows[r].insert(rows[r].end(), std::begin(columns), std::end(columns));
+      }
+      if (on_boundary_[g]) {
+        const std::int64_t columns[] = {static_cast<std::int64_t>(6 * g), static_cast<std::int64_t>(6 * g + 1), 6 * oa,
+                                        6 * oa + 1, va};
+        for (std::int64_t r : {va, static_cast<std::int64_t>(inflow_index_)}) {
+          rows[r].insert(rows[r].end(), std::begin(columns), std::end(columns));
+        }
+      }
+    }
+  }
+}
+
+}  // namespace wetgrain
