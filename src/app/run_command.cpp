@@ -260,6 +260,7 @@ int run_command(int argc, char** argv) {
   if (vm.count("print-layout")) {  // nothing is written
     MechanicsSystem layout_only(model, [&path](double time) { return path.at(time); },
                                 scene.quantity("cvode.atol_position"));
+    if (scene.text("cvode.water_jacobian") == "volumes") layout_only.set_water_jacobian(MechanicsSystem::WaterJacobian::volumes);
     std::cout << "# state layout of " << scene_path << " (water mode " << mode_name << "): " << layout_only.size()
               << " entries, " << layout_only.pattern().nonzeros() << " Jacobian non-zeros, "
               << layout_only.root_count() << " root functions\n"
@@ -307,6 +308,7 @@ int run_command(int argc, char** argv) {
   if (use_cvode) {
     system = std::make_unique<MechanicsSystem>(
         model, [&path, &segment](double time) { return path.at(time, segment); }, scene.quantity("cvode.atol_position"));
+    if (scene.text("cvode.water_jacobian") == "volumes") system->set_water_jacobian(MechanicsSystem::WaterJacobian::volumes);
   }
   double t = 0.0;
   auto add_stats = [&](const CvodeStats& s) {
@@ -323,6 +325,7 @@ int run_command(int argc, char** argv) {
     cvode_totals.reallocations += s.reallocations;
     cvode_totals.klu_analyses += s.klu_analyses;
     cvode_totals.klu_factorisations += s.klu_factorisations;
+    cvode_totals.klu_full_factorisations += s.klu_full_factorisations;
     cvode_totals.warnings += s.warnings;
     cvode_totals.wall_seconds += s.wall_seconds;
   };

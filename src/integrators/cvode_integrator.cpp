@@ -55,6 +55,8 @@ struct KluCounters {
   SUNLinearSolver klu = nullptr;
   long analyses = 0;
   long factorisations = 0;
+  long full_factorisations = 0;  // klu_factor calls: after an analysis, or when refactoring was unsafe
+  double min_rgrowth = 0.0;      // reciprocal pivot growth below which a refactorisation is redone
   bool initialised = false;
   // Set before a CVodeReInit whose pattern is unchanged: the initialisation CVODE then asks for
   // is not passed on, so KLU refactors with its symbolic analysis and pivot order instead of
@@ -80,9 +82,37 @@ int counting_initialize(SUNLinearSolver solver) {
 int counting_setup(SUNLinearSolver solver, SUNMatrix matrix) {
   KluCounters* counters = counters_of(solver);
   // sunlinsol_klu.h publishes the content struct: its flag says whether this setup analyses.
-  if (static_cast<SUNLinearSolverContent_KLU>(counters->klu->content)->first_factorize) ++counters->analyses;
+  auto* klu = static_cast<SUNLinearSolverContent_KLU>(counters->klu->content);
   ++counters->factorisations;
-  return SUNLinSolSetup(counters->klu, matrix);
+  if (klu->first_factorize || klu->symbolic == nullptr || klu->numeric == nullptr) {
+    ++counters->analyses;
+    ++counters->full_factorisations;
+    return SUNLinSolSetup(counters->klu, matrix);
+  }
+  // Refactor with the kept pivot order. SUNDIALS' own setup tests the result with KLU's cheap
+  // condition estimate and factors afresh (with a pivot search, ~4x the cost) when it looks poor.
+  // The Newton matrix I - gamma J of this state (metres, m/s and m^3 side by side) is badly
+  // scaled by construction, so that test fails nearly every time while the factors are fine.
+  // The test here is the one that measures what can go wrong with a kept pivot order: the
+  // reciprocal pivot growth (column-scaled, so blind to the units). A refactorisation is redone
+  // with a pivot search when it fails outright or when the growth passes 1 / min_rgrowth.
+  sunindextype* p = SUNSparseMatrix_IndexPointers(matrix);
+  sunindextype* i = SUNSparseMatrix_IndexValues(matrix);
+  double* x = SUNSparseMatrix_Data(matrix);
+  bool ok = klu_l_refactor(p, i, x, klu->symbolic, klu->numeric, &klu->common) != 0;
+  ok = ok && klu_l_rgrowth(p, i, x, klu->symbolic, klu->numeric, &klu->common) != 0 &&
+       klu->common.rgrowth >= counters->min_rgrowth;
+  if (!ok) {
+    ++counters->full_factorisations;
+    klu_l_free_numeric(&klu->numeric, &klu->common);
+    klu->numeric = klu_l_factor(p, i, x, klu->symbolic, &klu->common);
+    if (klu->numeric == nullptr) {
+      klu->last_flag = SUNLS_PACKAGE_FAIL_REC;
+      return klu->last_flag;
+    }
+  }
+  klu->last_flag = SUNLS_SUCCESS;
+  return SUNLS_SUCCESS;
 }
 int counting_solve(SUNLinearSolver solver, SUNMatrix matrix, N_Vector x, N_Vector b, realtype tol) {
   return SUNLinSolSolve(counters_of(solver)->klu, matrix, x, b, tol);
@@ -123,6 +153,7 @@ std::string CvodeStats::to_json() const {
       << ", \"root_function_evaluations\": " << root_function_evaluations << ", \"roots_found\": " << roots_found
       << ", \"reinitialisations\": " << reinitialisations << ", \"reallocations\": " << reallocations
       << ", \"klu_analyses\": " << klu_analyses << ", \"klu_factorisations\": " << klu_factorisations
+      << ", \"klu_full_factorisations\": " << klu_full_factorisations
       << ", \"warnings\": " << warnings;
   out.precision(6);
   out << ", \"wall_seconds\": " << wall_seconds << "}";
@@ -272,6 +303,7 @@ void CvodeIntegrator::Impl::build() {
   // 1.9e6 entries in L+U instead of 3.4e5 and 330 ms per factorisation instead of 30.
   SUNLinSol_KLUGetCommon(klu)->tol = options.klu_pivot_tolerance;
   klu_counters.klu = klu;
+  klu_counters.min_rgrowth = options.klu_min_rgrowth;
 
   counting_solver = SUNLinSolNewEmpty(context);
   if (counting_solver == nullptr) throw std::runtime_error("CvodeIntegrator: SUNLinSolNewEmpty failed");
@@ -665,6 +697,7 @@ const CvodeStats& CvodeIntegrator::stats() const {
   s.root_function_evaluations += session.root_function_evaluations;
   s.klu_analyses = m.klu_counters.analyses;
   s.klu_factorisations = m.klu_counters.factorisations;
+  s.klu_full_factorisations = m.klu_counters.full_factorisations;
   return s;
 }
 

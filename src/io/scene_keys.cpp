@@ -117,6 +117,9 @@ std::vector<SceneKey> declare_keys() {
           "CVODE absolute tolerance on grain positions."),
       Declare("cvode.max_step", Kind::quantity, Dimension::time).defaults("0").at_least("0").doc(
           "Largest step CVODE may take; 0: unlimited."),
+      Declare("cvode.water_jacobian", Kind::choice).defaults("exact").choices({"exact", "volumes"}).doc(
+          "Liquid water: the Newton matrix keeps all the film flow's derivatives (exact), or only those with "
+          "respect to the meniscus volumes (volumes: less KLU fill; the same solution, a modified Newton iteration)."),
 
       Declare("equilibrium.kinetic_energy", Kind::quantity).defaults("1e-16").above("0").doc(
           "Equilibrium needs the total kinetic energy below this, in J (a plain number)."),

@@ -74,6 +74,11 @@ D8 flow_dual(const capillary::FilmWaterFlow& f, const MeniscusView& a, const D8&
 
 }  // namespace
 
+void MechanicsSystem::set_water_jacobian(WaterJacobian choice) {
+  water_jacobian_ = choice;
+  build_pattern();
+}
+
 Vec2 MechanicsSystem::position(const double* y, int grain) const {
   return {y[6 * grain] + reference_[grain].x, y[6 * grain + 1] + reference_[grain].y};
 }
@@ -160,6 +165,7 @@ void MechanicsSystem::water_rhs(const double* y, double boundary_suction, double
 void MechanicsSystem::water_jacobian(const double* y, double boundary_suction,
                                      const std::function<void(int, int, double)>& add) const {
   const Particles& p = model_.particles;
+  const bool lean = water_jacobian_ == WaterJacobian::volumes;
   for (int g = 0; g < p.count(); ++g) {
     const std::vector<int>& list = menisci_of_[g];
     if (list.empty()) continue;
@@ -185,7 +191,7 @@ void MechanicsSystem::water_jacobian(const double* y, double boundary_suction,
         const D8 q = flow_dual(f, va, vb.suction, vb.psi, ang);
         const int columns[kExchangeVariables] = {6 * g, 6 * g + 1, 6 * oa, 6 * oa + 1, 6 * ob, 6 * ob + 1, va_row,
                                                  volume_index(list[b])};
-        for (int v = 0; v < kExchangeVariables; ++v) {
+        for (int v = lean ? 6 : 0; v < kExchangeVariables; ++v) {
           add(va_row, columns[v], q.d(v));
           add(volume_index(list[b]), columns[v], -q.d(v));
         }
@@ -197,7 +203,7 @@ void MechanicsSystem::water_jacobian(const double* y, double boundary_suction,
                                                                      va.suction.value, boundary_suction, true);
         const D8 q = flow_dual(f, va, D8(boundary_suction), D8(0.0), ang);
         const int columns[7] = {6 * g, 6 * g + 1, 6 * oa, 6 * oa + 1, -1, -1, va_row};
-        for (int v = 0; v < 7; ++v) {
+        for (int v = lean ? 6 : 0; v < 7; ++v) {
           if (columns[v] < 0) continue;
           add(va_row, columns[v], q.d(v));
           add(inflow_index_, columns[v], q.d(v));
@@ -208,6 +214,7 @@ void MechanicsSystem::water_jacobian(const double* y, double boundary_suction,
 }
 
 void MechanicsSystem::water_pattern(std::vector<std::vector<std::int64_t>>& rows) const {
+  const std::ptrdiff_t first = water_jacobian_ == WaterJacobian::volumes ? 6 : 0;  // skip the positions
   for (std::size_t g = 0; g < menisci_of_.size(); ++g) {
     const std::vector<int>& list = menisci_of_[g];
     auto other = [&](int q) {
@@ -222,13 +229,13 @@ void MechanicsSystem::water_pattern(std::vector<std::vector<std::int64_t>>& rows
         const std::int64_t vb = volume_index(list[b]);
         const std::int64_t columns[] = {static_cast<std::int64_t>(6 * g), static_cast<std::int64_t>(6 * g + 1), 6 * oa,
                                         6 * oa + 1, 6 * ob, 6 * ob + 1, va, vb};
-        for (std::int64_t r : {va, vb}) rows[r].insert(rows[r].end(), std::begin(columns), std::end(columns));
+        for (std::int64_t r : {va, vb}) rows[r].insert(rows[r].end(), std::begin(columns) + first, std::end(columns));
       }
       if (on_boundary_[g]) {
         const std::int64_t columns[] = {static_cast<std::int64_t>(6 * g), static_cast<std::int64_t>(6 * g + 1), 6 * oa,
                                         6 * oa + 1, va};
         for (std::int64_t r : {va, static_cast<std::int64_t>(inflow_index_)}) {
-          rows[r].insert(rows[r].end(), std::begin(columns), std::end(columns));
+          rows[r].insert(rows[r].end(), std::begin(columns) + (first ? 4 : 0), std::end(columns));
         }
       }
     }

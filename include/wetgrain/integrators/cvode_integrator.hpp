@@ -38,6 +38,10 @@ struct CvodeOptions {
   // KLU's partial-pivoting threshold (klu_common.tol): a diagonal pivot is kept unless it is
   // below this fraction of its column's largest entry. KLU's default is 1e-3; see the .cpp.
   double klu_pivot_tolerance = 1e-6;
+  // Reciprocal pivot growth (KLU's rgrowth, min over columns of max|A| / max|U|) below which a
+  // refactorisation with the kept pivot order is redone with a pivot search. 1e-8 keeps the
+  // growth, hence the loss of digits in the Newton correction, below eight orders.
+  double klu_min_rgrowth = 1e-8;
   // CVodeSetDeltaGammaMaxLSetup: relative change of gamma that triggers a new Newton matrix
   // (CVODE's default 0.3).
   double delta_gamma_max_setup = 0.3;
@@ -61,6 +65,9 @@ struct CvodeStats {
   // extra klu_factor when a refactorisation looks ill-conditioned is not seen and not counted).
   long klu_analyses = 0;
   long klu_factorisations = 0;
+  // Of those, the ones with a pivot search (klu_factor): after each analysis, and where a
+  // refactorisation with the kept pivot order failed or grew its pivots past 1 / klu_min_rgrowth.
+  long klu_full_factorisations = 0;
   long warnings = 0;  // CVODE warnings (also printed to stderr)
   double wall_seconds = 0.0;  // inside advance_to
 

@@ -54,6 +54,13 @@ class MechanicsSystem : public System {
   void observe(double t, const double* y) override;
 
   const StateLayout& layout() const { return layout_; }
+  // Liquid mode: what the Newton matrix keeps of the film flow's derivatives. `exact`: all of them
+  // (the analytic Jacobian). `volumes`: only those with respect to the meniscus volumes, not to
+  // the grain positions: the film-flow rows then couple only the menisci of one grain, which cuts
+  // KLU's fill. Newton converges to the same BDF solution with either (a modified Newton
+  // iteration); the difference is cost, measured in docs/benchmarks.md.
+  enum class WaterJacobian { exact, volumes };
+  void set_water_jacobian(WaterJacobian choice);
   const MechanicsEventCounts& event_counts() const { return counts_; }
   // Copies y into the model's grains and refreshes the contacts' force records and the grains'
   // unbalanced forces (for outputs and the equilibrium test).
@@ -90,6 +97,7 @@ class MechanicsSystem : public System {
   int pair_offset_ = 0;
   int pair_entries_ = 2;   // xi, delta_max (+ V in liquid mode)
   bool liquid_ = false;
+  WaterJacobian water_jacobian_ = WaterJacobian::exact;
   int inflow_index_ = -1;  // liquid mode: the cumulative boundary inflow entry
   double water_tolerance_ = 0.0;  // absolute tolerance of a meniscus volume [m^3]
   std::vector<char> wet_;                       // per pair: a meniscus holding water (liquid)
