@@ -305,6 +305,7 @@ int run_command(int argc, char** argv) {
   CvodeOptions cvode_options;
   cvode_options.rtol = scene.quantity("cvode.rtol");
   cvode_options.max_step = scene.quantity("cvode.max_step");
+  cvode_options.restart_step_fraction = scene.quantity("cvode.restart_step_fraction");
   if (use_cvode) {
     system = std::make_unique<MechanicsSystem>(
         model, [&path, &segment](double time) { return path.at(time, segment); }, scene.quantity("cvode.atol_position"));

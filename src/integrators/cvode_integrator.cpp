@@ -398,9 +398,15 @@ void CvodeIntegrator::Impl::bank_session() {
 }
 
 void CvodeIntegrator::Impl::reinitialise() {
+  // The step in use before the event, to restart near it rather than from CVODE's own estimate
+  // (which assumes nothing and starts orders of magnitude smaller).
+  double last_step = 0.0;
+  if (session_has_stepped && options.restart_step_fraction > 0.0) check(CVodeGetLastStep(cvode, &last_step), "CVodeGetLastStep");
   bank_session();
   load_state_from_system();
   check(CVodeReInit(cvode, t, y), "CVodeReInit");
+  check(CVodeSetInitStep(cvode, last_step > 0.0 ? options.restart_step_fraction * last_step : options.initial_step),
+        "CVodeSetInitStep");
   register_roots();  // the count or the directions may have changed with the modes
   ++banked.reinitialisations;
   restart_pending = true;

@@ -117,6 +117,8 @@ std::vector<SceneKey> declare_keys() {
           "CVODE absolute tolerance on grain positions."),
       Declare("cvode.max_step", Kind::quantity, Dimension::time).defaults("0").at_least("0").doc(
           "Largest step CVODE may take; 0: unlimited."),
+      Declare("cvode.restart_step_fraction", Kind::quantity).defaults("0").at_least("0").at_most("1").doc(
+          "After an event CVODE restarts with this fraction of its previous step; 0: CVODE's own initial-step estimate."),
       Declare("cvode.water_jacobian", Kind::choice).defaults("exact").choices({"exact", "volumes"}).doc(
           "Liquid water: the Newton matrix keeps all the film flow's derivatives (exact), or only those with "
           "respect to the meniscus volumes (volumes: less KLU fill; the same solution, a modified Newton iteration)."),
