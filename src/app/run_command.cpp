@@ -310,6 +310,7 @@ int run_command(int argc, char** argv) {
     system = std::make_unique<MechanicsSystem>(
         model, [&path, &segment](double time) { return path.at(time, segment); }, scene.quantity("cvode.atol_position"));
     if (scene.text("cvode.water_jacobian") == "volumes") system->set_water_jacobian(MechanicsSystem::WaterJacobian::volumes);
+    system->set_friction_relaxation(scene.quantity("cvode.friction_relaxation_time"));
   }
   double t = 0.0;
   auto add_stats = [&](const CvodeStats& s) {

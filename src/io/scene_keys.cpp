@@ -119,6 +119,9 @@ std::vector<SceneKey> declare_keys() {
           "Largest step CVODE may take; 0: unlimited."),
       Declare("cvode.restart_step_fraction", Kind::quantity).defaults("0").at_least("0").at_most("1").doc(
           "After an event CVODE restarts with this fraction of its previous step; 0: CVODE's own initial-step estimate."),
+      Declare("cvode.friction_relaxation_time", Kind::quantity, Dimension::time).defaults("0").at_least("0").doc(
+          "0: stick and slip are modes switched by events (the model). > 0: regularised friction, the tangential spring's "
+          "excess over mu N relaxing back in this time, with no stick/slip events (an option to compare, not the model)."),
       Declare("cvode.water_jacobian", Kind::choice).defaults("exact").choices({"exact", "volumes"}).doc(
           "Liquid water: the Newton matrix keeps all the film flow's derivatives (exact), or only those with "
           "respect to the meniscus volumes (volumes: less KLU fill; the same solution, a modified Newton iteration)."),

@@ -40,7 +40,7 @@ struct PairOutput {
 // (the pair's Jacobian block, exact to rounding). capillary(gap, V) is the meniscus force.
 template <typename T, typename Capillary>
 PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const ContactParameters& law,
-                            double friction, const T* v, Capillary&& capillary) {
+                            double friction, double friction_relaxation, const T* v, Capillary&& capillary) {
   using math::sqrt;
   using std::sqrt;
   const T lx = v[2] - v[0], ly = v[3] - v[1];
@@ -68,7 +68,18 @@ PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const Con
       if (value_of(spring) < 0.0) spring = spring_rate = T(0.0);
     }
     normal = spring - law.normal_damping * vn;
-    if (mode.slip_sign == 0) {
+    if (friction_relaxation > 0.0) {
+      // Regularised Coulomb friction (an option, no stick/slip events): the excess of the
+      // tangential force (spring and dashpot) over mu N_delta relaxes back to the limit in
+      // friction_relaxation seconds (a viscoplastic return), so that while sliding
+      // |T| = mu N_delta + K_S friction_relaxation |v_t| (+ the return's lag), as the event
+      // mode's |T| = mu N_delta. Continuous, with a kink at the limit left to error control.
+      tangential = law.tangential_stiffness * v[10] + law.tangential_damping * vt;
+      const double sign = value_of(tangential) >= 0.0 ? 1.0 : -1.0;
+      const T excess = sign * tangential - friction * spring;
+      out.xi_rate = vt;
+      if (value_of(excess) > 0.0) out.xi_rate = vt - (sign / (law.tangential_stiffness * friction_relaxation)) * excess;
+    } else if (mode.slip_sign == 0) {
       tangential = law.tangential_stiffness * v[10] + law.tangential_damping * vt;
       out.xi_rate = vt;
     } else {
@@ -135,8 +146,9 @@ void MechanicsSystem::initialise_modes() {
     const double limit = c.friction * normal_spring_force(model_.settings.law, -gap, k.max_overlap);
     k.slip_sign = 0;
     if (k.contact_mode && std::fabs(model_.settings.law.tangential_stiffness * k.tangential_displacement) > limit) {
-      k.slip_sign = k.tangential_displacement > 0 ? 1 : -1;
-      k.tangential_displacement = k.slip_sign * limit / model_.settings.law.tangential_stiffness;
+      k.slip_sign = friction_relaxation_ > 0.0 ? 0 : (k.tangential_displacement > 0 ? 1 : -1);
+      const int side = k.tangential_displacement > 0 ? 1 : -1;
+      k.tangential_displacement = side * limit / model_.settings.law.tangential_stiffness;
     }
     if (!capillarity) k.has_meniscus = false;
     if (capillarity && k.contact_mode) k.has_meniscus = true;
@@ -297,7 +309,7 @@ int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
         return 0.0;
       }
     };
-    const PairOutput<double> out = pair_dynamics(k, geometry.r1, geometry.r2, law, c.friction, v, capillary_force);
+    const PairOutput<double> out = pair_dynamics(k, geometry.r1, geometry.r2, law, c.friction, friction_relaxation_, v, capillary_force);
     force[k.i] += Vec2{out.fx_i, out.fy_i};
     force[k.j] -= Vec2{out.fx_i, out.fy_i};
     torque[k.i] += out.torque_i;
@@ -380,7 +392,7 @@ int MechanicsSystem::jacobian(double t, const double* y, double* values) {
         return D12(0.0);
       }
     };
-    const PairOutput<D12> out = pair_dynamics(k, geometry.r1, geometry.r2, law, c.friction, v, capillary_force);
+    const PairOutput<D12> out = pair_dynamics(k, geometry.r1, geometry.r2, law, c.friction, friction_relaxation_, v, capillary_force);
     // Columns of the 12 variables in the state.
     const int column[kPairVariables] = {kGrainEntries * k.i, kGrainEntries * k.i + 1, kGrainEntries * k.j,
                                         kGrainEntries * k.j + 1, kGrainEntries * k.i + 3, kGrainEntries * k.i + 4,
@@ -466,7 +478,9 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
     if (k.contact_mode) {
       // Loading ends when the overlap stops growing; reloading starts past delta_max.
       r[1] = k.unloading ? s[1] - (-gap) : -vn;
-      if (k.slip_sign == 0) {
+      if (friction_relaxation_ > 0.0) {
+        r[2] = 1.0;  // regularised friction: no stick/slip events
+      } else if (k.slip_sign == 0) {
         const double spring = k.unloading ? std::max(0.0, law.unloading_stiffness * (-gap - s[1] * (1.0 - law.normal_stiffness / law.unloading_stiffness)))
                                           : law.normal_stiffness * (-gap);
         r[2] = c.friction * spring - std::fabs(law.tangential_stiffness * s[0]);
@@ -552,6 +566,9 @@ void MechanicsSystem::sync_model(double t, const double* y) {
       k.damping_force = -law.normal_damping * vn;
       k.tangential_force = k.slip_sign == 0 ? law.tangential_stiffness * k.tangential_displacement + law.tangential_damping * vt
                                             : k.slip_sign * c.friction * k.spring_force;
+      if (friction_relaxation_ > 0.0) {
+        k.sliding = std::fabs(k.tangential_force) > c.friction * k.spring_force;
+      }
     }
     if (liquid_) {
       k.meniscus_volume = k.has_meniscus ? y[volume_index(q)] : 0.0;
@@ -589,6 +606,14 @@ void MechanicsSystem::sync_model(double t, const double* y) {
 }
 
 void MechanicsSystem::observe(double t, const double* y) { sync_model(t, y); }
+
+void MechanicsSystem::set_friction_relaxation(double seconds) {
+  if (!(seconds >= 0.0) || !std::isfinite(seconds)) throw std::invalid_argument("MechanicsSystem: friction relaxation time must be >= 0");
+  friction_relaxation_ = seconds;
+  if (seconds > 0.0) {
+    for (Contact& k : model_.contacts) k.slip_sign = 0;
+  }
+}
 
 
 void MechanicsSystem::set_state(double t, const std::vector<double>& y) {

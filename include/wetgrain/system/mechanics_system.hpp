@@ -61,6 +61,10 @@ class MechanicsSystem : public System {
   // iteration); the difference is cost, measured in docs/benchmarks.md.
   enum class WaterJacobian { exact, volumes };
   void set_water_jacobian(WaterJacobian choice);
+  // Friction as modes switched by stick/slip events (0, the default), or regularised: a
+  // viscoplastic return of the tangential spring to mu N_delta in this time [s], no events. A
+  // point on the speed/accuracy chart (docs/benchmarks.md), not the model.
+  void set_friction_relaxation(double seconds);
   const MechanicsEventCounts& event_counts() const { return counts_; }
   // Copies y into the model's grains and refreshes the contacts' force records and the grains'
   // unbalanced forces (for outputs and the equilibrium test).
@@ -97,6 +101,7 @@ class MechanicsSystem : public System {
   int pair_offset_ = 0;
   int pair_entries_ = 2;   // xi, delta_max (+ V in liquid mode)
   bool liquid_ = false;
+  double friction_relaxation_ = 0.0;
   WaterJacobian water_jacobian_ = WaterJacobian::exact;
   int inflow_index_ = -1;  // liquid mode: the cumulative boundary inflow entry
   double water_tolerance_ = 0.0;  // absolute tolerance of a meniscus volume [m^3]

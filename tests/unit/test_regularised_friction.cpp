@@ -1,0 +1,109 @@
+// The regularised friction option of the implicit system (MechanicsSystem::set_friction_relaxation):
+// the Jacobian against finite differences, and the viscoplastic return to the Coulomb limit on a
+// grain made to slide by a falling friction coefficient.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "wetgrain/integrators/cvode_integrator.hpp"
+#include "wetgrain/system/jacobian_check.hpp"
+#include "wetgrain/system/mechanics_system.hpp"
+
+using namespace wetgrain;
+
+namespace {
+
+Controls friction_only(double mu) {
+  Controls c;
+  c.friction = mu;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("regularised friction: Jacobian matches finite differences on and past the limit", "[cvode][jacobian]") {
+  const ContactParameters law = ContactParameters::stiff();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 4; ++trial) {
+    GranularModel m;
+    m.particles.add({0, 0}, 20e-6, law.density);
+    m.particles.add({39.9e-6, 1e-6}, 20e-6, law.density);
+    m.particles.add({20e-6, 29.9e-6}, 15e-6, law.density);
+    m.particles.add({-34.9e-6, 0.5e-6}, 15e-6, law.density);
+    for (std::size_t k = 0; k < m.particles.size(); ++k) {
+      m.particles.velocity[k] = {0.01 * u(rng), 0.01 * u(rng)};
+      m.particles.spin[k] = 300 * u(rng);
+    }
+    m.settings.law = law;
+    m.settings.water_mode = WaterMode::dry;
+    m.apply_boundary_stress = false;
+    m.update_neighbours(true);
+    for (Contact& c : m.contacts) c.max_overlap = 0.1e-6 * (1 + 0.5 * u(rng));
+    MechanicsSystem system(m, [](double) { return friction_only(0.5); }, 1e-12);
+    system.set_friction_relaxation(1e-9);
+    // Springs inside and beyond the limit mu K_N delta (about 2.5e-8 m of xi for these overlaps).
+    std::vector<double> y(system.size());
+    system.state(y.data());
+    for (int i = 0; i < system.size(); ++i) {
+      if (system.entry_name(i).find(": xi ") != std::string::npos) y[i] = 6e-8 * u(rng);
+    }
+    const JacobianComparison cmp = compare_jacobian(system, 0.0, y);
+    INFO("trial " << trial << ": worst " << system.entry_name(cmp.worst.row) << " / " << system.entry_name(cmp.worst.column));
+    // 1e-6 relative, with the finite difference's own error accounted for by the comparison.
+    CHECK(cmp.max_relative_error < 1e-6);
+    CHECK(cmp.outside_pattern.empty());
+  }
+}
+
+TEST_CASE("regularised friction: the spring returns to mu N plus K_S tau |v_t| while sliding, without events", "[cvode]") {
+  // The setup of the stick -> slip event test: a grain pressed on a fixed one by N0 and pushed
+  // sideways by F_t, with mu falling. Before mu N0 reaches F_t nothing moves; after, the grain
+  // slides and the tangential force is held at the viscoplastic balance
+  // |T| = mu(t) N0 + K_S tau |v_t| (tau = 1e-9 s, far below the time scales of mu and v).
+  const ContactParameters law = ContactParameters::stiff();
+  const double r = 20e-6, n0 = 2e-4, ft = 0.3 * n0, mu0 = 0.5, rate = 1e4, tau = 1e-9;
+  GranularModel m;
+  m.particles.add({0, 0}, r, law.density);
+  m.particles.add({0, 2 * r - n0 / law.normal_stiffness}, r, law.density);
+  m.particles.mass[0] *= 1e12;
+  m.particles.inertia[0] *= 1e12;
+  m.particles.inertia[1] *= 1e12;  // no rolling
+  m.settings.law = law;
+  m.settings.water_mode = WaterMode::dry;
+  m.apply_boundary_stress = false;
+  m.external_force = {{0, 0}, {ft, -n0}};
+  m.update_neighbours(true);
+  Contact& c = m.contacts.front();
+  c.max_overlap = n0 / law.normal_stiffness;
+  c.tangential_displacement = -ft / law.tangential_stiffness;
+  MechanicsSystem system(m, [&](double t) { return friction_only(mu0 - rate * t); }, 1e-15);
+  system.set_friction_relaxation(tau);
+  CvodeOptions options;
+  options.rtol = 1e-10;
+  CvodeIntegrator cvode(system, options);
+  const double t_slip = (mu0 - ft / n0) / rate;
+  cvode.advance_to(0.9 * t_slip);
+  CHECK(std::fabs(m.particles.velocity[1].x) < 1e-9);  // still stuck (m/s)
+  // Shortly after the slip: the grain has moved little, so the contact normal has hardly turned
+  // (later the grain rolls over its neighbour's curve and N changes with it).
+  cvode.advance_to(1.05 * t_slip);
+  CHECK(system.event_counts().slips == 0);
+  const double v = m.particles.velocity[1].x;
+  REQUIRE(v > 1e-3);  // sliding along +x
+  const double mu = mu0 - rate * 1.05 * t_slip;
+  const Contact& now = m.contacts.front();  // (the system rebuilt the contact list)
+  const double spring = std::fabs(now.tangential_force);  // spring and dashpot
+  const double normal = now.spring_force;
+  // Quasi-steady return: the excess e = |T| - mu N obeys de/dt = K_S v + eta_S dv/dt - d(mu N)/dt
+  // - e / tau, so e = tau (K_S v + eta_S dv/dt + rate N) + O(tau^2 K_S dv/dt); the tolerance, 2e-5
+  // of mu N, covers the tau^2 term (dv/dt from the grain's equation of motion) and CVODE's.
+  // the grain's acceleration along x from its equation of motion (push, friction, global damping)
+  const double a = (ft - spring - law.global_damping * v) / m.particles.mass[1];
+  const double excess = tau * (law.tangential_stiffness * v + law.tangential_damping * a + rate * normal);
+  INFO("spring " << spring << " mu N " << mu * normal << " excess " << excess << " a " << a);
+  CHECK(std::fabs(spring - mu * normal - excess) < 2e-5 * mu * normal);
+  // The excess is well above the tolerance, so the check tells this balance from plain Coulomb.
+  CHECK(excess > 10 * 2e-5 * mu * normal);
+}
