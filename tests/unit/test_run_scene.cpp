@@ -210,3 +210,28 @@ TEST_CASE("liquid mode: wetting from the boundary keeps the water balance", "[sc
   CHECK(table.back()[suction] < 0.2 * table.front()[suction]);
   CHECK(table.back()[suction] > 10e3);
 }
+
+TEST_CASE("liquid water: the explicit scheme and CVODE agree on a boundary wetting", "[scene][run][cvode][water]") {
+  // The 40-grain sample wetted from its boundary, 90 -> 10 kPa in 20 us and held 200 us (the
+  // scene bench/wetting_40.ini, where CVODE is ~100x faster over 10 ms: docs/benchmarks.md).
+  const std::string a = temp_dir(), b = temp_dir();
+  const std::string wetting = scene + " --set water.mode=liquid --set path.segment=\"ramp 20us s=10kPa\""
+                                      " --set path.segment=\"hold 200us min=200us\" --set output.interval=5us";
+  REQUIRE(run(wetting + " --out " + a).exit_code == 0);
+  REQUIRE(run(wetting + " --set integrator=cvode --out " + b).exit_code == 0);
+  std::vector<std::string> ha, hb;
+  const auto ta = rows(read(a + "/timeseries.csv"), ha), tb = rows(read(b + "/timeseries.csv"), hb);
+  REQUIRE(ta.size() == tb.size());
+  const std::size_t porosity = column(ha, "porosity"), suction = column(ha, "mean_suction"),
+                    inflow = column(ha, "boundary_inflow"), balance = column(hb, "water_balance_error");
+  // Porosity: the two agree to 6e-10 (measured); 1e-8 is the loading test's explicit spread
+  // (dt against dt/2, 3e-9) with margin, and far below the 2e-5 the wetting changes it by.
+  CHECK(std::fabs(tb.back()[porosity] - ta.back()[porosity]) < 1e-8);
+  // Water: the explicit flow scheme's pairwise splitting at its 5e-7 s step errs by ~4e-4 in the
+  // mean suction and the inflow at 200 us (3e-6 at 1 ms, as the suctions equalise); 2e-3.
+  CHECK(tb.back()[suction] == Approx(ta.back()[suction]).epsilon(2e-3));
+  CHECK(tb.back()[inflow] == Approx(ta.back()[inflow]).epsilon(2e-3));
+  CHECK(tb.back()[suction] < 0.2 * tb.front()[suction]);  // the wetting did happen
+  // CVODE keeps the balance to rounding on every row (BDF keeps the linear invariant).
+  for (const auto& row : tb) CHECK(std::fabs(row[balance]) < 1e-12);
+}
