@@ -254,6 +254,7 @@ TEST_CASE("liquid system: water is conserved through contact, rupture and format
   const MechanicsEventCounts& e = system.event_counts();
   CHECK(e.menisci_ruptured >= 1);
   CHECK(e.contact_onsets >= 1);
+  CHECK(e.menisci_formed >= 1);
   CHECK(e.water_settlements >= 1);
   // Rounding only: a few hundred additions of numbers of one size.
   CHECK(worst < 1e-13);
