@@ -11,6 +11,7 @@
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_sparse.h>
+#include <klu.h>
 
 #include <algorithm>
 #include <chrono>
@@ -49,8 +50,39 @@ std::string entry_label(const System& system, int i) {
   return out.str();
 }
 
-// Forwards every operation to SUNDIALS' KLU solver and counts what CVODE cannot tell: how many
-// setups were symbolic analyses and how many numeric factorisations there were in all.
+// The Newton matrix M = I - gamma J of a system whose position rows are exactly x' = v (declared by
+// System::kinematic_pairs) has position rows [1 at x, -gamma at v] and nothing else. Eliminating
+// them leaves the Schur complement on the other entries,
+//   S = M_oo + gamma M_op E_pv   (each position column folded into its velocity's, times gamma),
+// about half the unknowns and a third of the entries: on the 592-grain sample KLU refactors S in
+// 2.4 ms against 14.7 ms for M (uniform water), 13 ms against 55 ms (liquid water). A solve is
+//   S z = b_o - M_op b_p,  x_o = z,  x_p = b_p + gamma x_v(p).
+struct SchurReduction {
+  bool enabled = false;
+  std::vector<int> reduced;         // per state entry: its index in S, -1 for an eliminated position
+  std::vector<int> velocity_of;     // per state entry: its velocity's entry for a position, else -1
+  bool needs_analysis = true;       // the pattern of M (hence of S) changed
+  std::int64_t gamma_entry = -1;    // M's entry at (first position row, its velocity): -gamma
+  std::vector<std::int64_t> s_row_start, s_columns;
+  std::vector<double> s_values;
+  std::vector<std::int64_t> target;  // per M entry: its S entry, -1 in an eliminated row
+  std::vector<char> folded;          // per M entry: in a position column (times gamma into S)
+  std::vector<std::int64_t> check_entries;  // M entries of position rows that must be zero
+  double gamma = 0.0;
+  std::vector<double> work;
+  klu_l_common common;
+  klu_l_symbolic* symbolic = nullptr;
+  klu_l_numeric* numeric = nullptr;
+  ~SchurReduction() { release(); }
+  void release() {
+    if (numeric != nullptr) klu_l_free_numeric(&numeric, &common);
+    if (symbolic != nullptr) klu_l_free_symbolic(&symbolic, &common);
+  }
+};
+
+// Forwards every operation to SUNDIALS' KLU solver (or solves by the Schur reduction above with
+// KLU directly) and counts what CVODE cannot tell: how many setups were symbolic analyses and how
+// many numeric factorisations there were in all.
 struct KluCounters {
   SUNLinearSolver klu = nullptr;
   long analyses = 0;
@@ -63,6 +95,7 @@ struct KluCounters {
   // analysing and factoring afresh (SUNDIALS 6.4.1 re-analyses at every re-initialisation). KLU's
   // setup still factors afresh when the refactorisation's condition estimate is poor.
   bool keep_analysis = false;
+  SchurReduction schur;
 };
 
 KluCounters* counters_of(SUNLinearSolver solver) { return static_cast<KluCounters*>(solver->content); }
@@ -77,10 +110,125 @@ int counting_initialize(SUNLinearSolver solver) {
   }
   counters->keep_analysis = false;
   counters->initialised = true;
+  counters->schur.needs_analysis = true;
   return SUNLinSolInitialize(counters->klu);
 }
+// Lays S out from M's pattern: which entries go where, and which must be zero.
+void analyse_schur(SchurReduction& r, SUNMatrix matrix) {
+  const sunindextype n = SUNSparseMatrix_NP(matrix);
+  const sunindextype* p = SUNSparseMatrix_IndexPointers(matrix);
+  const sunindextype* c = SUNSparseMatrix_IndexValues(matrix);
+  const std::int64_t nnz = p[n];
+  r.target.assign(static_cast<std::size_t>(nnz), -1);
+  r.folded.assign(static_cast<std::size_t>(nnz), 0);
+  r.check_entries.clear();
+  r.gamma_entry = -1;
+  r.s_row_start.assign(1, 0);
+  r.s_columns.clear();
+  std::vector<std::pair<std::int64_t, std::int64_t>> row;  // (S column, M entry)
+  for (sunindextype i = 0; i < n; ++i) {
+    if (r.reduced[i] < 0) {  // a position row: 1 at itself, -gamma at its velocity, zeros elsewhere
+      for (sunindextype k = p[i]; k < p[i + 1]; ++k) {
+        if (c[k] == r.velocity_of[i]) {
+          if (r.gamma_entry < 0) r.gamma_entry = k;
+        } else if (c[k] != i) {
+          r.check_entries.push_back(k);
+        }
+      }
+      continue;
+    }
+    row.clear();
+    for (sunindextype k = p[i]; k < p[i + 1]; ++k) {
+      const bool position = r.reduced[c[k]] < 0;
+      r.folded[k] = position;
+      row.emplace_back(r.reduced[position ? r.velocity_of[c[k]] : c[k]], k);
+    }
+    std::sort(row.begin(), row.end());
+    for (std::size_t a = 0; a < row.size(); ++a) {
+      if (a == 0 || row[a].first != row[a - 1].first) r.s_columns.push_back(row[a].first);
+      r.target[row[a].second] = static_cast<std::int64_t>(r.s_columns.size()) - 1;
+    }
+    r.s_row_start.push_back(static_cast<std::int64_t>(r.s_columns.size()));
+  }
+  if (r.gamma_entry < 0) throw std::logic_error("CvodeIntegrator: no position row couples to its velocity in the pattern");
+  r.s_values.assign(r.s_columns.size(), 0.0);
+  r.work.assign(r.s_row_start.size() - 1, 0.0);
+  r.release();
+}
+
+int schur_setup(KluCounters* counters, SUNMatrix matrix) {
+  SchurReduction& r = counters->schur;
+  if (r.needs_analysis) analyse_schur(r, matrix);
+  const double* m = SUNSparseMatrix_Data(matrix);
+  for (std::int64_t k : r.check_entries) {
+    if (m[k] != 0.0) throw std::logic_error("CvodeIntegrator: a declared kinematic row x' = v has other terms");
+  }
+  r.gamma = -m[r.gamma_entry];
+  std::fill(r.s_values.begin(), r.s_values.end(), 0.0);
+  for (std::size_t k = 0; k < r.target.size(); ++k) {
+    if (r.target[k] >= 0) r.s_values[r.target[k]] += r.folded[k] ? r.gamma * m[k] : m[k];
+  }
+  const std::int64_t ns = static_cast<std::int64_t>(r.s_row_start.size()) - 1;
+  // S is in CSR: for KLU, the CSC of its transpose (solved with klu_l_tsolve), as SUNDIALS does.
+  std::int64_t* sp = r.s_row_start.data();
+  std::int64_t* si = r.s_columns.data();
+  double* sx = r.s_values.data();
+  if (r.needs_analysis || r.symbolic == nullptr) {
+    r.release();
+    r.symbolic = klu_l_analyze(ns, sp, si, &r.common);
+    if (r.symbolic == nullptr) return SUNLS_PACKAGE_FAIL_UNREC;
+    ++counters->analyses;
+    r.needs_analysis = false;
+  }
+  bool ok = r.numeric != nullptr && klu_l_refactor(sp, si, sx, r.symbolic, r.numeric, &r.common) != 0;
+  ok = ok && klu_l_rgrowth(sp, si, sx, r.symbolic, r.numeric, &r.common) != 0 && r.common.rgrowth >= counters->min_rgrowth;
+  if (!ok) {
+    ++counters->full_factorisations;
+    if (r.numeric != nullptr) klu_l_free_numeric(&r.numeric, &r.common);
+    r.numeric = klu_l_factor(sp, si, sx, r.symbolic, &r.common);
+    if (r.numeric == nullptr) return SUNLS_PACKAGE_FAIL_REC;  // singular: CVODE retries smaller
+  }
+  return SUNLS_SUCCESS;
+}
+
+int schur_solve(KluCounters* counters, SUNMatrix matrix, N_Vector x, N_Vector b) {
+  SchurReduction& r = counters->schur;
+  const sunindextype n = SUNSparseMatrix_NP(matrix);
+  const sunindextype* p = SUNSparseMatrix_IndexPointers(matrix);
+  const sunindextype* c = SUNSparseMatrix_IndexValues(matrix);
+  const double* m = SUNSparseMatrix_Data(matrix);
+  const double* bb = N_VGetArrayPointer(b);
+  double* xx = N_VGetArrayPointer(x);
+  for (sunindextype i = 0; i < n; ++i) {
+    const int row = r.reduced[i];
+    if (row < 0) continue;
+    double v = bb[i];
+    for (sunindextype k = p[i]; k < p[i + 1]; ++k) {
+      if (r.folded[k]) v -= m[k] * bb[c[k]];
+    }
+    r.work[row] = v;
+  }
+  const std::int64_t ns = static_cast<std::int64_t>(r.work.size());
+  if (klu_l_tsolve(r.symbolic, r.numeric, ns, 1, r.work.data(), &r.common) == 0) return SUNLS_PACKAGE_FAIL_REC;
+  for (sunindextype i = 0; i < n; ++i) {
+    if (r.reduced[i] >= 0) xx[i] = r.work[r.reduced[i]];
+  }
+  for (sunindextype i = 0; i < n; ++i) {
+    if (r.reduced[i] < 0) xx[i] = bb[i] + r.gamma * xx[r.velocity_of[i]];
+  }
+  return SUNLS_SUCCESS;
+}
+
 int counting_setup(SUNLinearSolver solver, SUNMatrix matrix) {
   KluCounters* counters = counters_of(solver);
+  if (counters->schur.enabled) {
+    ++counters->factorisations;
+    try {
+      return schur_setup(counters, matrix);
+    } catch (const std::exception&) {
+      return SUNLS_PACKAGE_FAIL_UNREC;
+    }
+  }
   // sunlinsol_klu.h publishes the content struct: its flag says whether this setup analyses.
   auto* klu = static_cast<SUNLinearSolverContent_KLU>(counters->klu->content);
   ++counters->factorisations;
@@ -115,6 +263,7 @@ int counting_setup(SUNLinearSolver solver, SUNMatrix matrix) {
   return SUNLS_SUCCESS;
 }
 int counting_solve(SUNLinearSolver solver, SUNMatrix matrix, N_Vector x, N_Vector b, realtype tol) {
+  if (counters_of(solver)->schur.enabled) return schur_solve(counters_of(solver), matrix, x, b);
   return SUNLinSolSolve(counters_of(solver)->klu, matrix, x, b, tol);
 }
 sunindextype counting_last_flag(SUNLinearSolver solver) { return SUNLinSolLastFlag(counters_of(solver)->klu); }
@@ -304,6 +453,26 @@ void CvodeIntegrator::Impl::build() {
   SUNLinSol_KLUGetCommon(klu)->tol = options.klu_pivot_tolerance;
   klu_counters.klu = klu;
   klu_counters.min_rgrowth = options.klu_min_rgrowth;
+  {
+    SchurReduction& r = klu_counters.schur;
+    const std::vector<std::pair<int, int>> pairs = options.eliminate_positions ? system.kinematic_pairs()
+                                                                                : std::vector<std::pair<int, int>>{};
+    r.enabled = !pairs.empty();
+    r.needs_analysis = true;
+    r.release();
+    if (r.enabled) {
+      r.velocity_of.assign(size, -1);
+      for (const auto& [position, velocity] : pairs) r.velocity_of[position] = velocity;
+      r.reduced.assign(size, -1);
+      int next = 0;
+      for (int i = 0; i < size; ++i) {
+        if (r.velocity_of[i] < 0) r.reduced[i] = next++;
+      }
+      klu_l_defaults(&r.common);
+      r.common.ordering = 0;  // AMD
+      r.common.tol = options.klu_pivot_tolerance;
+    }
+  }
 
   counting_solver = SUNLinSolNewEmpty(context);
   if (counting_solver == nullptr) throw std::runtime_error("CvodeIntegrator: SUNLinSolNewEmpty failed");
@@ -433,6 +602,7 @@ void CvodeIntegrator::Impl::reanalyse_pattern() {
   // CVodeReInit that follows would force an analysis too (it re-initialises the linear solver),
   // but only this call makes the dependence explicit and sizes the matrix to the new pattern.
   check_solver(SUNLinSol_KLUReInit(klu, matrix, pattern.nonzeros(), SUNKLU_REINIT_FULL), "SUNLinSol_KLUReInit");
+  klu_counters.schur.needs_analysis = true;
   analysed_pattern = pattern;
 }
 

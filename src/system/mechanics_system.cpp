@@ -607,6 +607,14 @@ void MechanicsSystem::sync_model(double t, const double* y) {
 
 void MechanicsSystem::observe(double t, const double* y) { sync_model(t, y); }
 
+std::vector<std::pair<int, int>> MechanicsSystem::kinematic_pairs() const {
+  std::vector<std::pair<int, int>> pairs;
+  for (int g = 0; g < model_.particles.count(); ++g) {
+    for (int e = 0; e < 3; ++e) pairs.emplace_back(kGrainEntries * g + e, kGrainEntries * g + 3 + e);
+  }
+  return pairs;
+}
+
 void MechanicsSystem::set_friction_relaxation(double seconds) {
   if (!(seconds >= 0.0) || !std::isfinite(seconds)) throw std::invalid_argument("MechanicsSystem: friction relaxation time must be >= 0");
   friction_relaxation_ = seconds;

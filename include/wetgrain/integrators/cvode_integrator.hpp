@@ -35,11 +35,14 @@ struct CvodeOptions {
   long max_steps_per_call = 100000;   // CVodeSetMaxNumSteps, per CVode call (default there is 500)
   int max_order = 5;                  // BDF order limit (1..5)
   int max_events_at_same_time = 1000; // beyond this the driver throws (event storm)
-  // KLU's partial-pivoting threshold (klu_common.tol): a diagonal pivot is kept unless it is
-  // below this fraction of its column's largest entry. KLU's default is 1e-3; see the .cpp.
   // After an event, CVODE restarts at order 1 with this fraction of the step it was taking
   // before (0: CVODE's own initial-step estimate, which knows nothing of the previous steps).
   double restart_step_fraction = 0.0;
+  // Solve the Newton systems by eliminating the positions (System::kinematic_pairs, x' = v) and
+  // factoring the Schur complement on the rest with KLU; false: KLU on the whole matrix.
+  bool eliminate_positions = true;
+  // KLU's partial-pivoting threshold (klu_common.tol): a diagonal pivot is kept unless it is
+  // below this fraction of its column's largest entry. KLU's default is 1e-3; see the .cpp.
   double klu_pivot_tolerance = 1e-6;
   // Reciprocal pivot growth (KLU's rgrowth, min over columns of max|A| / max|U|) below which a
   // refactorisation with the kept pivot order is redone with a pivot search. 1e-8 keeps the

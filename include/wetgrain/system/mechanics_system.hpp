@@ -52,6 +52,8 @@ class MechanicsSystem : public System {
   void root_directions(int* direction) const override;  // all events are falling crossings
   EventOutcome handle_events(double t, const double* y, const int* found) override;
   void observe(double t, const double* y) override;
+  // x' = vx, y' = vy, theta' = omega of every grain.
+  std::vector<std::pair<int, int>> kinematic_pairs() const override;
 
   const StateLayout& layout() const { return layout_; }
   // Liquid mode: what the Newton matrix keeps of the film flow's derivatives. `exact`: all of them

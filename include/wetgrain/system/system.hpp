@@ -4,6 +4,7 @@
 // event handler. Integrators never see physics; only cvode_integrator.cpp includes SUNDIALS.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace wetgrain {
@@ -47,6 +48,11 @@ class System {
   virtual void absolute_tolerances(double* atol) const = 0;
   // "grain 12: x [m]"
   virtual std::string entry_name(int i) const = 0;
+
+  // (position, velocity) entry pairs whose equations are exactly position' = velocity, with no
+  // other term (their Jacobian rows hold a single 1). The implicit integrator may eliminate those
+  // rows from its Newton systems (a Schur complement); none by default.
+  virtual std::vector<std::pair<int, int>> kinematic_pairs() const { return {}; }
 
   // Root functions whose sign changes are events.
   virtual int root_count() const { return 0; }
