@@ -259,3 +259,48 @@ TEST_CASE("liquid system: water is conserved through contact, rupture and format
   // Rounding only: a few hundred additions of numbers of one size.
   CHECK(worst < 1e-13);
 }
+
+TEST_CASE("CVODE: the Schur-complement Newton solve gives the same trajectory as KLU on the whole matrix", "[cvode][liquid]") {
+  // The wetting of a ring of menisci around a centre grain under a boundary stress: both linear
+  // solvers solve the same Newton systems (to rounding).
+  auto run = [](bool eliminate) {
+    const ContactParameters law = ContactParameters::stiff();
+    GranularModel m;
+    m.particles.add({0, 0}, 20e-6, law.density);
+    const double radii[5] = {15e-6, 20e-6, 25e-6, 15e-6, 20e-6};
+    for (int k = 0; k < 5; ++k) {
+      const double a = 2.0 * 3.141592653589793 * k / 5.0;
+      const double d = 20e-6 + radii[k] - 0.05e-6;
+      m.particles.add({d * std::cos(a), d * std::sin(a)}, radii[k], law.density);
+    }
+    m.settings.law = law;
+    m.settings.water_mode = WaterMode::liquid;
+    m.settings.suction = 90e3;
+    m.thickness = 40e-6;
+    m.update_neighbours(true);
+    for (Contact& c : m.contacts) {
+      c.gap = norm(m.particles.position[c.j] - m.particles.position[c.i]) - m.particles.radius[c.i] - m.particles.radius[c.j];
+      c.has_meniscus = c.gap < 0.0;
+    }
+    m.update_boundary();
+    m.initialise_liquid(90e3);
+    MechanicsSystem system(m, [](double) { return constant(2e3, 10e3, 0.5); }, 1e-13);
+    CvodeOptions options;
+    options.rtol = 1e-8;
+    options.eliminate_positions = eliminate;
+    CvodeIntegrator cvode(system, options);
+    cvode.advance_to(20e-6);
+    return std::make_pair(cvode.state(), cvode.stats().steps);
+  };
+  const auto [whole, whole_steps] = run(false);
+  const auto [schur, schur_steps] = run(true);
+  REQUIRE(whole.size() == schur.size());
+  // The two factorisations round differently, which changes CVODE's step choices a little: two
+  // integrations of one ODE (measured: 464 and 458 steps, positions 3.5e-15 m apart). They must
+  // agree to the run's own tolerance, 1e-13 m, and take about as many steps.
+  CHECK(std::abs(whole_steps - schur_steps) <= whole_steps / 20);
+  double largest = 0.0;
+  for (std::size_t i = 0; i < 6 * 6; i += 6) largest = std::max({largest, std::fabs(whole[i] - schur[i]), std::fabs(whole[i + 1] - schur[i + 1])});
+  INFO("largest position difference " << largest << " m; steps " << whole_steps << " / " << schur_steps);
+  CHECK(largest < 1e-13);
+}
