@@ -311,6 +311,7 @@ int run_command(int argc, char** argv) {
         model, [&path, &segment](double time) { return path.at(time, segment); }, scene.quantity("cvode.atol_position"));
     if (scene.text("cvode.water_jacobian") == "volumes") system->set_water_jacobian(MechanicsSystem::WaterJacobian::volumes);
     system->set_friction_relaxation(scene.quantity("cvode.friction_relaxation_time"));
+    system->set_normal_branch_by_state(scene.text("cvode.normal_branch") == "error_control");
   }
   double t = 0.0;
   auto add_stats = [&](const CvodeStats& s) {

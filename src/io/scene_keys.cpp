@@ -122,6 +122,9 @@ std::vector<SceneKey> declare_keys() {
       Declare("cvode.friction_relaxation_time", Kind::quantity, Dimension::time).defaults("0").at_least("0").doc(
           "0: stick and slip are modes switched by events (the model). > 0: regularised friction, the tangential spring's "
           "excess over mu N relaxing back in this time, with no stick/slip events (an option to compare, not the model)."),
+      Declare("cvode.normal_branch", Kind::choice).defaults("events").choices({"events", "error_control"}).doc(
+          "The normal law's loading/unloading switch: a mode changed by root-found events, or read from the state "
+          "(delta < delta_max) with its kink left to CVODE's error control."),
       Declare("cvode.water_jacobian", Kind::choice).defaults("exact").choices({"exact", "volumes"}).doc(
           "Liquid water: the Newton matrix keeps all the film flow's derivatives (exact), or only those with "
           "respect to the meniscus volumes (volumes: less KLU fill; the same solution, a modified Newton iteration)."),

@@ -40,7 +40,8 @@ struct PairOutput {
 // (the pair's Jacobian block, exact to rounding). capillary(gap, V) is the meniscus force.
 template <typename T, typename Capillary>
 PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const ContactParameters& law,
-                            double friction, double friction_relaxation, const T* v, Capillary&& capillary) {
+                            double friction, double friction_relaxation, bool branch_by_state, const T* v,
+                            Capillary&& capillary) {
   using math::sqrt;
   using std::sqrt;
   const T lx = v[2] - v[0], ly = v[3] - v[1];
@@ -55,10 +56,15 @@ PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const Con
   T normal(0.0), tangential(0.0);
   if (mode.contact_mode) {
     T spring(0.0), spring_rate(0.0);
-    if (!mode.unloading) {
+    // The normal law's branch: a mode switched by events, or (option) read from the state, the
+    // force being continuous where the branches meet (K_N delta_max either way) and the kink left
+    // to error control.
+    const bool unloading = branch_by_state ? value_of(overlap) < value_of(v[11]) : mode.unloading;
+    if (!unloading) {
       spring = law.normal_stiffness * overlap;
       spring_rate = -law.normal_stiffness * vn;
       out.max_overlap_rate = -vn;  // virgin loading: delta_max follows delta
+      if (branch_by_state && value_of(vn) > 0.0) out.max_overlap_rate = T(0.0);  // unloading begins
     } else {
       const T plastic = v[11] * (1.0 - law.normal_stiffness / law.unloading_stiffness);
       spring = law.unloading_stiffness * (overlap - plastic);
@@ -309,7 +315,7 @@ int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
         return 0.0;
       }
     };
-    const PairOutput<double> out = pair_dynamics(k, geometry.r1, geometry.r2, law, c.friction, friction_relaxation_, v, capillary_force);
+    const PairOutput<double> out = pair_dynamics(k, geometry.r1, geometry.r2, law, c.friction, friction_relaxation_, branch_by_state_, v, capillary_force);
     force[k.i] += Vec2{out.fx_i, out.fy_i};
     force[k.j] -= Vec2{out.fx_i, out.fy_i};
     torque[k.i] += out.torque_i;
@@ -392,7 +398,7 @@ int MechanicsSystem::jacobian(double t, const double* y, double* values) {
         return D12(0.0);
       }
     };
-    const PairOutput<D12> out = pair_dynamics(k, geometry.r1, geometry.r2, law, c.friction, friction_relaxation_, v, capillary_force);
+    const PairOutput<D12> out = pair_dynamics(k, geometry.r1, geometry.r2, law, c.friction, friction_relaxation_, branch_by_state_, v, capillary_force);
     // Columns of the 12 variables in the state.
     const int column[kPairVariables] = {kGrainEntries * k.i, kGrainEntries * k.i + 1, kGrainEntries * k.j,
                                         kGrainEntries * k.j + 1, kGrainEntries * k.i + 3, kGrainEntries * k.i + 4,
@@ -477,11 +483,11 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
     }
     if (k.contact_mode) {
       // Loading ends when the overlap stops growing; reloading starts past delta_max.
-      r[1] = k.unloading ? s[1] - (-gap) : -vn;
+      r[1] = branch_by_state_ ? 1.0 : (k.unloading ? s[1] - (-gap) : -vn);
       if (friction_relaxation_ > 0.0) {
         r[2] = 1.0;  // regularised friction: no stick/slip events
       } else if (k.slip_sign == 0) {
-        const double spring = k.unloading ? std::max(0.0, law.unloading_stiffness * (-gap - s[1] * (1.0 - law.normal_stiffness / law.unloading_stiffness)))
+        const double spring = branch_by_state_ ? normal_spring_force(law, -gap, s[1]) : k.unloading ? std::max(0.0, law.unloading_stiffness * (-gap - s[1] * (1.0 - law.normal_stiffness / law.unloading_stiffness)))
                                           : law.normal_stiffness * (-gap);
         r[2] = c.friction * spring - std::fabs(law.tangential_stiffness * s[0]);
       } else {
@@ -561,6 +567,7 @@ void MechanicsSystem::sync_model(double t, const double* y) {
     const double vn = dot(dv, k.normal);
     const double vt = dot(dv, perp(k.normal)) - p.spin[k.i] * p.radius[k.i] - p.spin[k.j] * p.radius[k.j];
     if (k.contact_mode) {
+      if (branch_by_state_) k.unloading = -k.gap < k.max_overlap;
       k.spring_force = k.unloading ? std::max(0.0, law.unloading_stiffness * (-k.gap - k.max_overlap * (1.0 - law.normal_stiffness / law.unloading_stiffness)))
                                    : law.normal_stiffness * -k.gap;
       k.damping_force = -law.normal_damping * vn;
@@ -614,6 +621,8 @@ std::vector<std::pair<int, int>> MechanicsSystem::kinematic_pairs() const {
   }
   return pairs;
 }
+
+void MechanicsSystem::set_normal_branch_by_state(bool by_state) { branch_by_state_ = by_state; }
 
 void MechanicsSystem::set_friction_relaxation(double seconds) {
   if (!(seconds >= 0.0) || !std::isfinite(seconds)) throw std::invalid_argument("MechanicsSystem: friction relaxation time must be >= 0");
@@ -702,7 +711,7 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
     if (k.contact_mode && f[2] != 0) {
       if (k.slip_sign == 0) {
         k.slip_sign = xi > 0.0 ? 1 : -1;
-        const double spring = normal_spring_force(law, -k.gap, k.unloading ? dmax : -k.gap);
+        const double spring = normal_spring_force(law, -k.gap, (k.unloading || branch_by_state_) ? dmax : -k.gap);
         xi = k.slip_sign * c.friction * spring / law.tangential_stiffness;
         ++counts_.slips;
         counts_.last_slip = t;
