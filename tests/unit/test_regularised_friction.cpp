@@ -23,6 +23,7 @@ Controls friction_only(double mu) {
 }  // namespace
 
 TEST_CASE("regularised friction: Jacobian matches finite differences on and past the limit", "[cvode][jacobian]") {
+  // (Half the trials also read the normal law's branch from the state: cvode.normal_branch.)
   const ContactParameters law = ContactParameters::stiff();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -43,11 +44,24 @@ TEST_CASE("regularised friction: Jacobian matches finite differences on and past
     for (Contact& c : m.contacts) c.max_overlap = 0.1e-6 * (1 + 0.5 * u(rng));
     MechanicsSystem system(m, [](double) { return friction_only(0.5); }, 1e-12);
     system.set_friction_relaxation(1e-9);
+    system.set_normal_branch_by_state(trial % 2 == 0);  // and the normal law's branch from the state
     // Springs inside and beyond the limit mu K_N delta (about 2.5e-8 m of xi for these overlaps).
     std::vector<double> y(system.size());
     system.state(y.data());
     for (int i = 0; i < system.size(); ++i) {
       if (system.entry_name(i).find(": xi ") != std::string::npos) y[i] = 6e-8 * u(rng);
+    }
+    // Keep delta_max 2e-9 m off the overlap (either side), away from the branch's kink: the
+    // finite differences' steps (~1e-12 m) must not straddle it.
+    for (std::size_t q = 0; q < m.contacts.size(); ++q) {
+      const Contact& c = m.contacts[q];
+      if (!c.contact_mode) continue;
+      for (int i = 0; i < system.size(); ++i) {
+        const std::string name = system.entry_name(i);
+        if (name.find("pair " + std::to_string(c.i) + "-" + std::to_string(c.j) + ": delta_max") == 0) {
+          y[i] = -c.gap + (q % 2 == 0 ? 2e-9 : -2e-9);
+        }
+      }
     }
     const JacobianComparison cmp = compare_jacobian(system, 0.0, y);
     INFO("trial " << trial << ": worst " << system.entry_name(cmp.worst.row) << " / " << system.entry_name(cmp.worst.column));
@@ -106,4 +120,39 @@ TEST_CASE("regularised friction: the spring returns to mu N plus K_S tau |v_t| w
   CHECK(std::fabs(spring - mu * normal - excess) < 2e-5 * mu * normal);
   // The excess is well above the tolerance, so the check tells this balance from plain Coulomb.
   CHECK(excess > 10 * 2e-5 * mu * normal);
+}
+
+TEST_CASE("normal branch from the state: an undamped impact still restitutes sqrt(K_N/K_D)", "[cvode]") {
+  // The impact test of the event mode (test_mechanics_system.cpp) with the loading/unloading
+  // switch left to error control: no unloading event, the same rebound. Tolerance: 1e-6 on the
+  // restitution (1e-7 with the event; the kink at the largest overlap costs error control some
+  // accuracy; measured below).
+  ContactParameters law = ContactParameters::stiff();
+  law.normal_damping = law.tangential_damping = law.global_damping = law.global_rotational_damping = 0.0;
+  const double r = 20e-6, gap0 = 1e-8, v0 = 0.01;
+  GranularModel m;
+  m.particles.add({0, 0}, r, law.density);
+  m.particles.add({2 * r + gap0, 0}, r, law.density);
+  m.particles.velocity[0] = {0.5 * v0, 0};
+  m.particles.velocity[1] = {-0.5 * v0, 0};
+  m.settings.law = law;
+  m.settings.water_mode = WaterMode::dry;
+  m.apply_boundary_stress = false;
+  MechanicsSystem system(m, [](double) { return friction_only(0.5); }, 1e-19);
+  system.set_normal_branch_by_state(true);
+  CvodeOptions options;
+  options.rtol = 1e-10;
+  CvodeIntegrator cvode(system, options);
+  const double m_red = 0.5 * m.particles.mass[0];
+  const double wn = std::sqrt(law.normal_stiffness / m_red), wd = std::sqrt(law.unloading_stiffness / m_red);
+  const double d_max = v0 / wn, plastic = d_max * (1 - law.normal_stiffness / law.unloading_stiffness);
+  const double t_loss = gap0 / v0 + 0.5 * M_PI / wn + 0.5 * M_PI / wd + plastic / ((d_max - plastic) * wd);
+  cvode.advance_to(1.5 * t_loss);
+  CHECK(system.event_counts().unloadings == 0);
+  CHECK(system.event_counts().contact_losses == 1);
+  CHECK(system.event_counts().last_loss == Approx(t_loss).epsilon(1e-6));
+  const std::vector<double> y = cvode.state();
+  const double v_after = y[6 + 3] - y[3];
+  INFO("restitution error " << v_after / v0 / std::sqrt(law.normal_stiffness / law.unloading_stiffness) - 1);
+  CHECK(v_after / v0 == Approx(std::sqrt(law.normal_stiffness / law.unloading_stiffness)).epsilon(1e-6));
 }
