@@ -40,7 +40,7 @@ struct PairOutput {
 // (the pair's Jacobian block, exact to rounding). capillary(gap, V) is the meniscus force.
 template <typename T, typename Capillary>
 PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const ContactParameters& law,
-                            double friction, double friction_relaxation, double branch_band, const T* v,
+                            double friction, double friction_relaxation, double plastic_relaxation, const T* v,
                             Capillary&& capillary) {
   using math::sqrt;
   using std::sqrt;
@@ -56,19 +56,22 @@ PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const Con
   T normal(0.0), tangential(0.0);
   if (mode.contact_mode) {
     T spring(0.0), spring_rate(0.0);
-    // The normal law's branch: a mode switched by events (branch_band < 0), or (option) read from
-    // the state, the force being continuous where the branches meet (K_N delta_max either way)
-    // and the kink left to error control. Virgin loading lies on the switching surface delta =
-    // delta_max itself, where delta_max's rate jumps from delta's to 0: without a band, Newton
-    // iterates on either side of the surface flip the branch and the corrector fails (measured on
-    // the undamped two-grain impact). Unloading begins branch_band below delta_max instead.
-    const bool branch_by_state = branch_band >= 0.0;
-    const bool unloading = branch_by_state ? value_of(overlap) < value_of(v[11]) - branch_band : mode.unloading;
+    // The normal law's branch: a mode switched by events (plastic_relaxation = 0), or (option)
+    // read from the state, unloading where delta < delta_max: the force is continuous where the
+    // branches meet (K_N delta_max either way) and its kink is left to error control. Virgin
+    // loading then lies on the switching surface delta = delta_max itself. If delta_max followed
+    // delta with delta's own rate, that rate would jump to 0 across the surface, and Newton
+    // iterates on either side flip the branch until the corrector fails (measured on the
+    // undamped two-grain impact). Instead delta_max is pulled up to delta,
+    // d(delta_max)/dt = (delta - delta_max) / tau_p: continuous across the surface, which then
+    // attracts from both sides; delta_max lags delta by tau_p d(delta)/dt.
+    const bool branch_by_state = plastic_relaxation > 0.0;
+    const bool unloading = branch_by_state ? value_of(overlap) < value_of(v[11]) : mode.unloading;
     if (!unloading) {
       spring = law.normal_stiffness * overlap;
       spring_rate = -law.normal_stiffness * vn;
-      out.max_overlap_rate = -vn;  // virgin loading: delta_max follows delta
-      if (branch_by_state && value_of(vn) > 0.0) out.max_overlap_rate = T(0.0);  // unloading begins
+      out.max_overlap_rate = branch_by_state ? (overlap - v[11]) / plastic_relaxation
+                                             : -vn;  // virgin loading: delta_max follows delta
     } else {
       const T plastic = v[11] * (1.0 - law.normal_stiffness / law.unloading_stiffness);
       spring = law.unloading_stiffness * (overlap - plastic);
@@ -319,7 +322,7 @@ int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
         return 0.0;
       }
     };
-    const PairOutput<double> out = pair_dynamics(k, geometry.r1, geometry.r2, law, c.friction, friction_relaxation_, branch_band_, v, capillary_force);
+    const PairOutput<double> out = pair_dynamics(k, geometry.r1, geometry.r2, law, c.friction, friction_relaxation_, plastic_relaxation_, v, capillary_force);
     force[k.i] += Vec2{out.fx_i, out.fy_i};
     force[k.j] -= Vec2{out.fx_i, out.fy_i};
     torque[k.i] += out.torque_i;
@@ -402,7 +405,7 @@ int MechanicsSystem::jacobian(double t, const double* y, double* values) {
         return D12(0.0);
       }
     };
-    const PairOutput<D12> out = pair_dynamics(k, geometry.r1, geometry.r2, law, c.friction, friction_relaxation_, branch_band_, v, capillary_force);
+    const PairOutput<D12> out = pair_dynamics(k, geometry.r1, geometry.r2, law, c.friction, friction_relaxation_, plastic_relaxation_, v, capillary_force);
     // Columns of the 12 variables in the state.
     const int column[kPairVariables] = {kGrainEntries * k.i, kGrainEntries * k.i + 1, kGrainEntries * k.j,
                                         kGrainEntries * k.j + 1, kGrainEntries * k.i + 3, kGrainEntries * k.i + 4,
@@ -487,11 +490,11 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
     }
     if (k.contact_mode) {
       // Loading ends when the overlap stops growing; reloading starts past delta_max.
-      r[1] = branch_band_ >= 0.0 ? 1.0 : (k.unloading ? s[1] - (-gap) : -vn);
+      r[1] = plastic_relaxation_ > 0.0 ? 1.0 : (k.unloading ? s[1] - (-gap) : -vn);
       if (friction_relaxation_ > 0.0) {
         r[2] = 1.0;  // regularised friction: no stick/slip events
       } else if (k.slip_sign == 0) {
-        const bool unloading = branch_band_ >= 0.0 ? -gap < s[1] - branch_band_ : k.unloading;
+        const bool unloading = plastic_relaxation_ > 0.0 ? -gap < s[1] : k.unloading;
         const double spring = unloading ? std::max(0.0, law.unloading_stiffness * (-gap - s[1] * (1.0 - law.normal_stiffness / law.unloading_stiffness)))
                                           : law.normal_stiffness * (-gap);
         r[2] = c.friction * spring - std::fabs(law.tangential_stiffness * s[0]);
@@ -572,7 +575,7 @@ void MechanicsSystem::sync_model(double t, const double* y) {
     const double vn = dot(dv, k.normal);
     const double vt = dot(dv, perp(k.normal)) - p.spin[k.i] * p.radius[k.i] - p.spin[k.j] * p.radius[k.j];
     if (k.contact_mode) {
-      if (branch_band_ >= 0.0) k.unloading = -k.gap < k.max_overlap - branch_band_;
+      if (plastic_relaxation_ > 0.0) k.unloading = -k.gap < k.max_overlap;
       k.spring_force = k.unloading ? std::max(0.0, law.unloading_stiffness * (-k.gap - k.max_overlap * (1.0 - law.normal_stiffness / law.unloading_stiffness)))
                                    : law.normal_stiffness * -k.gap;
       k.damping_force = -law.normal_damping * vn;
@@ -628,9 +631,14 @@ std::vector<std::pair<int, int>> MechanicsSystem::kinematic_pairs() const {
 }
 
 void MechanicsSystem::set_normal_branch_by_state(bool by_state) {
-  // The band: ten position tolerances (a Newton iterate's distance from the surface is of the
-  // order of the tolerance); the force steps by (K_D - K_N) x band where unloading begins.
-  branch_band_ = by_state ? 10.0 * position_tolerance_ : -1.0;
+  // tau_p: a thousandth of the fastest contact's time scale sqrt(m / 2 K_D), so that delta_max
+  // lags delta by ~1e-3 of an overlap's change over that time.
+  plastic_relaxation_ = 0.0;
+  if (by_state) {
+    double lightest = std::numeric_limits<double>::infinity();
+    for (double mass : model_.particles.mass) lightest = std::min(lightest, mass);
+    plastic_relaxation_ = 1e-3 * std::sqrt(0.5 * lightest / model_.settings.law.unloading_stiffness);
+  }
 }
 
 void MechanicsSystem::set_friction_relaxation(double seconds) {
@@ -720,7 +728,7 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
     if (k.contact_mode && f[2] != 0) {
       if (k.slip_sign == 0) {
         k.slip_sign = xi > 0.0 ? 1 : -1;
-        const double spring = normal_spring_force(law, -k.gap, (k.unloading || branch_band_ >= 0.0) ? dmax : -k.gap);
+        const double spring = normal_spring_force(law, -k.gap, (k.unloading || plastic_relaxation_ > 0.0) ? dmax : -k.gap);
         xi = k.slip_sign * c.friction * spring / law.tangential_stiffness;
         ++counts_.slips;
         counts_.last_slip = t;

@@ -68,8 +68,8 @@ class MechanicsSystem : public System {
   // point on the speed/accuracy chart (docs/benchmarks.md), not the model.
   void set_friction_relaxation(double seconds);
   // The normal law's loading/unloading branch as a mode switched by events (false, the default),
-  // or read from the state (delta < delta_max - band: unloading, band = 10 x the position
-  // tolerance), its kink left to error control.
+  // or read from the state (delta < delta_max: unloading), its kink left to error control, with
+  // delta_max pulled up to delta in tau_p = 1e-3 sqrt(m_min / 2 K_D) while loading.
   void set_normal_branch_by_state(bool by_state);
   const MechanicsEventCounts& event_counts() const { return counts_; }
   // Copies y into the model's grains and refreshes the contacts' force records and the grains'
@@ -108,7 +108,7 @@ class MechanicsSystem : public System {
   int pair_entries_ = 2;   // xi, delta_max (+ V in liquid mode)
   bool liquid_ = false;
   double friction_relaxation_ = 0.0;
-  double branch_band_ = -1.0;  // < 0: the branch is a mode; else unloading below delta_max - band
+  double plastic_relaxation_ = 0.0;  // 0: the branch is a mode; else tau_p [s] (see pair_dynamics)
   WaterJacobian water_jacobian_ = WaterJacobian::exact;
   int inflow_index_ = -1;  // liquid mode: the cumulative boundary inflow entry
   double water_tolerance_ = 0.0;  // absolute tolerance of a meniscus volume [m^3]
