@@ -198,13 +198,10 @@ int run_command(int argc, char** argv) {
   }
   const std::string mode_name = scene.text("water.mode");
   const WaterMode mode = water_mode_by_name(mode_name);
-  if (mode == WaterMode::full) {
-    throw CliError(scene.origin("water.mode") + ": water.mode = 'full': vapour and air in the pores are "
-                   "not implemented yet; expected dry, uniform or liquid");
-  }
-  if (mode == WaterMode::liquid && scene.text("integrator") == "cvode") {
-    throw CliError(scene.origin("water.mode") + ": water.mode = 'liquid' runs with integrator = explicit only "
-                   "so far (the CVODE system has no water states yet)");
+  const bool water_state = mode == WaterMode::liquid || mode == WaterMode::full;
+  if (water_state && scene.text("integrator") == "cvode") {
+    throw CliError(scene.origin("water.mode") + ": water.mode = '" + mode_name + "' runs with integrator = explicit "
+                   "only so far (the CVODE system has no water states yet)");
   }
   try {
     sample = read_sample(scene.sample_path(), law.density);
@@ -239,7 +236,10 @@ int run_command(int argc, char** argv) {
   model.evaluate_explicit_forces(0.0);
   model.update_boundary();
   model.events = ContactEvents{};  // the sample's own contacts are not events of this run
-  if (mode == WaterMode::liquid) model.initialise_liquid(controls.suction);
+  if (water_state) {
+    model.initialise_liquid(controls.suction);
+    model.initialise_pores(controls.suction);  // pores, flooding; full mode: their gas
+  }
 
   const double critical = critical_time_step(model.particles, model.contacts, law);
   const double dt = scene.quantity_or("explicit.time_step", law.paper_time_step);
@@ -280,7 +280,8 @@ int run_command(int argc, char** argv) {
   const std::vector<std::string> columns{
       "t", "p", "phi_mob", "s", "mu", "porosity", "l11", "l22", "coordination", "kinetic_energy",
       "negative_normal_fraction", "negative_drawn_fraction", "love_weber_p", "unbalanced_force", "menisci", "solid_contacts",
-      "segment", "water_volume", "boundary_inflow", "water_balance_error", "mean_suction"};
+      "segment", "water_volume", "boundary_inflow", "water_balance_error", "mean_suction", "pore_water",
+      "flooded_pores", "air_mass", "air_balance_error"};
   io::write_units_csv(out_dir + "/units.csv",
                       {{"t", "s"}, {"p", "Pa"}, {"phi_mob", "rad"}, {"s", "Pa"}, {"mu", "1"},
                        {"porosity", "1"}, {"l11", "m"}, {"l22", "m"}, {"coordination", "1"},
@@ -291,7 +292,10 @@ int run_command(int argc, char** argv) {
                        {"menisci", "count"}, {"solid_contacts", "count"}, {"segment", "index (0-based)"},
                        {"water_volume", "m3 (menisci and grain films)"}, {"boundary_inflow", "m3 (cumulative)"},
                        {"water_balance_error", "1 ((water - initial - inflow) / initial)"},
-                       {"mean_suction", "Pa (volume-weighted over the menisci)"}});
+                       {"mean_suction", "Pa (volume-weighted over the menisci)"},
+                       {"pore_water", "m3 (flooded-pore water and pore vapour as liquid; part of water_volume)"},
+                       {"flooded_pores", "count"}, {"air_mass", "kg (pore dry air and dissolved air; full mode)"},
+                       {"air_balance_error", "1 ((air - initial - inflow) / initial; full mode)"}});
   io::CsvWriter timeseries(out_dir + "/timeseries.csv", columns,
                            {"wetgrain run " + scene_path, "SI units; see units.csv",
                             "title: " + scene.text("title")});
@@ -344,8 +348,10 @@ int run_command(int argc, char** argv) {
         scheme.step(t);
         t = static_cast<double>(scheme.steps()) * dt;  // on the step grid, no drift from summing
         // The paper's flow scheme at its own, larger step, interleaved with the mechanics.
-        if (mode == WaterMode::liquid && scheme.steps() % flow_every == 0) {
-          model.water_flow_step(static_cast<double>(flow_every) * dt, path.at(t, segment).suction);
+        if (water_state && scheme.steps() % flow_every == 0) {
+          const double boundary_suction = path.at(t, segment).suction;
+          model.water_flow_step(static_cast<double>(flow_every) * dt, boundary_suction);
+          model.pore_water_step(static_cast<double>(flow_every) * dt, boundary_suction);
         }
       }
     } else {
@@ -382,7 +388,8 @@ int run_command(int argc, char** argv) {
                           model.unbalanced_force_ratio(), static_cast<double>(s.menisci),
                           static_cast<double>(s.solid_contacts), static_cast<double>(segment),
                           model.total_water(), model.boundary_inflow, model.water_balance_error(),
-                          model.mean_suction()});
+                          model.mean_suction(), model.pore_water(), static_cast<double>(model.flooded_pore_count()),
+                          model.total_air(), model.air_balance_error()});
   };
   auto write_snapshot = [&](const std::string& label) {
     const Snapshot snap = make_snapshot(model, t, label, controls);
@@ -470,6 +477,9 @@ int run_command(int argc, char** argv) {
         << "  \"events\": {\"contacts_made\": " << model.events.contacts_made << ", \"contacts_lost\": "
         << model.events.contacts_lost << ", \"menisci_formed\": " << model.events.menisci_formed
         << ", \"menisci_ruptured\": " << model.events.menisci_ruptured << ", \"slips\": " << model.events.slips << "},\n"
+        << "  \"pores\": {\"rebuilds\": " << model.pore_events.rebuilds << ", \"floods\": " << model.pore_events.floods
+        << ", \"drains\": " << model.pore_events.drains << ", \"submerged_menisci\": " << model.pore_events.submerged
+        << "},\n"
         << "  \"grains\": " << model.particles.size() << ",\n  \"final_porosity\": " << final_state.boundary.porosity
         << ",\n  \"snapshots\": " << snapshot_index;
   if (use_cvode) {

@@ -73,7 +73,7 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
   const ContactParameters& law = s.law;
   // In the liquid mode the water is a state of each meniscus: its suction is its own, whatever the
   // boundary's (menisci keep their water when the boundary floods).
-  const bool liquid = s.water_mode == WaterMode::liquid;
+  const bool liquid = s.water_mode == WaterMode::liquid || s.water_mode == WaterMode::full;
   const bool capillarity = liquid || (s.water_mode != WaterMode::dry && s.suction > s.saturation_suction);
   for (Contact& c : contacts) {
     const int i = c.i, j = c.j;
@@ -126,7 +126,8 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
       c.meniscus_volume = 0.0;
       c.suction = 0.0;
     } else {
-      if (!c.has_meniscus && overlap >= 0.0) {  // a meniscus forms when the solids touch
+      if (overlap < 0.0) c.submerged = false;  // separated: a new contact may form a meniscus again
+      if (!c.has_meniscus && overlap >= 0.0 && !c.submerged) {  // a meniscus forms when the solids touch
         c.has_meniscus = true;
         ++events.menisci_formed;
         // Liquid mode: it forms empty ("pending"); the next flow step gives it water from the
@@ -164,6 +165,11 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
             (*s.grain_water)[i] += 0.5 * c.meniscus_volume;
             (*s.grain_water)[j] += 0.5 * c.meniscus_volume;
           }
+          if (liquid && s.grain_air) {
+            (*s.grain_air)[i] += 0.5 * c.dissolved_air;
+            (*s.grain_air)[j] += c.dissolved_air - 0.5 * c.dissolved_air;
+          }
+          c.dissolved_air = 0.0;
           c.has_meniscus = false;
           c.psi_hint = 0.0;
           c.meniscus_volume = 0.0;

@@ -22,6 +22,8 @@ void GranularModel::update_boundary() { boundary = outer_boundary(particles.posi
 void GranularModel::evaluate_explicit_forces(double dt) {
   if (grain_water.size() != particles.size()) grain_water.assign(particles.size(), 0.0);
   settings.grain_water = &grain_water;
+  if (grain_air.size() != particles.size()) grain_air.assign(particles.size(), 0.0);
+  settings.grain_air = &grain_air;
   explicit_contact_forces(particles, contacts, settings, dt, force, torque, events);
   if (apply_boundary_stress && stress.p != 0.0) {
     add_boundary_tractions(boundary, particles.position, stress.sigma_horizontal(),
@@ -53,7 +55,7 @@ double GranularModel::total_water() const {
   double total = 0.0;
   for (const Contact& c : contacts) total += c.has_meniscus ? c.meniscus_volume : 0.0;
   for (double w : grain_water) total += w;
-  return total;
+  return total + pore_water();
 }
 
 void GranularModel::initialise_liquid(double suction) {
@@ -94,6 +96,8 @@ double GranularModel::mean_suction() const {
 void GranularModel::water_flow_step(double dt, double boundary_suction) {
   const int n = particles.count();
   if (grain_water.size() != particles.size()) grain_water.assign(particles.size(), 0.0);
+  const bool full = settings.water_mode == WaterMode::full;
+  const double boundary_air = full ? water::boundary_dissolved_air_concentration() : 0.0;
   std::vector<std::vector<int>> menisci_of(n);  // contacts holding water, by grain
   for (std::size_t k = 0; k < contacts.size(); ++k) {
     const Contact& c = contacts[k];
@@ -132,6 +136,10 @@ void GranularModel::water_flow_step(double dt, double boundary_suction) {
     if (from_boundary) {
       c.meniscus_volume = wanted;
       boundary_inflow += wanted;
+      if (full) {  // boundary water brings the air of Henry's equilibrium at 1 atm
+        c.dissolved_air = boundary_air * wanted;
+        air_boundary_inflow += c.dissolved_air;
+      }
     } else {
       const double taken = std::min(wanted, 0.5 * donor_water);  // never drain the donors
       const double fraction = taken / donor_water;
@@ -140,6 +148,11 @@ void GranularModel::water_flow_step(double dt, double boundary_suction) {
         const double part = contacts[d].meniscus_volume * fraction;
         contacts[d].meniscus_volume -= part;
         given += part;
+        if (full) {  // the air goes with the water, in the same proportion
+          const double air = contacts[d].dissolved_air * fraction;
+          contacts[d].dissolved_air -= air;
+          c.dissolved_air += air;
+        }
       }
       c.meniscus_volume = given;  // exactly what the donors lost
     }
@@ -158,6 +171,16 @@ void GranularModel::water_flow_step(double dt, double boundary_suction) {
     }
     contacts[menisci_of[g].back()].meniscus_volume += grain_water[g] - given;  // the rest, exactly
     grain_water[g] = 0.0;
+    if (full && g < static_cast<int>(grain_air.size()) && grain_air[g] > 0.0) {
+      const double air_share = grain_air[g] / static_cast<double>(menisci_of[g].size());
+      double air_given = 0.0;
+      for (std::size_t k = 0; k + 1 < menisci_of[g].size(); ++k) {
+        contacts[menisci_of[g][k]].dissolved_air += air_share;
+        air_given += air_share;
+      }
+      contacts[menisci_of[g].back()].dissolved_air += grain_air[g] - air_given;
+      grain_air[g] = 0.0;
+    }
   }
   // 3. Film flow (eq 13) by the paper's explicit pairwise relaxation.
   const Vec2 centre = walk_centre(boundary, particles.position);
@@ -183,9 +206,24 @@ void GranularModel::water_flow_step(double dt, double boundary_suction) {
     menisci.push_back(m);
     contact_of.push_back(static_cast<int>(k));
   }
-  const water::FilmStepResult r = water::film_relaxation_step(grains, menisci, boundary_suction, dt);
+  water::FilmStepOptions film_options;
+  std::vector<water::FilmTransfer> transfers;
+  std::vector<double> volumes, air;
+  if (full) {  // the film water carries its dissolved air (eq 14's companion, upwind)
+    film_options.record = &transfers;
+    for (std::size_t k = 0; k < menisci.size(); ++k) {
+      volumes.push_back(menisci[k].volume);
+      air.push_back(contacts[contact_of[k]].dissolved_air);
+    }
+  }
+  const water::FilmStepResult r =
+      water::film_relaxation_step(grains, menisci, boundary_suction, dt, capillary::WaterTransferParameters{}, film_options);
   boundary_inflow += r.boundary_inflow;
   for (std::size_t k = 0; k < menisci.size(); ++k) contacts[contact_of[k]].meniscus_volume = menisci[k].volume;
+  if (full) {
+    water::carry_dissolved_air(transfers, volumes, air, boundary_air, air_boundary_inflow);
+    for (std::size_t k = 0; k < menisci.size(); ++k) contacts[contact_of[k]].dissolved_air = air[k];
+  }
 }
 
 }  // namespace wetgrain

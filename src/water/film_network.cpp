@@ -265,6 +265,7 @@ class Stepper {
     }
 
     // Immediate water mass updating: the same double leaves one side and enters the other.
+    if (options_.record) options_.record->push_back({i, j, transfer});
     menisci_[i].volume += transfer;
     state_[i] = ti;
     menisci_[i].psi_hint = ti.bridge.psi1;

@@ -40,6 +40,12 @@ struct Contact {
   double meniscus_volume = 0.0;  // [m^3]
   double suction = 0.0;          // meniscus suction [Pa]
   double psi_hint = 0.0;         // filling angle of the last solve: the next solve's start
+  // Full water mode: the air dissolved in the meniscus's water [kg].
+  double dissolved_air = 0.0;
+  // Flooding (liquid and full modes): the meniscus was submerged in flooded pores and its water
+  // joined theirs; no meniscus forms again on these touching solids until they separate or the
+  // pores drain (GranularModel::pore_water_step).
+  bool submerged = false;
 
   bool touching() const { return gap < 0.0; }
   double mechanical_normal() const { return spring_force + damping_force; }
@@ -57,6 +63,8 @@ struct ForceSettings {
   double friction = 0.5;            // current mu
   // Liquid mode: the film water of each grain (from ruptured menisci), owned by the model.
   std::vector<double>* grain_water = nullptr;
+  // Full mode: the dissolved air of each grain's film (from ruptured menisci) [kg].
+  std::vector<double>* grain_air = nullptr;
 };
 
 // Counts of discrete changes, for statistics.

@@ -9,6 +9,7 @@
 #include "wetgrain/model/contacts.hpp"
 #include "wetgrain/model/measures.hpp"
 #include "wetgrain/model/particles.hpp"
+#include "wetgrain/water/pore_gas.hpp"
 
 namespace wetgrain {
 
@@ -64,6 +65,27 @@ class GranularModel {
   double water_balance_error() const;
   // Mean suction of the menisci (volume-weighted) [Pa].
   double mean_suction() const;
+  // --- pores (liquid and full modes): flooding at s_sat; full mode: vapour, dry air, dissolved
+  // air (src/model/pore_water.cpp, MODEL.md sections 3 and 4) ---
+  water::PoreField pore_field;       // the pore network of the current bonds and its contents
+  std::vector<double> grain_air;     // dissolved air of the grain films [kg] (full mode)
+  double air_boundary_inflow = 0.0;  // cumulative dry + dissolved air in from the exterior [kg]
+  double initial_air = 0.0;          // [kg]
+  struct PoreEvents {
+    long rebuilds = 0, floods = 0, drains = 0, submerged = 0;
+  } pore_events;
+  // Builds the pore network (after initialise_liquid); in full mode the closed pores take the
+  // exterior gas and each meniscus the air of Henry's equilibrium at 1 atm.
+  void initialise_pores(double boundary_suction);
+  // After water_flow_step: rebuilds the pore network carrying the pores' contents, floods, submerges
+  // and drains pores, and in full mode one explicit step of the gas exchanges (water/pore_gas.hpp).
+  void pore_water_step(double dt, double boundary_suction);
+  // Flooded-pore water plus pore vapour as liquid [m^3] (a part of total_water()).
+  double pore_water() const;
+  int flooded_pore_count() const;
+  // Pore air + dissolved air of menisci and films [kg]; (total - initial - inflow) / initial.
+  double total_air() const;
+  double air_balance_error() const;
 
   // Largest |F| / mean contact force over grains, with the boundary tractions included: the
   // equilibrium measure of the hold segments.

@@ -60,6 +60,14 @@ struct FilmStepResult {
   int crossing_limited = 0;      // exchanges cut back to the equal-suction transfer
 };
 
+// One exchange of a step, as performed: `volume` [m^3] went into meniscus i from meniscus j
+// (j = -1: from the boundary film); negative when water left i.
+struct FilmTransfer {
+  int i = 0;
+  int j = -1;
+  double volume = 0.0;
+};
+
 struct FilmStepOptions {
   // Floor on a donor's volume: volume_floor_fraction x min(r1, r2)^3 [-].
   double volume_floor_fraction = 1e-9;
@@ -67,6 +75,9 @@ struct FilmStepOptions {
   // minimum_free_length_fraction x R rather than the exchange being refused (film.hpp's
   // minimum_free_length). The exponential update keeps the step stable however large K gets.
   double minimum_free_length_fraction = 0.01;
+  // When set, every transfer is appended here in the order performed (the dissolved air of the
+  // full water mode is carried with it: pore_gas.hpp, carry_dissolved_air).
+  std::vector<FilmTransfer>* record = nullptr;
 };
 
 // One explicit relaxation step of length dt [s] >= 0. boundary_suction [Pa] is imposed on the
