@@ -161,17 +161,32 @@ void GranularModel::pore_water_step(double dt, double boundary_suction) {
       ++pore_events.floods;
     }
   }
-  // A meniscus between two flooded pores is submerged: its water and air join the pores'.
+  // DECISION: the exterior counts as flooded while the boundary suction is at or below s_sat (the
+  // sample stands in free water).
+  const bool exterior_flooded = boundary_suction <= s_sat;
+  auto flooded = [&](int p) { return net.pores[p].open ? exterior_flooded : content[p].flooded; };
+  // A meniscus between two flooded pores is submerged: its water and air join the pores' (half
+  // each; all to the closed one when the other side is the exterior; out when both are).
   for (std::size_t b = 0; b < bonds.size(); ++b) {
     Contact& c = contacts[contact_of_bond[b]];
+    int left = net.bond_pores[b][0], right = net.bond_pores[b][1];
+    if (!flooded(left) || !flooded(right)) {
+      c.submerged = false;  // air on one side again: a meniscus forms there (pending, then filled)
+      continue;
+    }
     if (!c.has_meniscus) continue;
-    const int left = net.bond_pores[b][0], right = net.bond_pores[b][1];
-    if (net.pores[left].open || net.pores[right].open || !content[left].flooded || !content[right].flooded) continue;
-    const double half = 0.5 * c.meniscus_volume, half_air = 0.5 * c.dissolved_air;
-    content[left].water_volume += half;
-    content[right].water_volume += c.meniscus_volume - half;
-    content[left].air_mass += half_air;
-    content[right].air_mass += c.dissolved_air - half_air;
+    if (net.pores[left].open) left = right;
+    if (net.pores[right].open) right = left;
+    if (net.pores[left].open) {
+      boundary_inflow -= c.meniscus_volume;
+      air_boundary_inflow -= c.dissolved_air;
+    } else {
+      const double half = 0.5 * c.meniscus_volume, half_air = 0.5 * c.dissolved_air;
+      content[left].water_volume += half;
+      content[right].water_volume += c.meniscus_volume - half;
+      content[left].air_mass += half_air;
+      content[right].air_mass += c.dissolved_air - half_air;
+    }
     c.has_meniscus = false;
     c.submerged = true;
     c.meniscus_volume = c.dissolved_air = 0.0;
@@ -196,7 +211,7 @@ void GranularModel::pore_water_step(double dt, double boundary_suction) {
     double suction = -INFINITY;
     for (int b : net.bonds_of_pore(pore.id)) {
       const int other = net.bond_pores[b][0] == pore.id ? net.bond_pores[b][1] : net.bond_pores[b][0];
-      if (other == pore.id || !(net.pores[other].open || !content[other].flooded)) continue;
+      if (other == pore.id || flooded(other)) continue;
       air_neighbour = true;
       if (net.pores[other].open) suction = std::max(suction, boundary_suction);
       const Contact& c = contacts[contact_of_bond[b]];
@@ -218,7 +233,7 @@ void GranularModel::pore_water_step(double dt, double boundary_suction) {
   for (const Pore& pore : net.pores) {
     water::GasPore& g = pores[pore.id];
     g.open = pore.open;
-    g.flooded = content[pore.id].flooded;
+    g.flooded = flooded(pore.id);
     g.free_area = pore_field.free_area[pore.id];
     g.volume = pore_field.gas_volume[pore.id];
     g.centroid = pore.centroid;

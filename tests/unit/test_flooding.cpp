@@ -1,0 +1,121 @@
+// Flooding at s_sat and draining (MODEL.md section 3, Saturation decision; docs/theory/water_laws.md
+// section 10), in the liquid and full water modes: a hexagonal cluster of seven touching grains
+// (six triangular closed pores) wetted from its boundary floods, its menisci are submerged and stop
+// pulling, and it drains again on drying; water is conserved throughout.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "wetgrain/model/granular_model.hpp"
+
+using namespace wetgrain;
+
+namespace {
+
+// Seven grains: a centre and a ring of six, all touching (1 nm overlap), at rest.
+GranularModel hexagon(WaterMode mode) {
+  const ContactParameters law = ContactParameters::stiff();
+  const double r = 20e-6, d = 2.0 * r - 1e-9;
+  GranularModel m;
+  m.particles.add({0.0, 0.0}, r, law.density);
+  for (int k = 0; k < 6; ++k) {
+    const double a = k * constants::pi / 3.0;
+    m.particles.add({d * std::cos(a), d * std::sin(a)}, r, law.density);
+  }
+  m.settings.law = law;
+  m.settings.water_mode = mode;
+  m.settings.suction = 90e3;
+  m.settings.saturation_suction = 1e3;
+  m.settings.friction = law.friction;
+  m.apply_boundary_stress = false;
+  m.thickness = 2.0 * r;
+  m.update_neighbours(true);
+  m.evaluate_explicit_forces(0.0);
+  m.update_boundary();  // from the bonds the evaluation found
+  m.initialise_liquid(90e3);
+  m.initialise_pores(90e3);
+  return m;
+}
+
+// Water steps only (the grains do not move): the film flow, the pores, then one force evaluation
+// with dt = 0 so that every meniscus's suction and force follow its new volume.
+void water_steps(GranularModel& m, int steps, double dt, double boundary_suction) {
+  for (int k = 0; k < steps; ++k) {
+    m.water_flow_step(dt, boundary_suction);
+    m.pore_water_step(dt, boundary_suction);
+    m.evaluate_explicit_forces(0.0);
+    // Every move of water is one double from one store to another (target: 1e-12 per step).
+    REQUIRE(std::fabs(m.water_balance_error()) <= 1e-13);
+    if (m.settings.water_mode == WaterMode::full) REQUIRE(std::fabs(m.air_balance_error()) <= 1e-13);
+  }
+}
+
+int menisci(const GranularModel& m) {
+  int n = 0;
+  for (const Contact& c : m.contacts) n += c.has_meniscus ? 1 : 0;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("a cluster wetted below s_sat floods, its menisci stop pulling; it drains on drying", "[water][flooding]") {
+  const WaterMode mode = GENERATE(WaterMode::liquid, WaterMode::full);
+  INFO("water mode " << water_mode_name(mode));
+  GranularModel m = hexagon(mode);
+  REQUIRE(m.pore_field.network.closed_pore_count() == 6);
+  REQUIRE(menisci(m) == 12);
+  REQUIRE(m.flooded_pore_count() == 0);
+
+  // Wetting at 10 kPa: the suction falls, the menisci still pull (0.77 of 2 pi sigma R) and no pore
+  // floods (every one is far from full: 7 um across against menisci ~1 um thick).
+  water_steps(m, 100, 2e-5, 10e3);
+  CHECK(m.flooded_pore_count() == 0);
+  CHECK(menisci(m) == 12);
+  CHECK(m.mean_suction() < 20e3);
+
+  // Wetting at 0.5 kPa < s_sat: every meniscus falls below s_sat, every pore floods, and with the
+  // exterior flooded too (s_b <= s_sat) every meniscus is submerged: no capillary force anywhere.
+  water_steps(m, 400, 2e-5, 0.5e3);
+  CHECK(m.flooded_pore_count() == 6);
+  CHECK(menisci(m) == 0);
+  for (const Contact& c : m.contacts) {
+    if (!c.touching()) continue;
+    CHECK(c.submerged);
+    CHECK(c.capillary_force == 0.0);
+  }
+  CHECK(m.pore_field.water_total() > 0.0);  // the menisci's water is the pores' water now
+  CHECK(m.pore_events.submerged == 12);
+
+  // Drying at 200 kPa: the exterior holds air again and the suction at the boundary is above the
+  // triangles' air-entry value (sigma L / A ~ 70 kPa): every pore drains, its water goes to the
+  // grains' films and from there to menisci that form again on the touching grains.
+  water_steps(m, 50, 2e-5, 200e3);
+  CHECK(m.flooded_pore_count() == 0);
+  CHECK(m.pore_field.water_total() == 0.0);
+  CHECK(menisci(m) == 12);
+  double pulling = 0.0;
+  for (const Contact& c : m.contacts) pulling += c.capillary_force;
+  CHECK(pulling > 0.0);
+  CHECK(m.pore_events.drains == 6);
+}
+
+TEST_CASE("flooding only where both pores are flooded: a ring's menisci facing the air pull again",
+          "[water][flooding]") {
+  // Flooded at 0.5 kPa, then dried at 30 kPa: above s_sat, so the exterior holds air again, but
+  // below the triangles' air-entry value (~70 kPa), so they stay flooded. The six spokes between
+  // two flooded triangles stay submerged; the six ring contacts face the air: their menisci form
+  // again (from the boundary films) and pull.
+  GranularModel m = hexagon(WaterMode::liquid);
+  water_steps(m, 400, 2e-5, 0.5e3);
+  REQUIRE(m.flooded_pore_count() == 6);
+  water_steps(m, 50, 2e-5, 30e3);
+  CHECK(m.flooded_pore_count() == 6);
+  int spokes = 0, ring = 0;
+  for (const Contact& c : m.contacts) {
+    if (c.i == 0 && c.touching()) spokes += c.submerged && c.capillary_force == 0.0 ? 1 : 0;
+    if (c.i != 0 && c.has_meniscus && c.capillary_force > 0.0) ++ring;
+  }
+  CHECK(spokes == 6);
+  CHECK(ring == 6);
+  CHECK(m.boundary_inflow > 0.0);
+}
