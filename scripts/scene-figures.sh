@@ -17,4 +17,20 @@ done
 if [ -n "$pores" ]; then
   gnuplot -e "files='${pores# }'; titles='${titles# }'; out='$dir/figure12_pore_sizes.png'; area='polygon'" scripts/plots/pore_sizes.gp
 fi
+# Test 6.2: Figure 14 (the local suction change after the sudden load, from the menisci tables of
+# the loading stage) and Figure 15 (meniscus suction against radius at several times).
+if [ "$plot" = collapse ] && [ -f "$dir/menisci_000.csv" ]; then
+  bash scripts/plots/suction_change.sh "$dir"
+  files=""; titles=""
+  for f in "$dir"/menisci_[0-9][0-9][0-9].csv; do files="$files $f"; done
+  # At most six tables, evenly spaced, for a legible Figure 15.
+  set -- $files; n=$#; step=$(( (n + 5) / 6 )); k=0; files=""
+  for f in "$@"; do
+    if [ $((k % step)) -eq 0 ] || [ $k -eq $((n - 1)) ]; then
+      files="$files $f"; titles="$titles t=$(awk '/^# t = .*SI units/ {print $4; exit}' "$f")s"
+    fi
+    k=$((k + 1))
+  done
+  gnuplot -e "files='${files# }'; titles='${titles# }'; out='$dir/figure15_menisci_suction.png'" scripts/plots/menisci_suction.gp
+fi
 echo "scene-figures.sh: charts written to $dir"

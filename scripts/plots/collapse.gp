@@ -1,18 +1,23 @@
-# Test 6.2 (Gili & Alonso 2002, Figure 17): porosity, the menisci's mean suction and the kinetic
-# energy against time while the boundary suction is lowered. `dir` holds timeseries.csv.
+# Test 6.2 (Gili & Alonso 2002, Figure 17): porosity, the menisci's mean suction, the flooded pores
+# and the kinetic energy against time while the boundary suction is lowered 90 -> 10 -> 0 kPa.
+# `dir` holds timeseries.csv.
 set datafile separator ','
 set datafile commentschars '#'
 set datafile columnheaders
-set terminal pngcairo size 900,750 font 'Sans,11' noenhanced
+set terminal pngcairo size 900,950 font 'Sans,11' noenhanced
 set grid
 set output dir.'/figure17_collapse.png'
-set multiplot layout 4,1 title 'Wetting collapse: porosity, suction and kinetic energy against time (cf. Figure 17)'
+set multiplot layout 5,1 title 'Wetting collapse: porosity, suction, flooding and kinetic energy against time (cf. Figure 17)'
+set lmargin 12
 set ylabel 'porosity n'
 plot dir.'/timeseries.csv' u (column("t")*1e3):(column("porosity")) w l lw 2 lc 1 notitle
 set ylabel 'suction [kPa]'
 set key top right
 plot dir.'/timeseries.csv' u (column("t")*1e3):(column("s")/1000) w l lw 2 lc 2 t 'boundary', \
      ''                    u (column("t")*1e3):(column("mean_suction")/1000) w l lw 2 lc 3 t 'menisci (volume-weighted mean)'
+set ylabel 'count'
+plot dir.'/timeseries.csv' u (column("t")*1e3):(column("flooded_pores")) w l lw 2 lc 7 t 'flooded pores', \
+     ''                    u (column("t")*1e3):(column("menisci")) w l lw 2 lc 8 t 'menisci'
 set ylabel 'water balance error'
 plot dir.'/timeseries.csv' u (column("t")*1e3):(column("water_balance_error")) w l lw 1 lc 6 notitle
 set xlabel 't [ms]'

@@ -210,3 +210,26 @@ TEST_CASE("liquid mode: wetting from the boundary keeps the water balance", "[sc
   CHECK(table.back()[suction] < 0.2 * table.front()[suction]);
   CHECK(table.back()[suction] > 10e3);
 }
+
+TEST_CASE("full mode: wetting from the boundary keeps the water and air balances", "[scene][run][water][full]") {
+  const std::string dir = temp_dir();
+  const Outcome o = run(scene + " --set water.mode=full --set path.segment=\"ramp 20us s=10kPa\""
+                                " --set path.segment=\"hold 60us min=60us\" --out " + dir);
+  REQUIRE(o.exit_code == 0);
+  std::vector<std::string> header;
+  const auto table = rows(read(dir + "/timeseries.csv"), header);
+  const std::size_t error = column(header, "water_balance_error"), air_error = column(header, "air_balance_error"),
+                    vapour = column(header, "pore_water"), air = column(header, "air_mass"),
+                    suction = column(header, "mean_suction");
+  // Targets of the issue: 1e-12 per step (measured ~1e-14 for water, ~1e-15 for air).
+  for (const auto& row : table) {
+    CHECK(std::fabs(row[error]) < 1e-12);
+    CHECK(std::fabs(row[air_error]) < 1e-12);
+  }
+  // The closed pores hold vapour (counted as water) and air; the films still carry the wetting.
+  CHECK(table.front()[vapour] > 0.0);
+  CHECK(table.front()[air] > 0.0);
+  CHECK(table.back()[suction] < 0.2 * table.front()[suction]);
+  const std::string stats = read(dir + "/stats.json");
+  CHECK(stats.find("\"pores\": {\"rebuilds\": ") != std::string::npos);
+}
