@@ -27,7 +27,7 @@ if [ "$plot" = collapse ] && [ -f "$dir/menisci_000.csv" ]; then
   set -- $files; n=$#; step=$(( (n + 5) / 6 )); k=0; files=""
   for f in "$@"; do
     if [ $((k % step)) -eq 0 ] || [ $k -eq $((n - 1)) ]; then
-      files="$files $f"; titles="$titles t=$(awk '/^# t = .*SI units/ {print $4; exit}' "$f")s"
+      files="$files $f"; titles="$titles t=$(awk '/^# t = .*SI units/ {printf "%.3g", $4 * 1e3; exit}' "$f")ms"
     fi
     k=$((k + 1))
   done
