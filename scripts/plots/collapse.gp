@@ -10,7 +10,15 @@ set output dir.'/figure17_collapse.png'
 set multiplot layout 5,1 title 'Wetting collapse: porosity, suction, flooding and kinetic energy against time (cf. Figure 17)'
 set lmargin 12
 set ylabel 'porosity n'
-plot dir.'/timeseries.csv' u (column("t")*1e3):(column("porosity")) w l lw 2 lc 1 notitle
+set y2label 'core porosity'
+set y2tics
+set ytics nomirror
+set key bottom left
+plot dir.'/timeseries.csv' u (column("t")*1e3):(column("porosity")) w l lw 2 lc 1 t 'boundary polygon', \
+     ''                    u (column("t")*1e3):(column("core_porosity")) axes x1y2 w l lw 2 lc 5 t 'core (0.6 R_s, right axis)'
+unset y2label
+unset y2tics
+set ytics mirror
 set ylabel 'suction [kPa]'
 set key top right
 plot dir.'/timeseries.csv' u (column("t")*1e3):(column("s")/1000) w l lw 2 lc 2 t 'boundary', \

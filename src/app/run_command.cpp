@@ -19,6 +19,7 @@
 #include "wetgrain/io/scene_file.hpp"
 #include "wetgrain/io/svg_force_chains.hpp"
 #include "wetgrain/io/vtk_writer.hpp"
+#include "wetgrain/model/core_porosity.hpp"
 #include "wetgrain/model/sample.hpp"
 #include "wetgrain/system/mechanics_system.hpp"
 
@@ -281,7 +282,7 @@ int run_command(int argc, char** argv) {
       "t", "p", "phi_mob", "s", "mu", "porosity", "l11", "l22", "coordination", "kinetic_energy",
       "negative_normal_fraction", "negative_drawn_fraction", "love_weber_p", "unbalanced_force", "menisci", "solid_contacts",
       "segment", "water_volume", "boundary_inflow", "water_balance_error", "mean_suction", "pore_water",
-      "flooded_pores", "air_mass", "air_balance_error"};
+      "flooded_pores", "air_mass", "air_balance_error", "core_porosity"};
   io::write_units_csv(out_dir + "/units.csv",
                       {{"t", "s"}, {"p", "Pa"}, {"phi_mob", "rad"}, {"s", "Pa"}, {"mu", "1"},
                        {"porosity", "1"}, {"l11", "m"}, {"l22", "m"}, {"coordination", "1"},
@@ -295,7 +296,8 @@ int run_command(int argc, char** argv) {
                        {"mean_suction", "Pa (volume-weighted over the menisci)"},
                        {"pore_water", "m3 (flooded-pore water and pore vapour as liquid; part of water_volume)"},
                        {"flooded_pores", "count"}, {"air_mass", "kg (pore dry air and dissolved air; full mode)"},
-                       {"air_balance_error", "1 ((air - initial - inflow) / initial; full mode)"}});
+                       {"air_balance_error", "1 ((air - initial - inflow) / initial; full mode)"},
+                       {"core_porosity", "1 (void fraction within 0.6 R_s of the grains' median centre, model/core_porosity.hpp)"}});
   io::CsvWriter timeseries(out_dir + "/timeseries.csv", columns,
                            {"wetgrain run " + scene_path, "SI units; see units.csv",
                             "title: " + scene.text("title")});
@@ -389,7 +391,7 @@ int run_command(int argc, char** argv) {
                           static_cast<double>(s.solid_contacts), static_cast<double>(segment),
                           model.total_water(), model.boundary_inflow, model.water_balance_error(),
                           model.mean_suction(), model.pore_water(), static_cast<double>(model.flooded_pore_count()),
-                          model.total_air(), model.air_balance_error()});
+                          model.total_air(), model.air_balance_error(), core_porosity(model.particles)});
   };
   auto write_snapshot = [&](const std::string& label) {
     const Snapshot snap = make_snapshot(model, t, label, controls);
