@@ -13,7 +13,7 @@ set ylabel 'porosity n'
 set y2label 'core porosity'
 set y2tics
 set ytics nomirror
-set key bottom left
+set key horizontal top center
 plot dir.'/timeseries.csv' u (column("t")*1e3):(column("porosity")) w l lw 2 lc 1 t 'boundary polygon', \
      ''                    u (column("t")*1e3):(column("core_porosity")) axes x1y2 w l lw 2 lc 5 t 'core (0.6 R_s, right axis)'
 unset y2label
