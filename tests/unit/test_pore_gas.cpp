@@ -325,3 +325,24 @@ TEST_CASE("a split shares a pore's gas in proportion to volume, a merge sums it"
   const int merged = pore_containing(field.network, lattice.centres, {Lattice::R, Lattice::R});
   CHECK(field.content[merged].air_mass == Approx(sum).epsilon(1e-15));
 }
+
+TEST_CASE("film water carries its dissolved air upwind, and the boundary film brings Henry's 1 atm air",
+          "[pore_gas]") {
+  // Meniscus 0 holds 2e-17 m^3 at C = 0.02 kg/m^3, meniscus 1 holds 4e-17 m^3 at C = 0.01.
+  std::vector<double> volumes{2e-17, 4e-17}, air{0.02 * 2e-17, 0.01 * 4e-17};
+  const double cb = boundary_dissolved_air_concentration(par);
+  CHECK(cb == Approx(0.02494).epsilon(1e-3));  // eq 11 at 1 atm (water_laws.md section 7)
+  double inflow = 0.0;
+  // 1e-17 into 1 from 0 (brings 0's concentration), then 5e-18 into 0 from the boundary film,
+  // then 3e-18 out of 1 to the boundary film (takes 1's concentration at that moment).
+  const std::vector<FilmTransfer> transfers{{1, 0, 1e-17}, {0, -1, 5e-18}, {1, -1, -3e-18}};
+  carry_dissolved_air(transfers, volumes, air, cb, inflow);
+  const double c1 = (0.01 * 4e-17 + 0.02 * 1e-17) / 5e-17;  // after the first transfer
+  CHECK(air[1] == Approx(c1 * (5e-17 - 3e-18)).epsilon(1e-14));
+  CHECK(air[0] == Approx(0.02 * 1e-17 + cb * 5e-18).epsilon(1e-14));
+  CHECK(volumes[0] == Approx(1.5e-17).epsilon(1e-14));
+  CHECK(volumes[1] == Approx(4.7e-17).epsilon(1e-14));
+  CHECK(inflow == Approx(cb * 5e-18 - c1 * 3e-18).epsilon(1e-12));
+  // Conservation: what is held now = what was held + what came in.
+  CHECK(air[0] + air[1] == Approx(0.02 * 2e-17 + 0.01 * 4e-17 + inflow).epsilon(1e-14));
+}
