@@ -132,6 +132,7 @@ MechanicsSystem::MechanicsSystem(GranularModel& model, std::function<Controls(do
     } catch (const capillary::NoBridge&) {
     }
     water_tolerance_ = position_tolerance_ / r * scale;
+    flooding_ = model_.pore_field.built();
     model_.settle_water(boundary_suction(0.0));
     refresh_water_topology();
   }
@@ -164,7 +165,7 @@ void MechanicsSystem::initialise_modes() {
       k.tangential_displacement = side * limit / model_.settings.law.tangential_stiffness;
     }
     if (!capillarity) k.has_meniscus = false;
-    if (capillarity && k.contact_mode) k.has_meniscus = true;
+    if (capillarity && k.contact_mode && !k.submerged) k.has_meniscus = true;
   }
 }
 
@@ -502,11 +503,24 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
         r[2] = k.slip_sign * vt;  // sliding ends when the relative motion reverses
       }
     }
-    if (liquid_ && wet_[q] && gap > 0.0) {
+    if (liquid_ && wet_[q]) {
       // Liquid mode: rupture 0.1 % before the rupture distance of the meniscus's own water
-      // (Lian's, or where the neck closes first).
-      r[3] = s[2] > 0.0 ? (1.0 - 1e-3) * capillary::rupture_distance(p.radius[k.i], p.radius[k.j], s[2], model_.settings.contact_angle) / gap - 1.0
-                        : -1.0;
+      // (Lian's, or where the neck closes first); and, where flooding can happen (the boundary
+      // suction within ten times s_sat), the meniscus's suction reaching s_sat.
+      if (gap > 0.0) {
+        r[3] = s[2] > 0.0 ? (1.0 - 1e-3) * capillary::rupture_distance(p.radius[k.i], p.radius[k.j], s[2], model_.settings.contact_angle) / gap - 1.0
+                          : -1.0;
+      }
+      const double s_sat = model_.settings.saturation_suction;
+      if (flooding_ && c.suction <= 10.0 * s_sat && s[2] > 0.0) {
+        capillary::PairGeometry geometry{p.radius[k.i], p.radius[k.j], gap, model_.settings.contact_angle,
+                                         model_.settings.surface_tension};
+        try {
+          const double suction = capillary::toroidal_from_volume(geometry, s[2], nullptr, k.psi_hint).suction;
+          r[3] = std::min(r[3], suction / s_sat - 1.0);
+        } catch (const capillary::NoBridge&) {
+        }
+      }
     } else if (!liquid_ && k.has_meniscus && gap > 0.0) {
       // Rupture where the gap can no longer hold a bridge at this suction (0.1 % early, so that
       // the root comes before the bridge ceases), or beyond Lian's distance.
@@ -695,13 +709,14 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
         dmax = std::max(0.0, -k.gap);
         ++counts_.contact_onsets;
         counts_.last_onset = t;
-        if (capillarity && !k.has_meniscus) {
+        if (capillarity && !k.has_meniscus && !k.submerged) {
           k.has_meniscus = true;
           ++counts_.menisci_formed;
         }
         bonds_changed = true;
       } else {  // loss: the history goes with it
         if (liquid_ && k.has_meniscus && !(state[volume_index(q)] > 0.0)) k.has_meniscus = false;  // never got water
+        k.submerged = false;  // separated: a new contact may form a meniscus again
         k.contact_mode = false;
         k.unloading = false;
         k.slip_sign = 0;
@@ -766,6 +781,29 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
     model_.boundary_inflow = state[inflow_index_];
     if (bonds_changed) model_.update_boundary();
     model_.settle_water(c.suction);
+    if (flooding_) {
+      // Pores flood, menisci are submerged or form again as the pores drain (the explicit
+      // scheme's pore step, without time: GranularModel::pore_water_step), at every event; the
+      // flooding root above makes the crossing of s_sat one.
+      for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+        Contact& k = model_.contacts[q];
+        if (k.has_meniscus && k.meniscus_volume > 0.0) {
+          capillary::PairGeometry geometry{model_.particles.radius[k.i], model_.particles.radius[k.j], k.gap,
+                                           model_.settings.contact_angle, model_.settings.surface_tension};
+          try {
+            k.suction = capillary::toroidal_from_volume(geometry, k.meniscus_volume, nullptr, k.psi_hint).suction;
+          } catch (const capillary::NoBridge&) {
+          }
+        }
+      }
+      const long before = model_.pore_events.floods + model_.pore_events.drains + model_.pore_events.submerged;
+      model_.pore_water_step(0.0, c.suction);
+      for (Contact& k : model_.contacts) {
+        if (k.contact_mode && !k.has_meniscus && !k.submerged) k.has_meniscus = true;  // forms again (pending)
+      }
+      model_.settle_water(c.suction);
+      counts_.pore_changes += model_.pore_events.floods + model_.pore_events.drains + model_.pore_events.submerged - before;
+    }
     bool moved = false;
     for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
       const double v = model_.contacts[q].has_meniscus ? model_.contacts[q].meniscus_volume : 0.0;

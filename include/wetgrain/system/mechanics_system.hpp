@@ -29,6 +29,7 @@ struct MechanicsEventCounts {
   long slips = 0, sticks = 0, menisci_formed = 0, menisci_ruptured = 0, neighbour_rebuilds = 0;
   long closest_approaches = 0;  // events that only split a step (no restart)
   long water_settlements = 0;   // liquid mode: events at which pending menisci or grain films got water
+  long pore_changes = 0;        // liquid mode with pores: floods, drains and submerged menisci at events
   // Time of the latest event of each kind [s] (-1: none yet), for tests and diagnostics.
   double last_onset = -1, last_loss = -1, last_unloading = -1, last_reloading = -1, last_slip = -1,
          last_stick = -1, last_rupture = -1;
@@ -107,6 +108,7 @@ class MechanicsSystem : public System {
   int pair_offset_ = 0;
   int pair_entries_ = 2;   // xi, delta_max (+ V in liquid mode)
   bool liquid_ = false;
+  bool flooding_ = false;  // liquid mode with the model's pore field built (initialise_pores)
   double friction_relaxation_ = 0.0;
   double plastic_relaxation_ = 0.0;  // 0: the branch is a mode; else tau_p [s] (see pair_dynamics)
   WaterJacobian water_jacobian_ = WaterJacobian::exact;
