@@ -753,7 +753,16 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
         counts_.last_stick = t;
       }
     }
-    if (k.has_meniscus && f[3] != 0) {
+    bool ruptures = k.has_meniscus && f[3] != 0;
+    if (ruptures && liquid_) {
+      // The root is also the flooding one (s reaching s_sat): a rupture only where the rupture
+      // margin is the one at zero.
+      const double v = state[volume_index(q)];
+      ruptures = k.gap > 0.0 && v > 0.0 &&
+                 (1.0 - 1e-3) * capillary::rupture_distance(model_.particles.radius[k.i], model_.particles.radius[k.j], v,
+                                                           model_.settings.contact_angle) / k.gap - 1.0 < 1e-6;
+    }
+    if (ruptures) {
       if (liquid_) {
         // The water goes to the two grains' films, and from there (settle_water below) to their
         // remaining menisci.

@@ -258,3 +258,34 @@ TEST_CASE("full mode: wetting from the boundary keeps the water and air balances
   const std::string stats = read(dir + "/stats.json");
   CHECK(stats.find("\"pores\": {\"rebuilds\": ") != std::string::npos);
 }
+
+TEST_CASE("liquid water: both integrators flood the same pores on wetting to s = 0", "[scene][run][cvode][water]") {
+  // The 40-grain sample wetted 90 -> 10 -> 1 kPa, then s = 0 at the boundary: pores flood as
+  // their menisci reach s_sat, and the menisci between flooded pores are submerged (MODEL.md,
+  // Saturation). CVODE finds the crossings by a root on each meniscus's suction.
+  const std::string a = temp_dir(), b = temp_dir();
+  const std::string wetting = scene + " --set water.mode=liquid --set path.segment=\"ramp 20us s=10kPa\""
+                                      " --set path.segment=\"hold 40us min=40us\" --set path.segment=\"ramp 20us s=1kPa\""
+                                      " --set path.segment=\"step s=0\" --set path.segment=\"hold 40us min=40us\""
+                                      " --set output.interval=5us";
+  REQUIRE(run(wetting + " --out " + a).exit_code == 0);
+  REQUIRE(run(wetting + " --set integrator=cvode --out " + b).exit_code == 0);
+  auto count = [](const std::string& stats, const std::string& key) {
+    const std::size_t at = stats.find("\"" + key + "\": ");
+    REQUIRE(at != std::string::npos);
+    return std::stol(stats.substr(at + key.size() + 4));
+  };
+  const std::string sa = read(a + "/stats.json"), sb = read(b + "/stats.json");
+  // Measured: 5 pores flooded and 20 menisci submerged by both.
+  CHECK(count(sa, "floods") > 0);
+  CHECK(count(sb, "floods") == count(sa, "floods"));
+  CHECK(count(sb, "submerged_menisci") == count(sa, "submerged_menisci"));
+  std::vector<std::string> ha, hb;
+  const auto ta = rows(read(a + "/timeseries.csv"), ha), tb = rows(read(b + "/timeseries.csv"), hb);
+  const std::size_t porosity = column(ha, "porosity"), balance = column(hb, "water_balance_error");
+  // The grains move once the submerged menisci stop pulling, sliding contacts included, so the two
+  // integrators' stick/slip sequences part: measured 2.0e-6 apart, against a change of 2.5e-5
+  // over the run; 5e-6.
+  CHECK(std::fabs(tb.back()[porosity] - ta.back()[porosity]) < 5e-6);
+  for (const auto& row : tb) CHECK(std::fabs(row[balance]) < 1e-12);
+}
