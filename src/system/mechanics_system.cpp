@@ -599,33 +599,21 @@ void MechanicsSystem::sync_model(double t, const double* y) {
         k.sliding = std::fabs(k.tangential_force) > c.friction * k.spring_force;
       }
     }
-    if (liquid_) {
-      k.meniscus_volume = k.has_meniscus ? y[volume_index(q)] : 0.0;
-      k.suction = 0.0;
-      if (k.has_meniscus && k.meniscus_volume > 0.0) {
-        geometry.r1 = p.radius[k.i];
-        geometry.r2 = p.radius[k.j];
-        geometry.gap = k.gap;
-        try {
-          const capillary::BridgeState b = capillary::toroidal_from_volume(geometry, k.meniscus_volume, nullptr, k.psi_hint);
-          k.capillary_force = b.force;
-          k.suction = b.suction;
-          k.psi_hint = b.psi1;
-        } catch (const capillary::NoBridge&) {
-        }
-      }
-      continue;
-    }
-    k.meniscus_volume = k.suction = 0.0;
-    if (k.has_meniscus) {
+    // The meniscus: its water is the state in liquid mode (the solve never overwrites it), the
+    // bridge's at the path's suction otherwise.
+    k.meniscus_volume = liquid_ && k.has_meniscus ? y[volume_index(q)] : 0.0;
+    k.suction = 0.0;
+    if (k.has_meniscus && (!liquid_ || k.meniscus_volume > 0.0)) {
       geometry.r1 = p.radius[k.i];
       geometry.r2 = p.radius[k.j];
       geometry.gap = k.gap;
       try {
-        const capillary::BridgeState b = capillary::toroidal_from_suction(geometry, c.suction, nullptr, k.psi_hint);
+        const capillary::BridgeState b =
+            liquid_ ? capillary::toroidal_from_volume(geometry, k.meniscus_volume, nullptr, k.psi_hint)
+                    : capillary::toroidal_from_suction(geometry, c.suction, nullptr, k.psi_hint);
         k.capillary_force = b.force;
-        k.meniscus_volume = b.volume;
-        k.suction = c.suction;
+        if (!liquid_) k.meniscus_volume = b.volume;
+        k.suction = b.suction;
         k.psi_hint = b.psi1;
       } catch (const capillary::NoBridge&) {
       }

@@ -11,19 +11,14 @@
 #include "wetgrain/integrators/cvode_integrator.hpp"
 #include "wetgrain/system/jacobian_check.hpp"
 #include "wetgrain/system/mechanics_system.hpp"
+#include "controls_helpers.hpp"
 #include "wetgrain/water/film_network.hpp"
 
 using namespace wetgrain;
 
 namespace {
 
-Controls constant(double p, double suction, double friction) {
-  Controls c;
-  c.p = p;
-  c.suction = suction;
-  c.friction = friction;
-  return c;
-}
+using testing::constant;
 
 double sum_of_volumes(const MechanicsSystem& system, const std::vector<double>& y) {
   double v = 0.0;

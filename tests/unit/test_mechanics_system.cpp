@@ -10,18 +10,13 @@
 #include "wetgrain/integrators/cvode_integrator.hpp"
 #include "wetgrain/system/jacobian_check.hpp"
 #include "wetgrain/system/mechanics_system.hpp"
+#include "controls_helpers.hpp"
 
 using namespace wetgrain;
 
 namespace {
 
-Controls constant(double p, double suction, double friction) {
-  Controls c;
-  c.p = p;
-  c.suction = suction;
-  c.friction = friction;
-  return c;
-}
+using testing::constant;
 
 }  // namespace
 
