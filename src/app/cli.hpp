@@ -27,6 +27,7 @@ bool parse_options(int argc, char** argv, const boost::program_options::options_
                    boost::program_options::variables_map& vm,
                    const boost::program_options::positional_options_description* positional = nullptr);
 
+int bench_command(int argc, char** argv);
 int bridge_command(int argc, char** argv);
 int bridge_table_command(int argc, char** argv);
 int generate_sample_command(int argc, char** argv);

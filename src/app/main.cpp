@@ -15,7 +15,8 @@ void print_usage(std::ostream& out) {
          "  run           run a scene file (an experiment): wetgrain run SCENE.ini [--set k=v] [--out DIR]\n"
          "  bridge        one capillary bridge between two spheres: volume, suction, force, ...\n"
          "  bridge-table  a sweep of bridges as CSV (toroidal and Young-Laplace side by side)\n"
-         "  generate-sample  a point-A sample file (random placement, compaction at p and s)\n\n"
+         "  generate-sample  a point-A sample file (random placement, compaction at p and s)\n"
+         "  bench         speed against accuracy: work-precision, stability, scaling, make-sample\n\n"
          "'wetgrain <command> --help' describes a command's options.\n";
 }
 
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
     if (command == "bridge") return wetgrain::app::bridge_command(argc - 1, argv + 1);
     if (command == "bridge-table") return wetgrain::app::bridge_table_command(argc - 1, argv + 1);
     if (command == "run") return wetgrain::app::run_command(argc - 1, argv + 1);
+    if (command == "bench") return wetgrain::app::bench_command(argc - 1, argv + 1);
     if (command == "generate-sample") return wetgrain::app::generate_sample_command(argc - 1, argv + 1);
     std::cerr << "wetgrain: unknown command '" << command << "'\n";
     print_usage(std::cerr);

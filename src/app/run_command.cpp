@@ -241,7 +241,11 @@ int run_command(int argc, char** argv) {
   model.events = ContactEvents{};  // the sample's own contacts are not events of this run
   if (mode == WaterMode::liquid) model.initialise_liquid(controls.suction);
 
-  const double critical = critical_time_step(model.particles, model.contacts, law);
+  ExplicitOptions explicit_options;
+  explicit_options.density_scaling = scene.quantity("explicit.density_scaling");
+  explicit_options.local_damping = scene.quantity("explicit.local_damping");
+  const double critical =
+      critical_time_step(model.particles, model.contacts, law, 1, explicit_options.density_scaling);
   const double dt = scene.quantity_or("explicit.time_step", law.paper_time_step);
   const bool explicit_run = scene.text("integrator") == "explicit";
   if (explicit_run) {
@@ -301,7 +305,7 @@ int run_command(int argc, char** argv) {
   const long flow_every = std::max(1L, std::lround(scene.quantity("explicit.flow_time_step") / dt));
   const bool use_cvode = scene.text("integrator") == "cvode";
   int segment = 0;
-  ExplicitScheme scheme(model, dt);
+  ExplicitScheme scheme(model, dt, explicit_options);
   std::unique_ptr<MechanicsSystem> system;
   std::unique_ptr<CvodeIntegrator> cvode;
   CvodeStats cvode_totals;
@@ -465,6 +469,8 @@ int run_command(int argc, char** argv) {
         << "  \"wall_seconds\": " << wall << ",\n  \"steps\": " << steps_taken() << ",\n"
         << "  \"rhs_evaluations\": " << rhs_evaluations << ",\n"
         << "  \"time_step\": " << dt << ",\n  \"critical_time_step\": " << critical << ",\n"
+        << "  \"density_scaling\": " << explicit_options.density_scaling << ",\n  \"local_damping\": "
+        << explicit_options.local_damping << ",\n"
         << "  \"simulated_time\": " << t << ",\n  \"neighbour_list_builds\": " << model.neighbours.builds() << ",\n"
         << "  \"equilibrium_checks\": " << equilibrium_checks << ",\n"
         << "  \"events\": {\"contacts_made\": " << model.events.contacts_made << ", \"contacts_lost\": "

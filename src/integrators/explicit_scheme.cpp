@@ -8,7 +8,7 @@
 namespace wetgrain {
 
 double critical_time_step(const Particles& p, const std::vector<Contact>& contacts,
-                          const ContactParameters& law, int assumed_contacts) {
+                          const ContactParameters& law, int assumed_contacts, double mass_scale) {
   std::vector<int> count(p.size(), 0);
   for (const Contact& c : contacts) {
     if (c.touching()) {
@@ -27,7 +27,7 @@ double critical_time_step(const Particles& p, const std::vector<Contact>& contac
   double dt = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < p.size(); ++k) {
     const double n = std::max(count[k], std::max(assumed_contacts, 1));
-    const double m = p.mass[k], r2 = p.radius[k] * p.radius[k], inertia = p.inertia[k];
+    const double m = mass_scale * p.mass[k], r2 = p.radius[k] * p.radius[k], inertia = mass_scale * p.inertia[k];
     // Global damping is centred in the update (unconditionally stable): it does not enter.
     const double translation = stable(2.0 * n * (law.unloading_stiffness + law.tangential_stiffness) / m,
                                       2.0 * n * (law.normal_damping + law.tangential_damping) / m);
@@ -50,14 +50,27 @@ void ExplicitScheme::step(double t) {
   for (double r : p.radius) rmin = std::min(rmin, r);
   const double limit = 0.05 * rmin;
   const ContactParameters& law = m.settings.law;
+  const double scale = options_.density_scaling, alpha = options_.local_damping;
+  // Cundall's damping of one component: F - alpha |F| sign(v_mid), v_mid the mid-step velocity.
+  auto cundall = [&](double f, double v_half, double inv_mass) {
+    const double v_mid = v_half + 0.5 * dt_ * f * inv_mass;
+    return v_mid > 0.0 ? f - alpha * std::fabs(f) : v_mid < 0.0 ? f + alpha * std::fabs(f) : f;
+  };
   for (std::size_t k = 0; k < p.size(); ++k) {
+    const double mass = scale * p.mass[k], inertia = scale * p.inertia[k];
+    Vec2 force = m.force[k];
+    double torque = m.torque[k];
+    if (alpha > 0.0) {
+      force = {cundall(force.x, p.velocity[k].x, 1.0 / mass), cundall(force.y, p.velocity[k].y, 1.0 / mass)};
+      torque = cundall(torque, p.spin[k], 1.0 / inertia);
+    }
     // Global damping in centred form, v(n+1/2) = ((1 - a) v(n-1/2) + dt F / m) / (1 + a),
     // a = eta dt / (2 m): Table III's eta_Gtheta relaxes a 30 um grain's spin in ~1e-11 s, so a
     // lagged (explicit) damping term would need dt < 3e-11 s; the centred one is stable at any dt.
-    const double a = 0.5 * law.global_damping * dt_ / p.mass[k];
-    const double b = 0.5 * law.global_rotational_damping * dt_ / p.inertia[k];
-    p.velocity[k] = (1.0 / (1.0 + a)) * ((1.0 - a) * p.velocity[k] + (dt_ / p.mass[k]) * m.force[k]);
-    p.spin[k] = ((1.0 - b) * p.spin[k] + dt_ / p.inertia[k] * m.torque[k]) / (1.0 + b);
+    const double a = 0.5 * law.global_damping * dt_ / mass;
+    const double b = 0.5 * law.global_rotational_damping * dt_ / inertia;
+    p.velocity[k] = (1.0 / (1.0 + a)) * ((1.0 - a) * p.velocity[k] + (dt_ / mass) * force);
+    p.spin[k] = ((1.0 - b) * p.spin[k] + dt_ / inertia * torque) / (1.0 + b);
     const Vec2 move = dt_ * p.velocity[k];
     if (!(norm(move) < limit) || !std::isfinite(p.spin[k])) {
       std::ostringstream msg;
@@ -66,7 +79,7 @@ void ExplicitScheme::step(double t) {
           << ") m would move " << norm(move) << " m in one step (limit " << limit
           << " m); velocity (" << p.velocity[k].x << ", " << p.velocity[k].y << ") m/s, spin " << p.spin[k] << " rad/s, force ("
           << m.force[k].x << ", " << m.force[k].y << ") N. The step is probably above the critical one ("
-          << critical_time_step(p, m.contacts, m.settings.law) << " s).";
+          << critical_time_step(p, m.contacts, m.settings.law, 1, scale) << " s).";
       throw BlowUp(msg.str());
     }
     p.position[k] += move;

@@ -110,6 +110,10 @@ std::vector<SceneKey> declare_keys() {
           "The critical step is a conservative estimate: above it, a warning; above ten times it, an error unless true."),
       Declare("explicit.flow_time_step", Kind::quantity, Dimension::time).defaults("5e-7s").above("0").doc(
           "Step of the explicit water-transfer relaxation (the paper's 5e-7 s)."),
+      Declare("explicit.density_scaling", Kind::quantity).defaults("1").at_least("1").doc(
+          "Density scaling f: every grain's inertia times f in the explicit update (forces and equilibria unchanged); the critical step grows by sqrt(f). Quasi-static paths only."),
+      Declare("explicit.local_damping", Kind::quantity).defaults("0").at_least("0").below("1").doc(
+          "Cundall's local non-viscous damping alpha: each force and torque component reduced by alpha |F| against the grain's velocity; an oscillator keeps (1 - alpha)/(1 + alpha) of its energy per half cycle."),
 
       Declare("cvode.rtol", Kind::quantity).defaults("1e-6").above("0").below("1").doc(
           "CVODE relative tolerance."),

@@ -1,0 +1,937 @@
+// `wetgrain bench work-precision | stability | scaling | make-sample`: speed against accuracy
+// (docs/benchmarks.md). Every point of a study is one `wetgrain run` of the scene with `--set`
+// overrides, run as a child process of this same binary:
+//   * it is exactly the code path of `wetgrain run` (same parsing, checks, outputs), so a number
+//     here is the number a user gets from the command written next to it in the CSV;
+//   * getrusage of the child (wait4) gives that run's own CPU seconds and peak RSS, untouched by
+//     the bench's own work and by earlier points; a point that diverges or is refused (exit 1 or
+//     2) is a row with its message, never a crash of the study.
+// Errors are measured on the run's own outputs: final.sample (grain positions) for the small
+// scenes, timeseries.csv (porosity, l11, l22, mean suction) for the samples.
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "cli.hpp"
+#include "wetgrain/integrators/explicit_scheme.hpp"
+#include "wetgrain/io/atomic_file.hpp"
+#include "wetgrain/io/csv_writer.hpp"
+#include "wetgrain/io/scene_file.hpp"
+#include "wetgrain/model/sample.hpp"
+
+namespace po = boost::program_options;
+
+namespace wetgrain::app {
+
+namespace {
+
+constexpr double nan_value = std::numeric_limits<double>::quiet_NaN();
+
+std::string fmt(double v) {
+  if (std::isnan(v)) return "nan";
+  return io::format_round_trip(v);
+}
+
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+void make_dirs(const std::string& dir) {
+  std::string partial;
+  std::istringstream parts(dir);
+  std::string piece;
+  if (!dir.empty() && dir[0] == '/') partial = "/";
+  while (std::getline(parts, piece, '/')) {
+    if (piece.empty()) continue;
+    partial += piece + "/";
+    if (mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST) {
+      throw std::runtime_error("cannot create directory '" + partial + "'");
+    }
+  }
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return {};
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string self_exe() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) throw std::runtime_error("cannot find this program's path (/proc/self/exe)");
+  buf[n] = '\0';
+  return buf;
+}
+
+// The first number after "key": in a stats.json (keys are unique enough there).
+double json_number(const std::string& text, const std::string& key) {
+  const std::string needle = "\"" + key + "\": ";
+  const std::size_t at = text.find(needle);
+  if (at == std::string::npos) return nan_value;
+  return std::strtod(text.c_str() + at + needle.size(), nullptr);
+}
+
+// One point of a study: the child's exit, its own resources, its stats.
+struct RunResult {
+  std::string dir;
+  int exit_code = -1;
+  std::string message;  // last line of the child's stderr when it failed
+  double cpu_seconds = nan_value, wall_seconds = nan_value;
+  double peak_rss_kb = nan_value;
+  std::string stats;  // stats.json text
+  bool ok() const { return exit_code == 0; }
+  double stat(const std::string& key) const { return json_number(stats, key); }
+  // A CVODE event count (the "cvode_events" object; "slips" also names the explicit count).
+  double event(const std::string& key) const {
+    const std::size_t at = stats.find("\"cvode_events\"");
+    return at == std::string::npos ? nan_value : json_number(stats.substr(at), key);
+  }
+};
+
+RunResult run_point(const std::string& scene, const std::vector<std::string>& sets, const std::string& dir) {
+  make_dirs(dir);
+  std::vector<std::string> args{"wetgrain", "run", scene, "--out", dir, "--quiet"};
+  for (const std::string& s : sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  {
+    std::string command;
+    for (const std::string& a : args) command += (a.find(' ') != std::string::npos ? "'" + a + "'" : a) + " ";
+    io::write_file_atomically(dir + "/command.txt", command + "\n");
+  }
+  const std::string exe = self_exe();
+  const std::string log = dir + "/log.txt";
+  std::fflush(nullptr);
+  const auto start = std::chrono::steady_clock::now();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    std::FILE* out = std::freopen(log.c_str(), "w", stdout);
+    if (out == nullptr || dup2(fileno(stdout), fileno(stderr)) < 0) _exit(127);
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  struct rusage usage {};
+  if (wait4(pid, &status, 0, &usage) < 0) throw std::runtime_error("wait4 failed");
+  RunResult r;
+  r.dir = dir;
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.cpu_seconds = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                  1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  r.peak_rss_kb = static_cast<double>(usage.ru_maxrss);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  if (r.ok()) {
+    r.stats = read_text(dir + "/stats.json");
+  } else {
+    std::istringstream lines(read_text(log));
+    std::string line, last;
+    while (std::getline(lines, line)) {
+      if (!line.empty() && line.find("warning") == std::string::npos) last = line;
+    }
+    r.message = last;
+  }
+  return r;
+}
+
+// A CSV file of numbers with a header row ('#' comment lines skipped).
+struct Table {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+  int index(const std::string& name) const {
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      if (columns[k] == name) return static_cast<int>(k);
+    }
+    return -1;
+  }
+  std::vector<double> column(const std::string& name) const {
+    std::vector<double> out;
+    const int k = index(name);
+    if (k < 0) return out;
+    for (const auto& row : rows) out.push_back(row[static_cast<std::size_t>(k)]);
+    return out;
+  }
+};
+
+Table read_table(const std::string& path) {
+  Table t;
+  std::istringstream in(read_text(path));
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::istringstream parts(line);
+    std::string cell;
+    while (std::getline(parts, cell, ',')) cells.push_back(cell);
+    if (t.columns.empty()) {
+      t.columns = cells;
+      continue;
+    }
+    std::vector<double> row;
+    for (const std::string& c : cells) row.push_back(std::strtod(c.c_str(), nullptr));
+    row.resize(t.columns.size(), nan_value);
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
+double max_of(const std::vector<double>& v) {
+  double m = -std::numeric_limits<double>::infinity();
+  for (double x : v) m = std::max(m, x);
+  return m;
+}
+
+// Linear interpolation of (t, q) at time `at` (clamped to the ends).
+double interpolate(const std::vector<double>& t, const std::vector<double>& q, double at) {
+  if (t.empty()) return nan_value;
+  if (at <= t.front()) return q.front();
+  if (at >= t.back()) return q.back();
+  const auto hi = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), at) - t.begin());
+  const std::size_t lo = hi - 1;
+  if (t[hi] == t[lo]) return q[hi];
+  const double w = (at - t[lo]) / (t[hi] - t[lo]);
+  return (1.0 - w) * q[lo] + w * q[hi];
+}
+
+// --- observables ---
+
+const std::vector<std::string> trajectory_observables{"porosity", "l11", "l22", "mean_suction"};
+
+// Trajectory error of each observable: max over the run's rows of |q - q_ref(t)| divided by
+// max |q_ref| (relative to the observable's size; 0 when the reference is identically 0).
+std::map<std::string, double> trajectory_errors(const Table& run, const Table& ref) {
+  std::map<std::string, double> out;
+  const std::vector<double> t = run.column("t"), tr = ref.column("t");
+  for (const std::string& name : trajectory_observables) {
+    const std::vector<double> q = run.column(name), qr = ref.column(name);
+    if (q.empty() || qr.empty()) {
+      out[name] = nan_value;
+      continue;
+    }
+    double scale = 0.0, worst = 0.0;
+    for (double x : qr) scale = std::max(scale, std::fabs(x));
+    // Rows past the reference's end are not compared (a run that lands a step late).
+    for (std::size_t k = 0; k < q.size(); ++k) {
+      if (t[k] > tr.back() * (1.0 + 1e-9)) continue;
+      worst = std::max(worst, std::fabs(q[k] - interpolate(tr, qr, t[k])));
+    }
+    out[name] = scale > 0.0 ? worst / scale : worst;
+  }
+  return out;
+}
+
+std::vector<Vec2> final_positions(const std::string& dir) {
+  const SampleFile s = read_sample(dir + "/final.sample", 2650.0);
+  return s.particles.position;
+}
+
+double position_error(const std::vector<Vec2>& x, const std::vector<Vec2>& ref) {
+  if (x.size() != ref.size()) return nan_value;
+  double worst = 0.0;
+  for (std::size_t k = 0; k < x.size(); ++k) worst = std::max(worst, norm(x[k] - ref[k]));
+  return worst;
+}
+
+// The closed-form two-grain head-on impact (linear spring-dashpot, K_N = K_D, no tangential
+// motion, no global damping, dry, no boundary stress): positions at time T.
+// Overlap d during contact: mu d'' + eta d' + K d = 0 from d = 0, d' = v0 (the approach speed at
+// onset); underdamped: d = v0 e^{-zeta w0 t'} sin(w t') / w, contact ends at t' = pi / w with
+// separation speed e v0, e = exp(-zeta pi / sqrt(1 - zeta^2)).
+struct ImpactReference {
+  std::vector<Vec2> positions;
+  std::string description;
+};
+
+ImpactReference analytic_impact(const Scene& scene, double T) {
+  const std::string origin = scene.source_path();
+  ContactParameters law = ContactParameters::by_name(scene.text("material"));
+  auto pick = [&](const char* key, double& field) { field = scene.quantity_or(key, field); };
+  pick("contact.normal_stiffness", law.normal_stiffness);
+  pick("contact.unloading_stiffness", law.unloading_stiffness);
+  pick("contact.normal_damping", law.normal_damping);
+  pick("contact.global_damping", law.global_damping);
+  const double density = scene.quantity("contact.density");
+  auto refuse = [&](const std::string& why) {
+    throw CliError("--reference analytic: " + origin + ": " + why +
+                   " (the closed form is a two-grain head-on impact on a linear spring-dashpot)");
+  };
+  if (scene.text("water.mode") != "dry") refuse("water.mode must be dry");
+  if (law.unloading_stiffness != law.normal_stiffness) refuse("contact.unloading_stiffness must equal contact.normal_stiffness");
+  if (law.global_damping != 0.0) refuse("contact.global_damping must be 0");
+  if (scene.quantity("path.initial_p") != 0.0) refuse("path.initial_p must be 0");
+  const SampleFile s = read_sample(scene.sample_path(), density);
+  const Particles& p = s.particles;
+  if (p.size() != 2) refuse("the sample must hold exactly 2 grains");
+  const Vec2 axis = (1.0 / norm(p.position[1] - p.position[0])) * (p.position[1] - p.position[0]);
+  const Vec2 dv = p.velocity[1] - p.velocity[0];
+  const double v0 = -(dv.x * axis.x + dv.y * axis.y);  // approach speed
+  const double side = std::fabs(dv.x * axis.y - dv.y * axis.x);
+  if (!(v0 > 0.0) || side > 1e-12 * std::fabs(v0)) refuse("the grains must approach head-on");
+  const double m1 = p.mass[0], m2 = p.mass[1], M = m1 + m2, mu = m1 * m2 / M;
+  const Vec2 cm0 = (1.0 / M) * (m1 * p.position[0] + m2 * p.position[1]);
+  const Vec2 vcm = (1.0 / M) * (m1 * p.velocity[0] + m2 * p.velocity[1]);
+  const double R = p.radius[0] + p.radius[1];
+  const double gap0 = norm(p.position[1] - p.position[0]) - R;
+  if (!(gap0 > 0.0)) refuse("the grains must start apart");
+  const double w0 = std::sqrt(law.normal_stiffness / mu);
+  const double zeta = law.normal_damping / (2.0 * std::sqrt(law.normal_stiffness * mu));
+  if (!(zeta < 1.0)) refuse("the contact must be underdamped (zeta < 1)");
+  const double w = w0 * std::sqrt(1.0 - zeta * zeta);
+  const double t_on = gap0 / v0, t_c = constants::pi / w;
+  const double e = std::exp(-zeta * constants::pi / std::sqrt(1.0 - zeta * zeta));
+  double d = 0.0;  // centre distance
+  if (T <= t_on) {
+    d = R + gap0 - v0 * T;
+  } else if (T <= t_on + t_c) {
+    const double tp = T - t_on;
+    d = R - v0 * std::exp(-zeta * w0 * tp) * std::sin(w * tp) / w;
+  } else {
+    d = R + e * v0 * (T - t_on - t_c);
+  }
+  const Vec2 cm = cm0 + T * vcm;
+  ImpactReference ref;
+  ref.positions = {cm - (m2 / M * d) * axis, cm + (m1 / M * d) * axis};
+  ref.description = "analytic (linear spring-dashpot, zeta = " + short_number(zeta) +
+                    ", restitution " + short_number(e) + ", contact " + short_number(t_c) + " s)";
+  return ref;
+}
+
+// --- shared option handling ---
+
+std::vector<double> number_list(const po::variables_map& vm, const std::string& name, units::Dimension dim,
+                                const std::vector<double>& fallback, bool allow_zero = false) {
+  if (!vm.count(name)) return fallback;
+  const std::string text = vm[name].as<std::string>();
+  std::vector<double> out;
+  std::istringstream parts(text);
+  std::string piece;
+  while (std::getline(parts, piece, ',')) {
+    double v = nan_value;
+    try {
+      v = units::parse_quantity(piece, dim);
+    } catch (const std::exception&) {
+      v = nan_value;
+    }
+    if (!std::isfinite(v) || v < 0.0 || (v == 0.0 && !allow_zero)) {
+      throw CliError("--" + name + " = '" + text + "': '" + piece + "' is not a " +
+                     (allow_zero ? "non-negative" : "positive") + " number; expected a comma-separated list, e.g. --" +
+                     name + " 1,2,4");
+    }
+    out.push_back(v);
+  }
+  if (out.empty()) throw CliError("--" + name + " = '" + text + "': expected a comma-separated list of numbers");
+  return out;
+}
+
+struct Study {
+  std::string scene_path;
+  std::vector<std::string> sets;
+  Scene scene;
+  std::string out;
+  double base_dt = 0.0;
+  double output_interval = 0.0;
+  int grains = 0;
+  std::string observable;  // positions | trajectories
+};
+
+Study load_study(const po::variables_map& vm, const std::string& command) {
+  Study s;
+  if (!vm.count("scene")) throw CliError("--scene is required: wetgrain bench " + command + " --scene SCENE.ini --out DIR");
+  if (!vm.count("out")) throw CliError("--out is required: wetgrain bench " + command + " --scene SCENE.ini --out DIR");
+  s.scene_path = vm["scene"].as<std::string>();
+  s.out = vm["out"].as<std::string>();
+  if (vm.count("set")) s.sets = vm["set"].as<std::vector<std::string>>();
+  try {
+    s.scene = Scene::load(s.scene_path, s.sets);
+    const ContactParameters law = ContactParameters::by_name(s.scene.text("material"));
+    s.base_dt = s.scene.quantity_or("explicit.time_step", law.paper_time_step);
+    s.output_interval = s.scene.quantity("output.interval");
+    s.scene.loading_path(law.friction);
+    s.grains = static_cast<int>(read_sample(s.scene.sample_path(), 2650.0).particles.size());
+  } catch (const SceneError& e) {
+    throw CliError(e.what());
+  } catch (const std::exception& e) {
+    throw CliError(s.scene_path + ": " + e.what());
+  }
+  const std::string obs = vm["observable"].as<std::string>();
+  if (obs != "auto" && obs != "positions" && obs != "trajectories") {
+    throw CliError("--observable = '" + obs + "': expected auto, positions or trajectories");
+  }
+  s.observable = obs == "auto" ? (s.grains <= 100 ? "positions" : "trajectories") : obs;
+  return s;
+}
+
+// A step that fits the output grid: interval / round(interval / dt), so that every run writes its
+// rows (and ends) at the same times.
+double fit_step(double dt, double interval) {
+  const double n = std::max(1.0, std::round(interval / dt));
+  return interval / n;
+}
+
+std::string plots_directory(const po::variables_map& vm) {
+  if (vm.count("plots")) return vm["plots"].as<std::string>();
+  const std::string exe = self_exe();  // build/wetgrain -> scripts/plots next to build/
+  std::string dir = exe.substr(0, exe.find_last_of('/'));
+  return dir.substr(0, dir.find_last_of('/')) + "/scripts/plots";
+}
+
+void draw(const po::variables_map& vm, const std::string& script, const std::string& out) {
+  const std::string path = plots_directory(vm) + "/" + script;
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0) {
+    std::fprintf(stderr, "wetgrain bench: no chart: %s not found (give --plots DIR)\n", path.c_str());
+    return;
+  }
+  const std::string command = "gnuplot -e \"dir='" + out + "'\" '" + path + "'";
+  if (std::system(command.c_str()) != 0) {
+    std::fprintf(stderr, "wetgrain bench: gnuplot failed on %s (the CSV is written)\n", path.c_str());
+  }
+}
+
+// The error of a finished run against the study's reference.
+struct Reference {
+  std::string description;
+  std::vector<Vec2> positions;
+  Table trajectories;
+  bool analytic = false;
+  const Scene* scene = nullptr;
+};
+
+struct Errors {
+  double error = nan_value;
+  std::map<std::string, double> parts;
+};
+
+Errors measure(const Study& s, const Reference& ref, const RunResult& r) {
+  Errors e;
+  if (!r.ok()) return e;
+  if (s.observable == "positions") {
+    std::vector<Vec2> target = ref.positions;
+    if (ref.analytic) target = analytic_impact(*ref.scene, r.stat("simulated_time")).positions;
+    e.error = position_error(final_positions(r.dir), target);
+  } else {
+    e.parts = trajectory_errors(read_table(r.dir + "/timeseries.csv"), ref.trajectories);
+    e.error = 0.0;
+    for (const auto& kv : e.parts) {
+      if (std::isfinite(kv.second)) e.error = std::max(e.error, kv.second);
+    }
+  }
+  return e;
+}
+
+Reference reference_from_run(const Study& s, const RunResult& r, const std::string& description) {
+  if (!r.ok()) {
+    throw std::runtime_error("the reference run (" + description + ") failed: " + r.message + " (see " + r.dir + "/log.txt)");
+  }
+  Reference ref;
+  ref.description = description;
+  if (s.observable == "positions") {
+    ref.positions = final_positions(r.dir);
+  } else {
+    ref.trajectories = read_table(r.dir + "/timeseries.csv");
+  }
+  return ref;
+}
+
+std::vector<std::string> with(std::vector<std::string> sets, std::initializer_list<std::string> more) {
+  sets.insert(sets.end(), more.begin(), more.end());
+  return sets;
+}
+
+std::string status_of(const RunResult& r) {
+  if (r.ok()) return "ok";
+  if (r.message.find("diverged") != std::string::npos) return "blow-up";
+  if (r.exit_code == 2) return "refused";
+  return "failed";
+}
+
+std::string csv_text(std::string s) {
+  for (char& c : s) {
+    if (c == ',' || c == '\n' || c == '"') c = ';';
+  }
+  return s;
+}
+
+void add_common_options(po::options_description& o) {
+  o.add_options()
+      ("scene", po::value<std::string>(), "the scene file")
+      ("out", po::value<std::string>(), "output directory")
+      ("set", po::value<std::vector<std::string>>()->composing(), "override a scene key in every run (repeatable)")
+      ("observable", po::value<std::string>()->default_value("auto"),
+       "positions (final grain positions) | trajectories (porosity, l11, l22, mean suction) | auto (positions up to 100 grains)")
+      ("plots", po::value<std::string>(), "directory of the gnuplot scripts (default: scripts/plots next to build/)")
+      ("help", "this help");
+}
+
+// --- work-precision ---
+
+int work_precision(int argc, char** argv) {
+  po::options_description options(
+      "wetgrain bench work-precision --scene SCENE --out DIR: error against CPU seconds and RHS evaluations\n"
+      "for the explicit scheme over a sweep of steps, CVODE over a sweep of rtol, and the explicit scheme's\n"
+      "density-scaled and locally damped variants. Options");
+  add_common_options(options);
+  options.add_options()
+      ("steps", po::value<std::string>(), "explicit steps, comma-separated (default: the scene's step x 2, 1, 1/2 ... 1/16)")
+      ("rtols", po::value<std::string>(), "CVODE relative tolerances (default 1e-3,...,1e-10)")
+      ("density-scaling", po::value<std::string>(), "density-scaling factors f, each run at the scene's step x sqrt(f) (default 4,16,100)")
+      ("local-damping", po::value<std::string>(), "Cundall local damping alphas, each at the scene's step (default 0.1,0.7)")
+      ("integrators", po::value<std::string>()->default_value("explicit,cvode"), "which to run: explicit, cvode or both")
+      ("reference", po::value<std::string>()->default_value("cvode"),
+       "analytic (two-grain impact) | cvode (the tightest CVODE run) | explicit (the smallest explicit step)")
+      ("scale-atol", po::value<std::string>()->default_value("true"),
+       "true: each CVODE run's cvode.atol_position = rtol x 1 um (the default 1e-12 m at rtol 1e-6); false: the scene's");
+  po::variables_map vm;
+  if (!parse_options(argc, argv, options, vm)) return 0;
+  Study s = load_study(vm, "work-precision");
+  const std::string reference_kind = vm["reference"].as<std::string>();
+  const bool scale_atol = vm["scale-atol"].as<std::string>() == "true";
+  if (vm["scale-atol"].as<std::string>() != "true" && vm["scale-atol"].as<std::string>() != "false") {
+    throw CliError("--scale-atol = '" + vm["scale-atol"].as<std::string>() + "': expected true or false");
+  }
+  if (reference_kind != "analytic" && reference_kind != "cvode" && reference_kind != "explicit") {
+    throw CliError("--reference = '" + reference_kind + "': expected analytic, cvode or explicit");
+  }
+  const std::string which = vm["integrators"].as<std::string>();
+  if (which != "explicit" && which != "cvode" && which != "explicit,cvode" && which != "cvode,explicit") {
+    throw CliError("--integrators = '" + which + "': expected explicit, cvode or explicit,cvode");
+  }
+  const bool run_explicit = which.find("explicit") != std::string::npos;
+  const bool run_cvode = which.find("cvode") != std::string::npos;
+  if (reference_kind == "cvode" && !run_cvode) throw CliError("--reference = cvode needs cvode in --integrators");
+  if (reference_kind == "explicit" && !run_explicit) throw CliError("--reference = explicit needs explicit in --integrators");
+  std::vector<double> steps = number_list(vm, "steps", units::Dimension::time,
+                                          {2 * s.base_dt, s.base_dt, s.base_dt / 2, s.base_dt / 4, s.base_dt / 8, s.base_dt / 16});
+  for (double& dt : steps) dt = fit_step(dt, s.output_interval);
+  std::sort(steps.begin(), steps.end(), std::greater<>());
+  std::vector<double> rtols = number_list(vm, "rtols", units::Dimension::dimensionless,
+                                          {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10});
+  std::sort(rtols.begin(), rtols.end(), std::greater<>());
+  for (double r : rtols) {
+    if (!(r < 1.0)) throw CliError("--rtols: " + short_number(r) + " is not below 1");
+  }
+  const std::vector<double> factors = number_list(vm, "density-scaling", units::Dimension::dimensionless, {4, 16, 100});
+  for (double f : factors) {
+    if (f < 1.0) throw CliError("--density-scaling: " + short_number(f) + " is below 1; expected factors >= 1");
+  }
+  const std::vector<double> alphas = number_list(vm, "local-damping", units::Dimension::dimensionless, {0.1, 0.7});
+  for (double a : alphas) {
+    if (!(a < 1.0)) throw CliError("--local-damping: " + short_number(a) + " is not below 1; expected 0 <= alpha < 1");
+  }
+  Reference analytic;
+  if (reference_kind == "analytic") {
+    analytic_impact(s.scene, 0.0);  // refuses a scene without a closed form, before any run
+    analytic.analytic = true;
+    analytic.scene = &s.scene;
+    analytic.description = analytic_impact(s.scene, 0.0).description;
+  }
+  make_dirs(s.out + "/runs");
+
+  struct Point {
+    std::string integrator, setting;
+    double parameter;
+    std::vector<std::string> sets;
+    RunResult result;
+  };
+  std::vector<Point> points;
+  const std::string allow = "explicit.allow_unstable=true";
+  if (run_explicit) {
+    for (double dt : steps) {
+      points.push_back({"explicit", "dt=" + short_number(dt), dt,
+                        with(s.sets, {"integrator=explicit", "explicit.time_step=" + fmt(dt) + "s", allow}), {}});
+    }
+    for (double f : factors) {
+      const double dt = fit_step(s.base_dt * std::sqrt(f), s.output_interval);
+      points.push_back({"explicit_density_scaled", "f=" + short_number(f) + " dt=" + short_number(dt), f,
+                        with(s.sets, {"integrator=explicit", "explicit.time_step=" + fmt(dt) + "s",
+                                      "explicit.density_scaling=" + fmt(f), allow}),
+                        {}});
+    }
+    for (double a : alphas) {
+      points.push_back({"explicit_local_damping", "alpha=" + short_number(a) + " dt=" + short_number(s.base_dt), a,
+                        with(s.sets, {"integrator=explicit", "explicit.time_step=" + fmt(s.base_dt) + "s",
+                                      "explicit.local_damping=" + fmt(a), allow}),
+                        {}});
+    }
+  }
+  if (run_cvode) {
+    for (double r : rtols) {
+      // The absolute tolerance follows: atol_position = rtol x 1 um (the scene default 1e-12 m at the
+      // default rtol 1e-6), else the tightest runs stop at the fixed atol's floor.
+      std::vector<std::string> cv = with(s.sets, {"integrator=cvode", "cvode.rtol=" + fmt(r)});
+      if (scale_atol) cv.push_back("cvode.atol_position=" + fmt(r * 1e-6) + "m");
+      points.push_back({"cvode", "rtol=" + short_number(r), r, cv, {}});
+    }
+  }
+  int index = 0;
+  for (Point& p : points) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%03d", index++);
+    std::fprintf(stderr, "wetgrain bench work-precision: %s %s ... ", p.integrator.c_str(), p.setting.c_str());
+    p.result = run_point(s.scene_path, p.sets, s.out + "/runs/" + name);
+    std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(p.result).c_str(), p.result.cpu_seconds);
+  }
+  // The reference.
+  Reference ref;
+  if (reference_kind == "analytic") {
+    ref = analytic;
+  } else {
+    const Point* tight = nullptr;
+    for (const Point& p : points) {
+      const bool kind = reference_kind == "cvode" ? p.integrator == "cvode" : p.integrator == "explicit";
+      if (kind && p.result.ok() && (tight == nullptr || p.parameter < tight->parameter)) tight = &p;
+    }
+    if (tight == nullptr) throw std::runtime_error("no " + reference_kind + " run finished: no reference (see " + s.out + "/runs)");
+    ref = reference_from_run(s, tight->result, "the tightest " + reference_kind + " run (" + tight->setting + ", " + tight->result.dir + ")");
+  }
+  // work_precision.csv
+  std::ostringstream csv;
+  csv << "# wetgrain bench work-precision --scene " << s.scene_path;
+  for (const std::string& x : s.sets) csv << " --set '" << x << "'";
+  csv << "\n# observable: " << s.observable
+      << (s.observable == "positions" ? " (error: largest distance of a grain's final position from the reference's, m)"
+                                      : " (error: max over porosity, l11, l22, mean_suction of max_t |q - q_ref| / max |q_ref|)")
+      << "\n# reference: " << ref.description << "\n# cpu_seconds: getrusage of the child run (user + system); "
+      << "one run each on a shared 2-core machine\n";
+  csv << "integrator,setting,parameter,error,cpu_seconds,rhs_evaluations,steps,status,wall_seconds,peak_rss_kb,"
+         "simulated_time,err_porosity,err_l11,err_l22,err_mean_suction,events,newton_convergence_failures,"
+         "error_test_failures,klu_factorisations,run_dir,message\n";
+  for (const Point& p : points) {
+    const RunResult& r = p.result;
+    const Errors e = measure(s, ref, r);
+    auto part = [&](const char* k) { return e.parts.count(k) ? fmt(e.parts.at(k)) : std::string("nan"); };
+    const double events = r.event("contact_onsets") + r.event("contact_losses") + r.event("unloadings") +
+                          r.event("reloadings") + r.event("slips") + r.event("sticks") + r.event("menisci_formed") +
+                          r.event("menisci_ruptured") + r.event("neighbour_rebuilds");
+    csv << p.integrator << ',' << p.setting << ',' << fmt(p.parameter) << ',' << fmt(e.error) << ','
+        << fmt(r.cpu_seconds) << ',' << fmt(r.stat("rhs_evaluations")) << ',' << fmt(r.stat("steps")) << ','
+        << status_of(r) << ',' << fmt(r.wall_seconds) << ',' << fmt(r.peak_rss_kb) << ','
+        << fmt(r.stat("simulated_time")) << ',' << part("porosity") << ',' << part("l11") << ',' << part("l22") << ','
+        << part("mean_suction") << ',' << fmt(p.integrator == "cvode" ? events : nan_value) << ','
+        << fmt(r.stat("newton_convergence_failures")) << ',' << fmt(r.stat("error_test_failures")) << ','
+        << fmt(r.stat("klu_factorisations")) << ',' << r.dir << ',' << csv_text(r.message) << "\n";
+  }
+  io::write_file_atomically(s.out + "/work_precision.csv", csv.str());
+  // convergence.csv: observed orders between neighbouring points of each sweep.
+  std::ostringstream conv;
+  conv << "# observed order between neighbouring points: log(e1/e2) / log(p1/p2), p = dt (explicit) or rtol (cvode)\n"
+       << "# expected: explicit 2 without dashpots (central differences), 1 with the contact dashpots (they see the\n"
+       << "# lagged half-step velocity) or with stick/slip switching inside steps; cvode: error proportional to rtol (1)\n"
+       << "# reference: " << ref.description << "\n";
+  conv << "integrator,parameter,error,observed_order\n";
+  std::ostringstream fitted;
+  for (const std::string kind : {"explicit", "cvode"}) {
+    double prev_p = nan_value, prev_e = nan_value;
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    int n = 0;
+    for (const Point& p : points) {
+      if (p.integrator != kind) continue;
+      const double e = measure(s, ref, p.result).error;
+      double order = nan_value;
+      if (std::isfinite(prev_e) && std::isfinite(e) && e > 0.0 && prev_e > 0.0) order = std::log(prev_e / e) / std::log(prev_p / p.parameter);
+      // The reference's own point has error 0 (or the reference itself): no order there.
+      conv << kind << ',' << fmt(p.parameter) << ',' << fmt(e) << ',' << fmt(order) << "\n";
+      prev_p = p.parameter;
+      prev_e = e;
+      if (std::isfinite(e) && e > 0.0) {
+        const double x = std::log(p.parameter), y = std::log(e);
+        sx += x, sy += y, sxx += x * x, sxy += x * y, ++n;
+      }
+    }
+    if (n >= 2) {
+      fitted << "# least-squares order of " << kind << " over its sweep: "
+             << short_number((n * sxy - sx * sy) / (n * sxx - sx * sx)) << " (" << n << " points)\n";
+    }
+  }
+  conv << fitted.str();
+  io::write_file_atomically(s.out + "/convergence.csv", conv.str());
+  draw(vm, "bench_work_precision.gp", s.out);
+  std::printf("wetgrain bench work-precision: %zu runs -> %s/work_precision.csv, convergence.csv\n", points.size(), s.out.c_str());
+  return 0;
+}
+
+// --- stability ---
+
+int stability(int argc, char** argv) {
+  po::options_description options(
+      "wetgrain bench stability --scene SCENE --out DIR: the explicit scheme above its step (energy growth,\n"
+      "time to blow-up) and CVODE at loose tolerances and long maximum steps (failures, events, error). Options");
+  add_common_options(options);
+  options.add_options()
+      ("factors", po::value<std::string>(), "explicit steps as multiples of the scene's step (default 1,2,4,6,8,10,12,16,24)")
+      ("rtols", po::value<std::string>(), "CVODE relative tolerances (default 1e-1,1e-2,1e-3,1e-4)")
+      ("max-steps", po::value<std::string>(), "CVODE maximum steps, 0 = unlimited (default 0,1e-6s,1e-7s)")
+      ("reference-rtol", po::value<std::string>()->default_value("1e-8"), "the reference: CVODE at this rtol")
+      ("integrators", po::value<std::string>()->default_value("explicit,cvode"), "which to run: explicit, cvode or both");
+  po::variables_map vm;
+  if (!parse_options(argc, argv, options, vm)) return 0;
+  Study s = load_study(vm, "stability");
+  const std::vector<double> factors = number_list(vm, "factors", units::Dimension::dimensionless, {1, 2, 4, 6, 8, 10, 12, 16, 24});
+  const std::vector<double> rtols = number_list(vm, "rtols", units::Dimension::dimensionless, {1e-1, 1e-2, 1e-3, 1e-4});
+  for (double r : rtols) {
+    if (!(r < 1.0)) throw CliError("--rtols: " + short_number(r) + " is not below 1");
+  }
+  const std::vector<double> max_steps = number_list(vm, "max-steps", units::Dimension::time, {0, 1e-6, 1e-7}, true);
+  const std::vector<double> ref_rtol = number_list(vm, "reference-rtol", units::Dimension::dimensionless, {1e-8});
+  if (ref_rtol.size() != 1 || !(ref_rtol[0] < 1.0)) throw CliError("--reference-rtol: expected one number below 1");
+  const std::string which = vm["integrators"].as<std::string>();
+  if (which != "explicit" && which != "cvode" && which != "explicit,cvode" && which != "cvode,explicit") {
+    throw CliError("--integrators = '" + which + "': expected explicit, cvode or explicit,cvode");
+  }
+  make_dirs(s.out + "/runs");
+  std::fprintf(stderr, "wetgrain bench stability: reference, CVODE rtol %s ... ", short_number(ref_rtol[0]).c_str());
+  const RunResult ref_run = run_point(s.scene_path, with(s.sets, {"integrator=cvode", "cvode.rtol=" + fmt(ref_rtol[0])}), s.out + "/runs/reference");
+  std::fprintf(stderr, "%s\n", status_of(ref_run).c_str());
+  Reference ref = reference_from_run(s, ref_run, "CVODE rtol " + short_number(ref_rtol[0]) + " (" + ref_run.dir + ")");
+  const double ref_ke = max_of(read_table(ref_run.dir + "/timeseries.csv").column("kinetic_energy"));
+  const double ref_slips = ref_run.event("slips"), ref_sticks = ref_run.event("sticks");
+  const double ref_flicker = ref_run.event("contact_onsets") + ref_run.event("contact_losses");
+
+  std::ostringstream csv;
+  csv << "# wetgrain bench stability --scene " << s.scene_path;
+  for (const std::string& x : s.sets) csv << " --set '" << x << "'";
+  csv << "\n# reference: " << ref.description << "; error as in work_precision.csv (observable " << s.observable << ")\n"
+      << "# energy_growth: largest kinetic energy of the run / the reference's; time_to_blowup: the simulated time at\n"
+      << "# which the explicit scheme's divergence check fired (a grain moving > 5 % of the smallest radius in a step)\n"
+      << "# chatter: (slips + sticks) / the reference's; flicker: (contact onsets + losses) / the reference's\n"
+      << "# reference events: slips " << fmt(ref_slips) << ", sticks " << fmt(ref_sticks) << ", onsets+losses " << fmt(ref_flicker) << "\n";
+  csv << "integrator,setting,dt_or_rtol,max_step,status,error,energy_growth,time_to_blowup,cpu_seconds,steps,"
+         "rhs_evaluations,newton_convergence_failures,error_test_failures,chatter,flicker,warnings,run_dir,message\n";
+  int index = 0;
+  auto row = [&](const std::string& integrator, const std::string& setting, double param, double max_step,
+                 const std::vector<std::string>& sets) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%03d", index++);
+    std::fprintf(stderr, "wetgrain bench stability: %s %s ... ", integrator.c_str(), setting.c_str());
+    const RunResult r = run_point(s.scene_path, sets, s.out + "/runs/" + name);
+    std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(r).c_str(), r.cpu_seconds);
+    const Errors e = measure(s, ref, r);
+    double growth = nan_value, blowup = nan_value;
+    if (r.ok()) growth = max_of(read_table(r.dir + "/timeseries.csv").column("kinetic_energy")) / ref_ke;
+    const std::size_t at = r.message.find("diverged at t = ");
+    if (at != std::string::npos) blowup = std::strtod(r.message.c_str() + at + 16, nullptr);
+    const bool cv = integrator == "cvode";
+    csv << integrator << ',' << setting << ',' << fmt(param) << ',' << fmt(max_step) << ',' << status_of(r) << ','
+        << fmt(e.error) << ',' << fmt(growth) << ',' << fmt(blowup) << ',' << fmt(r.cpu_seconds) << ','
+        << fmt(r.stat("steps")) << ',' << fmt(r.stat("rhs_evaluations")) << ',' << fmt(r.stat("newton_convergence_failures"))
+        << ',' << fmt(r.stat("error_test_failures")) << ','
+        << fmt(cv ? (r.event("slips") + r.event("sticks")) / (ref_slips + ref_sticks) : nan_value) << ','
+        << fmt(cv ? (r.event("contact_onsets") + r.event("contact_losses")) / ref_flicker : nan_value) << ','
+        << fmt(r.stat("warnings")) << ',' << r.dir << ',' << csv_text(r.message) << "\n";
+  };
+  if (which.find("explicit") != std::string::npos) {
+    for (double f : factors) {
+      const double dt = f * s.base_dt;
+      row("explicit", "dt=" + short_number(dt), dt, nan_value,
+          with(s.sets, {"integrator=explicit", "explicit.time_step=" + fmt(dt) + "s", "explicit.allow_unstable=true"}));
+    }
+  }
+  if (which.find("cvode") != std::string::npos) {
+    for (double h : max_steps) {
+      for (double r : rtols) {
+        row("cvode", "rtol=" + short_number(r) + " max_step=" + (h > 0 ? short_number(h) : std::string("none")), r, h,
+            with(s.sets, {"integrator=cvode", "cvode.rtol=" + fmt(r), "cvode.max_step=" + fmt(h) + "s"}));
+      }
+    }
+  }
+  io::write_file_atomically(s.out + "/stability.csv", csv.str());
+  draw(vm, "bench_stability.gp", s.out);
+  std::printf("wetgrain bench stability: %d runs -> %s/stability.csv\n", index + 1, s.out.c_str());
+  return 0;
+}
+
+// --- large samples for cost measurements ---
+
+// A dense hexagonal lattice of equal grains (diameter 40 um, the mean of the paper's three) with
+// every neighbour pair overlapping by about the equilibrium overlap under p and s, jittered by a
+// fraction of it, cut to the N sites nearest the centre (a round cluster), then a short explicit
+// relaxation at (p, s) with the material's damping. Contacts and menisci like a sample's (six per
+// grain), made in seconds: for cost measurements only, not a point-A sample.
+SampleFile lattice_sample(int grains, unsigned seed, double relax_time, const ContactParameters& law, double p,
+                          double suction) {
+  const double r = 20e-6;
+  const double overlap = 1e-9;  // ~ (capillary + boundary force) / K_N for the stiff grains
+  const double a = 2.0 * r - overlap;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.25 * overlap, 0.25 * overlap);
+  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(grains)) * 1.2)) + 2;
+  std::vector<Vec2> sites;
+  for (int j = -side; j <= side; ++j) {
+    for (int i = -side; i <= side; ++i) {
+      sites.push_back({(i + 0.5 * (j & 1)) * a, j * a * std::sqrt(3.0) / 2.0});
+    }
+  }
+  std::stable_sort(sites.begin(), sites.end(), [](const Vec2& u, const Vec2& v) { return norm(u) < norm(v); });
+  GranularModel m;
+  for (int k = 0; k < grains; ++k) m.particles.add(sites[static_cast<std::size_t>(k)] + Vec2{jitter(rng), jitter(rng)}, r, law.density);
+  m.settings.law = law;
+  m.settings.water_mode = WaterMode::uniform;
+  m.settings.suction = suction;
+  m.settings.friction = law.friction;
+  m.thickness = m.particles.mean_diameter();
+  m.stress.p = p;
+  m.update_neighbours(true);
+  m.update_boundary();
+  m.evaluate_explicit_forces(0.0);
+  m.update_boundary();
+  ExplicitScheme scheme(m, law.paper_time_step);
+  double t = 0.0;
+  while (t < relax_time) {
+    scheme.step(t);
+    t = static_cast<double>(scheme.steps()) * law.paper_time_step;
+  }
+  SampleFile out;
+  out.particles = m.particles;
+  for (auto& v : out.particles.velocity) v = {};
+  for (auto& w : out.particles.spin) w = 0.0;
+  out.contacts = m.contacts;
+  const SampleMeasures ms = m.measure();
+  std::ostringstream h;
+  h << "NOT a point-A sample: for cost measurements (wetgrain bench make-sample). Hexagonal lattice of " << grains
+    << " equal 40 um grains, seed " << seed << ", overlap " << overlap << " m, jitter +-" << 0.25 * overlap
+    << " m, relaxed " << relax_time << " s at p = " << p << " Pa, s = " << suction << " Pa (material " << law.name
+    << "); kinetic energy " << ms.kinetic_energy << " J, unbalanced force ratio " << m.unbalanced_force_ratio()
+    << ", porosity " << ms.boundary.porosity;
+  out.header.push_back("wetgrain sample (MODEL.md section 2)");
+  out.header.push_back(h.str());
+  return out;
+}
+
+int make_sample(int argc, char** argv) {
+  po::options_description options(
+      "wetgrain bench make-sample --grains N --out FILE: a large sample in seconds for cost measurements\n"
+      "(hexagonal lattice of equal grains with jitter and a short relaxation; not a point-A sample). Options");
+  options.add_options()
+      ("grains", po::value<int>()->default_value(1000), "number of grains")
+      ("seed", po::value<unsigned>()->default_value(1), "seed of the jitter")
+      ("relax", po::value<std::string>()->default_value("2us"), "relaxation time at p and s")
+      ("out", po::value<std::string>(), "sample file to write (required)")
+      ("help", "this help");
+  po::variables_map vm;
+  if (!parse_options(argc, argv, options, vm)) return 0;
+  if (!vm.count("out")) throw CliError("--out is required (the sample file to write)");
+  const int grains = vm["grains"].as<int>();
+  if (grains < 3) throw CliError("--grains = " + std::to_string(grains) + ": expected at least 3");
+  const double relax = quantity_option(vm, "relax", units::Dimension::time);
+  if (!(relax >= 0.0)) throw CliError("--relax: expected a non-negative time");
+  const SampleFile s = lattice_sample(grains, vm["seed"].as<unsigned>(), relax, ContactParameters::stiff(), 2e3, 90e3);
+  io::write_file_atomically(vm["out"].as<std::string>(), format_sample(s));
+  std::printf("%s\n", s.header.back().c_str());
+  return 0;
+}
+
+// --- cost scaling ---
+
+int scaling(int argc, char** argv) {
+  po::options_description options(
+      "wetgrain bench scaling --out DIR: CPU and wall time per simulated second, per step, and peak memory per\n"
+      "grain against the number of grains, on lattice samples (make-sample) and a short loading ramp. Options");
+  options.add_options()
+      ("out", po::value<std::string>(), "output directory")
+      ("grains", po::value<std::string>()->default_value("100,300,1000,3000,10000"), "sample sizes")
+      ("cvode-grains", po::value<std::string>()->default_value("100,300,1000,3000"), "sizes CVODE is run on")
+      ("segment", po::value<std::string>()->default_value("ramp 2us p=2.2kPa"), "the path of every run")
+      ("set", po::value<std::vector<std::string>>()->composing(), "override a scene key in every run (repeatable)")
+      ("plots", po::value<std::string>(), "directory of the gnuplot scripts")
+      ("help", "this help");
+  po::variables_map vm;
+  if (!parse_options(argc, argv, options, vm)) return 0;
+  if (!vm.count("out")) throw CliError("--out is required: wetgrain bench scaling --out DIR");
+  const std::string out = vm["out"].as<std::string>();
+  const std::vector<double> sizes = number_list(vm, "grains", units::Dimension::dimensionless, {});
+  const std::vector<double> cvode_sizes = number_list(vm, "cvode-grains", units::Dimension::dimensionless, {});
+  for (double n : sizes) {
+    if (n < 3 || n != std::floor(n)) throw CliError("--grains: " + short_number(n) + " is not a whole number of at least 3");
+  }
+  const std::string segment = vm["segment"].as<std::string>();
+  std::vector<std::string> sets = vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
+  sets.push_back("path.segment=" + segment);
+  make_dirs(out + "/samples");
+  make_dirs(out + "/runs");
+  std::ostringstream csv;
+  csv << "# wetgrain bench scaling: lattice samples (wetgrain bench make-sample), uniform water s = 90 kPa, path '" << segment
+      << "'\n# cpu_seconds: getrusage of the child run; peak_rss_kb: its ru_maxrss; one run each on a shared 2-core machine\n";
+  csv << "integrator,grains,cpu_seconds,wall_seconds,steps,rhs_evaluations,simulated_time,cpu_per_simulated_second,"
+         "wall_per_simulated_second,cpu_per_step,peak_rss_kb,rss_per_grain_kb,contacts,status,run_dir,message\n";
+  for (double n : sizes) {
+    const int grains = static_cast<int>(n);
+    const std::string sample = out + "/samples/lattice_" + std::to_string(grains) + ".sample";
+    const std::string scene = out + "/samples/lattice_" + std::to_string(grains) + ".ini";
+    struct stat st {};
+    if (stat(sample.c_str(), &st) != 0) {
+      std::fprintf(stderr, "wetgrain bench scaling: making %d grains ... ", grains);
+      const auto t0 = std::chrono::steady_clock::now();
+      io::write_file_atomically(sample, format_sample(lattice_sample(grains, 1, 2e-6, ContactParameters::stiff(), 2e3, 90e3)));
+      std::fprintf(stderr, "%.1f s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    const SampleFile loaded = read_sample(sample, 2650.0);
+    io::write_file_atomically(scene, "# cost-scaling scene (wetgrain bench scaling); the lattice sample is not a point A\n"
+                                     "title = cost scaling, " + std::to_string(grains) + " grains\nsample = " +
+                                         sample.substr(sample.find_last_of('/') + 1) +
+                                         "\nmaterial = stiff\n\n[water]\nmode = uniform\n\n[path]\ninitial_p = 2kPa\n"
+                                         "initial_suction = 90kPa\nsegment = hold 1us min=1us\n\n[output]\ninterval = 1us\n");
+    for (const std::string integrator : {"explicit", "cvode"}) {
+      if (integrator == std::string("cvode") && std::find(cvode_sizes.begin(), cvode_sizes.end(), n) == cvode_sizes.end()) continue;
+      const std::string dir = out + "/runs/" + integrator + "_" + std::to_string(grains);
+      std::fprintf(stderr, "wetgrain bench scaling: %s, %d grains ... ", integrator.c_str(), grains);
+      const RunResult r = run_point(scene, with(sets, {"integrator=" + integrator}), dir);
+      std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(r).c_str(), r.cpu_seconds);
+      const double simulated = r.stat("simulated_time"), steps = r.stat("steps");
+      csv << integrator << ',' << grains << ',' << fmt(r.cpu_seconds) << ',' << fmt(r.wall_seconds) << ',' << fmt(steps) << ','
+          << fmt(r.stat("rhs_evaluations")) << ',' << fmt(simulated) << ',' << fmt(r.cpu_seconds / simulated) << ','
+          << fmt(r.wall_seconds / simulated) << ',' << fmt(r.cpu_seconds / steps) << ',' << fmt(r.peak_rss_kb) << ','
+          << fmt(r.peak_rss_kb / grains) << ',' << loaded.contacts.size() << ',' << status_of(r) << ',' << dir << ','
+          << csv_text(r.message) << "\n";
+    }
+  }
+  io::write_file_atomically(out + "/scaling.csv", csv.str());
+  draw(vm, "bench_scaling.gp", out);
+  std::printf("wetgrain bench scaling: -> %s/scaling.csv\n", out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int bench_command(int argc, char** argv) {
+  const std::string usage =
+      "expected: wetgrain bench work-precision|stability|scaling|make-sample [options] (--help on each)";
+  if (argc < 2) throw CliError(usage);
+  const std::string sub = argv[1];
+  if (sub == "--help" || sub == "-h") {
+    std::cout << "wetgrain bench: speed against accuracy (docs/benchmarks.md)\n"
+                 "  work-precision --scene SCENE --out DIR   explicit steps, CVODE tolerances, scaled and damped variants\n"
+                 "  stability --scene SCENE --out DIR        the explicit scheme above its step; CVODE at loose settings\n"
+                 "  scaling --out DIR                        cost against the number of grains (lattice samples)\n"
+                 "  make-sample --grains N --out FILE        a large lattice sample for cost measurements (not point A)\n";
+    return 0;
+  }
+  if (sub == "work-precision") return work_precision(argc - 1, argv + 1);
+  if (sub == "stability") return stability(argc - 1, argv + 1);
+  if (sub == "scaling") return scaling(argc - 1, argv + 1);
+  if (sub == "make-sample") return make_sample(argc - 1, argv + 1);
+  throw CliError("unknown study '" + sub + "'; " + usage);
+}
+
+}  // namespace wetgrain::app
