@@ -151,7 +151,7 @@ RunResult run_point(const std::string& scene, const std::vector<std::string>& se
     while (std::getline(lines, line)) {
       if (!line.empty() && line.find("warning") == std::string::npos) last = line;
     }
-    r.message = last;
+    r.message = last.empty() ? "exit code " + std::to_string(r.exit_code) + " with no message (see " + log + ")" : last;
   }
   return r;
 }
@@ -606,18 +606,31 @@ int work_precision(int argc, char** argv) {
     if (tight == nullptr) throw std::runtime_error("no " + reference_kind + " run finished: no reference (see " + s.out + "/runs)");
     ref = reference_from_run(s, tight->result, "the tightest " + reference_kind + " run (" + tight->setting + ", " + tight->result.dir + ")");
   }
+  // Both tightest runs as second opinions: the explicit scheme and CVODE need not converge to
+  // the same limit (their formulations differ where the model is non-smooth).
+  std::map<std::string, Reference> tightest;
+  for (const std::string kind : {"explicit", "cvode"}) {
+    const Point* tight = nullptr;
+    for (const Point& p : points) {
+      if (p.integrator == kind && p.result.ok() && (tight == nullptr || p.parameter < tight->parameter)) tight = &p;
+    }
+    if (tight != nullptr) tightest[kind] = reference_from_run(s, tight->result, kind);
+  }
+  auto error_against = [&](const std::string& kind, const RunResult& r) {
+    return tightest.count(kind) ? measure(s, tightest.at(kind), r).error : nan_value;
+  };
   // work_precision.csv
   std::ostringstream csv;
   csv << "# wetgrain bench work-precision --scene " << s.scene_path;
   for (const std::string& x : s.sets) csv << " --set '" << x << "'";
   csv << "\n# observable: " << s.observable
       << (s.observable == "positions" ? " (error: largest distance of a grain's final position from the reference's, m)"
-                                      : " (error: max over porosity, l11, l22, mean_suction of max_t |q - q_ref| / max |q_ref|)")
+                                      : " (error: max over porosity; l11; l22; mean_suction of max_t |q - q_ref| / max |q_ref|)")
       << "\n# reference: " << ref.description << "\n# cpu_seconds: getrusage of the child run (user + system); "
       << "one run each on a shared 2-core machine\n";
   csv << "integrator,setting,parameter,error,cpu_seconds,rhs_evaluations,steps,status,wall_seconds,peak_rss_kb,"
          "simulated_time,err_porosity,err_l11,err_l22,err_mean_suction,events,newton_convergence_failures,"
-         "error_test_failures,klu_factorisations,run_dir,message\n";
+         "error_test_failures,klu_factorisations,error_vs_tightest_explicit,error_vs_tightest_cvode,run_dir,message\n";
   for (const Point& p : points) {
     const RunResult& r = p.result;
     const Errors e = measure(s, ref, r);
@@ -631,7 +644,8 @@ int work_precision(int argc, char** argv) {
         << fmt(r.stat("simulated_time")) << ',' << part("porosity") << ',' << part("l11") << ',' << part("l22") << ','
         << part("mean_suction") << ',' << fmt(p.integrator == "cvode" ? events : nan_value) << ','
         << fmt(r.stat("newton_convergence_failures")) << ',' << fmt(r.stat("error_test_failures")) << ','
-        << fmt(r.stat("klu_factorisations")) << ',' << r.dir << ',' << csv_text(r.message) << "\n";
+        << fmt(r.stat("klu_factorisations")) << ',' << fmt(error_against("explicit", r)) << ','
+        << fmt(error_against("cvode", r)) << ',' << r.dir << ',' << csv_text(r.message) << "\n";
   }
   io::write_file_atomically(s.out + "/work_precision.csv", csv.str());
   // convergence.csv: observed orders between neighbouring points of each sweep.
@@ -683,6 +697,7 @@ int stability(int argc, char** argv) {
       ("factors", po::value<std::string>(), "explicit steps as multiples of the scene's step (default 1,2,4,6,8,10,12,16,24)")
       ("rtols", po::value<std::string>(), "CVODE relative tolerances (default 1e-1,1e-2,1e-3,1e-4)")
       ("max-steps", po::value<std::string>(), "CVODE maximum steps, 0 = unlimited (default 0,1e-6s,1e-7s)")
+      ("atols", po::value<std::string>(), "CVODE cvode.atol_position values (default: the scene's only)")
       ("reference-rtol", po::value<std::string>()->default_value("1e-8"), "the reference: CVODE at this rtol")
       ("integrators", po::value<std::string>()->default_value("explicit,cvode"), "which to run: explicit, cvode or both");
   po::variables_map vm;
@@ -694,6 +709,7 @@ int stability(int argc, char** argv) {
     if (!(r < 1.0)) throw CliError("--rtols: " + short_number(r) + " is not below 1");
   }
   const std::vector<double> max_steps = number_list(vm, "max-steps", units::Dimension::time, {0, 1e-6, 1e-7}, true);
+  const std::vector<double> atols = number_list(vm, "atols", units::Dimension::length, {0.0});
   const std::vector<double> ref_rtol = number_list(vm, "reference-rtol", units::Dimension::dimensionless, {1e-8});
   if (ref_rtol.size() != 1 || !(ref_rtol[0] < 1.0)) throw CliError("--reference-rtol: expected one number below 1");
   const std::string which = vm["integrators"].as<std::string>();
@@ -715,12 +731,12 @@ int stability(int argc, char** argv) {
   csv << "\n# reference: " << ref.description << "; error as in work_precision.csv (observable " << s.observable << ")\n"
       << "# energy_growth: largest kinetic energy of the run / the reference's; time_to_blowup: the simulated time at\n"
       << "# which the explicit scheme's divergence check fired (a grain moving > 5 % of the smallest radius in a step)\n"
-      << "# chatter: (slips + sticks) / the reference's; flicker: (contact onsets + losses) / the reference's\n"
+      << "# chatter: (slips + sticks) / the reference's; flicker: contact onsets + losses (the reference's below)\n"
       << "# reference events: slips " << fmt(ref_slips) << ", sticks " << fmt(ref_sticks) << ", onsets+losses " << fmt(ref_flicker) << "\n";
-  csv << "integrator,setting,dt_or_rtol,max_step,status,error,energy_growth,time_to_blowup,cpu_seconds,steps,"
+  csv << "integrator,setting,dt_or_rtol,max_step,atol_position,status,error,energy_growth,time_to_blowup,cpu_seconds,steps,"
          "rhs_evaluations,newton_convergence_failures,error_test_failures,chatter,flicker,warnings,run_dir,message\n";
   int index = 0;
-  auto row = [&](const std::string& integrator, const std::string& setting, double param, double max_step,
+  auto row = [&](const std::string& integrator, const std::string& setting, double param, double max_step, double atol,
                  const std::vector<std::string>& sets) {
     char name[32];
     std::snprintf(name, sizeof name, "%03d", index++);
@@ -733,26 +749,31 @@ int stability(int argc, char** argv) {
     const std::size_t at = r.message.find("diverged at t = ");
     if (at != std::string::npos) blowup = std::strtod(r.message.c_str() + at + 16, nullptr);
     const bool cv = integrator == "cvode";
-    csv << integrator << ',' << setting << ',' << fmt(param) << ',' << fmt(max_step) << ',' << status_of(r) << ','
+    csv << integrator << ',' << setting << ',' << fmt(param) << ',' << fmt(max_step) << ',' << fmt(atol) << ',' << status_of(r) << ','
         << fmt(e.error) << ',' << fmt(growth) << ',' << fmt(blowup) << ',' << fmt(r.cpu_seconds) << ','
         << fmt(r.stat("steps")) << ',' << fmt(r.stat("rhs_evaluations")) << ',' << fmt(r.stat("newton_convergence_failures"))
         << ',' << fmt(r.stat("error_test_failures")) << ','
         << fmt(cv ? (r.event("slips") + r.event("sticks")) / (ref_slips + ref_sticks) : nan_value) << ','
-        << fmt(cv ? (r.event("contact_onsets") + r.event("contact_losses")) / ref_flicker : nan_value) << ','
+        << fmt(cv ? (r.event("contact_onsets") + r.event("contact_losses")) : nan_value) << ','
         << fmt(r.stat("warnings")) << ',' << r.dir << ',' << csv_text(r.message) << "\n";
   };
   if (which.find("explicit") != std::string::npos) {
     for (double f : factors) {
       const double dt = f * s.base_dt;
-      row("explicit", "dt=" + short_number(dt), dt, nan_value,
+      row("explicit", "dt=" + short_number(dt), dt, nan_value, nan_value,
           with(s.sets, {"integrator=explicit", "explicit.time_step=" + fmt(dt) + "s", "explicit.allow_unstable=true"}));
     }
   }
   if (which.find("cvode") != std::string::npos) {
-    for (double h : max_steps) {
-      for (double r : rtols) {
-        row("cvode", "rtol=" + short_number(r) + " max_step=" + (h > 0 ? short_number(h) : std::string("none")), r, h,
-            with(s.sets, {"integrator=cvode", "cvode.rtol=" + fmt(r), "cvode.max_step=" + fmt(h) + "s"}));
+    for (double a : atols) {
+      for (double h : max_steps) {
+        for (double r : rtols) {
+          std::vector<std::string> sets = with(s.sets, {"integrator=cvode", "cvode.rtol=" + fmt(r), "cvode.max_step=" + fmt(h) + "s"});
+          if (a > 0.0) sets.push_back("cvode.atol_position=" + fmt(a) + "m");
+          const double atol = a > 0.0 ? a : s.scene.quantity("cvode.atol_position");
+          row("cvode", "rtol=" + short_number(r) + " max_step=" + (h > 0 ? short_number(h) : std::string("none")) +
+                           " atol=" + short_number(atol), r, h, atol, sets);
+        }
       }
     }
   }
@@ -851,7 +872,7 @@ int scaling(int argc, char** argv) {
   options.add_options()
       ("out", po::value<std::string>(), "output directory")
       ("grains", po::value<std::string>()->default_value("100,300,1000,3000,10000"), "sample sizes")
-      ("cvode-grains", po::value<std::string>()->default_value("100,300,1000,3000"), "sizes CVODE is run on")
+      ("cvode-grains", po::value<std::string>()->default_value("100,300,1000"), "sizes CVODE is run on")
       ("segment", po::value<std::string>()->default_value("ramp 2us p=2.2kPa"), "the path of every run")
       ("set", po::value<std::vector<std::string>>()->composing(), "override a scene key in every run (repeatable)")
       ("plots", po::value<std::string>(), "directory of the gnuplot scripts")
