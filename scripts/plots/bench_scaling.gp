@@ -8,20 +8,22 @@ set terminal pngcairo size 1500,480 font 'Sans,11' noenhanced
 set grid
 set logscale xy
 f = dir.'/scaling.csv'
+# One integrator's rows (header kept): lines join its points only.
+rows(k) = sprintf("< awk -F, '/^integrator,/ || $1 == \"%s\"' '%s'", k, f)
 set output dir.'/scaling.png'
 set multiplot layout 1,3 title name.': cost against the number of grains (lattice samples, s = 90 kPa)'
 set xlabel 'grains'
 set key top left
 ok(k, c) = strcol("integrator") eq k && strcol("status") eq "ok" ? column(c) : 1/0
 set ylabel 'CPU seconds per simulated second'
-plot f u (column("grains")):(ok("explicit", "cpu_per_simulated_second")) w lp pt 7 lc 1 t 'explicit', \
-     f u (column("grains")):(ok("cvode", "cpu_per_simulated_second")) w lp pt 6 lc 2 t 'CVODE'
+plot rows("explicit") u (column("grains")):(ok("explicit", "cpu_per_simulated_second")) w lp pt 7 lc 1 t 'explicit', \
+     rows("cvode") u (column("grains")):(ok("cvode", "cpu_per_simulated_second")) w lp pt 6 lc 2 t 'CVODE'
 set ylabel 'CPU seconds per step'
-plot f u (column("grains")):(ok("explicit", "cpu_per_step")) w lp pt 7 lc 1 t 'explicit', \
-     f u (column("grains")):(ok("cvode", "cpu_per_step")) w lp pt 6 lc 2 t 'CVODE'
+plot rows("explicit") u (column("grains")):(ok("explicit", "cpu_per_step")) w lp pt 7 lc 1 t 'explicit', \
+     rows("cvode") u (column("grains")):(ok("cvode", "cpu_per_step")) w lp pt 6 lc 2 t 'CVODE'
 unset logscale y
 set logscale x
 set ylabel 'peak RSS per grain [kB]'
-plot f u (column("grains")):(ok("explicit", "rss_per_grain_kb")) w lp pt 7 lc 1 t 'explicit', \
-     f u (column("grains")):(ok("cvode", "rss_per_grain_kb")) w lp pt 6 lc 2 t 'CVODE'
+plot rows("explicit") u (column("grains")):(ok("explicit", "rss_per_grain_kb")) w lp pt 7 lc 1 t 'explicit', \
+     rows("cvode") u (column("grains")):(ok("cvode", "rss_per_grain_kb")) w lp pt 6 lc 2 t 'CVODE'
 unset multiplot

@@ -35,10 +35,17 @@ ok(k) = strcol("integrator") eq k && column("error") > 0 ? column("error") : 1/0
 px(k) = strcol("integrator") eq k ? column("parameter") : 1/0
 set output dir.'/convergence.png'
 set multiplot layout 1,2 title name.': convergence against the reference'
-set key top left
+set key inside top left
 set xlabel 'explicit step dt [s]'
 set ylabel 'error'
 plot c u (px("explicit")):(ok("explicit")) w lp pt 7 lc 1 t 'explicit'
 set xlabel 'CVODE rtol'
-plot c u (px("cvode")):(ok("cvode")) w lp pt 6 lc 2 t 'CVODE'
+# has_cvode = 0 (set by wetgrain bench when no CVODE run finished, e.g. test 6.2 for now): an empty panel.
+if (!exists("has_cvode")) has_cvode = 1
+if (has_cvode) {
+  plot c u (px("cvode")):(ok("cvode")) w lp pt 6 lc 2 t 'CVODE'
+} else {
+  set label 1 'no CVODE run finished (see work_precision.csv, column status)' at graph 0.5, 0.5 center
+  plot [1e-10:1e-3][1e-16:1] 1/0 notitle
+}
 unset multiplot

@@ -397,14 +397,14 @@ std::string plots_directory(const po::variables_map& vm) {
   return dir.substr(0, dir.find_last_of('/')) + "/scripts/plots";
 }
 
-void draw(const po::variables_map& vm, const std::string& script, const std::string& out) {
+void draw(const po::variables_map& vm, const std::string& script, const std::string& out, const std::string& extra = "") {
   const std::string path = plots_directory(vm) + "/" + script;
   struct stat st {};
   if (stat(path.c_str(), &st) != 0) {
     std::fprintf(stderr, "wetgrain bench: no chart: %s not found (give --plots DIR)\n", path.c_str());
     return;
   }
-  const std::string command = "gnuplot -e \"dir='" + out + "'\" '" + path + "'";
+  const std::string command = "gnuplot -e \"dir='" + out + "'" + extra + "\" '" + path + "'";
   if (std::system(command.c_str()) != 0) {
     std::fprintf(stderr, "wetgrain bench: gnuplot failed on %s (the CSV is written)\n", path.c_str());
   }
@@ -681,7 +681,9 @@ int work_precision(int argc, char** argv) {
   }
   conv << fitted.str();
   io::write_file_atomically(s.out + "/convergence.csv", conv.str());
-  draw(vm, "bench_work_precision.gp", s.out);
+  const bool any_cvode = std::any_of(points.begin(), points.end(),
+                                     [](const Point& p) { return p.integrator == "cvode" && p.result.ok(); });
+  draw(vm, "bench_work_precision.gp", s.out, any_cvode ? "" : "; has_cvode=0");
   std::printf("wetgrain bench work-precision: %zu runs -> %s/work_precision.csv, convergence.csv\n", points.size(), s.out.c_str());
   return 0;
 }
