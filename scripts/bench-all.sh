@@ -5,12 +5,13 @@
 # with its command.txt), then the CSVs and charts copied to docs/figures/bench/.
 # Expected wall time on the project's 2-core VM (shared): about 25 minutes (docs/benchmarks.md).
 # Usage: scripts/bench-all.sh [BUILD_DIR]       (default build; a Release build of wetgrain)
+#        BENCH_OUT=/tmp/b BENCH_FIG=/tmp/b/fig scripts/bench-all.sh   (elsewhere, docs untouched)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 wg="nice $build/wetgrain"
-out=out/bench
-fig=docs/figures/bench
+out=${BENCH_OUT:-out/bench}
+fig=${BENCH_FIG:-docs/figures/bench}
 mkdir -p "$out" "$fig"
 start=$(date +%s)
 step() { echo "== $1 ($(( $(date +%s) - start )) s)"; }

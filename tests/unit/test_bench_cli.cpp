@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <map>
@@ -142,4 +143,40 @@ TEST_CASE("bench: bad options are one line naming the option, exit 2, nothing wr
     CHECK(r.err.find(c.expected) != std::string::npos);
     CHECK_FALSE(exists(dir));
   }
+}
+
+TEST_CASE("bench make-sample: a lattice of touching grains, labelled as not a point-A sample", "[cli][bench]") {
+  const std::string dir = temp_dir();
+  const Result r = run("bench make-sample --grains 60 --relax 0.2us --out " + dir + "/l.sample");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  std::ifstream in(dir + "/l.sample");
+  std::string line, header;
+  std::vector<std::array<double, 3>> grains;  // x, y, radius
+  while (std::getline(in, line)) {
+    if (line.rfind("# NOT a point-A sample", 0) == 0) header = line;
+    if (line.empty() || line[0] == '#' || line.rfind("wetgrain", 0) == 0 || line.rfind("grains", 0) == 0) continue;
+    if (line.rfind("contacts", 0) == 0) break;
+    std::istringstream row(line);
+    int id = 0;
+    std::array<double, 3> g{};
+    row >> id >> g[0] >> g[1] >> g[2];
+    grains.push_back(g);
+  }
+  CHECK_FALSE(header.empty());
+  REQUIRE(grains.size() == 60);
+  // Every grain touches its lattice neighbours: overlaps of about the 1 nm the lattice starts with
+  // (a 0.2 us relaxation moves them by much less than a grain); no pair overlaps by more than 5 nm
+  // and each grain has at least two neighbours closer than 5 nm (the cluster's rim has two or three).
+  for (std::size_t a = 0; a < grains.size(); ++a) {
+    int near = 0;
+    for (std::size_t b = 0; b < grains.size(); ++b) {
+      if (a == b) continue;
+      const double gap = std::hypot(grains[a][0] - grains[b][0], grains[a][1] - grains[b][1]) - grains[a][2] - grains[b][2];
+      CHECK(gap > -5e-9);
+      if (gap < 5e-9) ++near;
+    }
+    CHECK(near >= 2);
+  }
+  CHECK(std::system(("rm -rf " + dir).c_str()) == 0);
 }
