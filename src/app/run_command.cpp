@@ -206,6 +206,21 @@ int run_command(int argc, char** argv) {
     throw CliError(scene.origin("water.mode") + ": water.mode = 'liquid' runs with integrator = explicit only "
                    "so far (the CVODE system has no water states yet)");
   }
+  const double saturation_suction = scene.quantity("water.saturation_suction");
+  if (mode == WaterMode::uniform && scene.text("integrator") == "cvode") {
+    // CVODE applies the saturation rule (no menisci at s <= s_sat) at path breakpoints only (see
+    // apply_saturation_rule below): a ramp that crosses s_sat inside it would keep its menisci, or
+    // keep none, on the wrong side. The path must put a breakpoint at s_sat.
+    for (int k = 0; k < path.segment_count(); ++k) {
+      const double s0 = path.at(path.start_time(k), k).suction, s1 = path.at(path.end_time(k), k).suction;
+      if ((s0 - saturation_suction) * (s1 - saturation_suction) < 0.0) {
+        throw CliError(scene_path + ": path segment " + std::to_string(k + 1) + " '" + path.text(k) +
+                       "' takes the suction across water.saturation_suction = " + std::to_string(saturation_suction / 1e3) +
+                       " kPa inside a ramp; with integrator = cvode and water.mode = uniform end the ramp at s_sat "
+                       "(a breakpoint) and step on from there");
+      }
+    }
+  }
   try {
     sample = read_sample(scene.sample_path(), law.density);
   } catch (const std::runtime_error& e) {
@@ -226,7 +241,7 @@ int run_command(int argc, char** argv) {
   model.settings.law = law;
   model.settings.water_mode = mode;
   model.settings.contact_angle = scene.quantity("water.contact_angle");
-  model.settings.saturation_suction = scene.quantity("water.saturation_suction");
+  model.settings.saturation_suction = saturation_suction;
   model.thickness = scene.quantity_or("boundary.thickness", model.particles.mean_diameter());
   Controls controls = path.at(0.0);
   model.settings.suction = controls.suction;
@@ -366,6 +381,33 @@ int run_command(int argc, char** argv) {
     system->set_state(t, cvode->state());
     cvode.reset();
   };
+  // The saturation rule (MODEL.md 3) for CVODE in the uniform mode, applied where a segment
+  // begins (the explicit scheme applies it at every step, src/model/contacts.cpp): a segment whose
+  // suction stays at or below s_sat has no menisci (they are submerged: no capillary force), and
+  // in one whose suction rises above s_sat every pair whose solids touch gets one. The path has a
+  // breakpoint wherever it crosses s_sat (checked above), so the rule holds through each segment.
+  long menisci_submerged = 0, menisci_emerged = 0;
+  auto apply_saturation_rule = [&](int k) {
+    if (!use_cvode || mode != WaterMode::uniform || k >= path.segment_count()) return;
+    const double highest = std::max(path.at(path.start_time(k), k).suction, path.at(path.end_time(k), k).suction);
+    const bool capillarity = highest > saturation_suction;
+    bool changed = false;
+    for (Contact& c : model.contacts) {
+      if (!capillarity && c.has_meniscus) {
+        c.has_meniscus = false;
+        c.psi_hint = 0.0;
+        c.meniscus_volume = c.suction = c.capillary_force = 0.0;
+        ++menisci_submerged;
+        changed = true;
+      } else if (capillarity && c.contact_mode && !c.has_meniscus) {
+        c.has_meniscus = true;
+        ++menisci_emerged;
+        changed = true;
+      }
+    }
+    if (changed) model.update_boundary();  // the bonds (contacts or menisci) changed
+  };
+  apply_saturation_rule(0);
 
   const auto start = Clock::now();
   auto last_progress = start;
@@ -451,6 +493,7 @@ int run_command(int argc, char** argv) {
     }
     restart_at_breakpoint();
     ++segment;
+    apply_saturation_rule(segment);
   }
   if (!quiet) std::fprintf(stderr, "\n");
   timeseries.finish();
@@ -478,7 +521,9 @@ int run_command(int argc, char** argv) {
           << e.contact_onsets << ", \"contact_losses\": " << e.contact_losses << ", \"unloadings\": " << e.unloadings
           << ", \"reloadings\": " << e.reloadings << ", \"slips\": " << e.slips << ", \"sticks\": " << e.sticks
           << ", \"menisci_formed\": " << e.menisci_formed << ", \"menisci_ruptured\": " << e.menisci_ruptured
-          << ", \"neighbour_rebuilds\": " << e.neighbour_rebuilds << "}";
+          << ", \"neighbour_rebuilds\": " << e.neighbour_rebuilds << "}"
+          << ",\n  \"saturation_rule\": {\"menisci_submerged\": " << menisci_submerged
+          << ", \"menisci_formed\": " << menisci_emerged << "}";
   }
   stats << "\n}\n";
   io::write_file_atomically(out_dir + "/stats.json", stats.str());

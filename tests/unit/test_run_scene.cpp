@@ -210,3 +210,39 @@ TEST_CASE("liquid mode: wetting from the boundary keeps the water balance", "[sc
   CHECK(table.back()[suction] < 0.2 * table.front()[suction]);
   CHECK(table.back()[suction] > 10e3);
 }
+
+TEST_CASE("CVODE applies the saturation rule at path breakpoints, as the explicit scheme does at every step",
+          "[scene][run][cvode]") {
+  // Wetting to s_sat, a step to 0 (flooded: no menisci), then a step back to s_sat and drying to
+  // 90 kPa (a meniscus at every touching pair again). Both integrators must have no menisci at s = 0
+  // and a meniscus at every solid contact once dry.
+  const std::string path = " --set path.segment=\"ramp 10us s=1kPa\" --set path.segment=\"step s=0\""
+                           " --set path.segment=\"hold 10us\" --set path.segment=\"step s=1kPa\""
+                           " --set path.segment=\"ramp 10us s=90kPa\"";
+  for (const std::string integrator : {"explicit", "cvode"}) {
+    INFO(integrator);
+    const std::string dir = temp_dir();
+    REQUIRE(run(scene + path + " --set integrator=" + integrator + " --out " + dir).exit_code == 0);
+    std::vector<std::string> header;
+    const auto table = rows(read(dir + "/timeseries.csv"), header);
+    const std::size_t s = column(header, "s"), menisci = column(header, "menisci"),
+                      contacts = column(header, "solid_contacts");
+    int flooded_rows = 0;
+    for (const auto& row : table) {
+      if (row[s] == 0.0) {
+        ++flooded_rows;
+        CHECK(row[menisci] == 0.0);
+      }
+    }
+    CHECK(flooded_rows >= 10);  // the 10 us hold at s = 0, a row every microsecond
+    CHECK(table.front()[menisci] > 0.0);
+    // The explicit scheme records the controls at its last step's start: 45 Pa behind on this ramp.
+    CHECK(table.back()[s] == Approx(90e3).epsilon(1e-3));
+    CHECK(table.back()[menisci] >= table.back()[contacts]);
+  }
+  // A ramp across s_sat is refused with CVODE (its menisci would be wrong inside the ramp).
+  const Outcome o = run(scene + " --set integrator=cvode --set path.segment=\"ramp 10us s=0\" --out " + temp_dir());
+  CHECK(o.exit_code == 2);
+  CHECK(o.err.find("path segment 1 'ramp 10us s=0'") != std::string::npos);
+  CHECK(o.err.find("saturation_suction") != std::string::npos);
+}
