@@ -117,17 +117,28 @@ std::string pore_table(const GranularModel& m, const std::string& label) {
   return out.str();
 }
 
-// One row per meniscus: its distance from the centre of the boundary walk, suction and volume.
+// One row per meniscus: its distance from the centre of the boundary walk, suction and volume;
+// the orientation of the line of its capillary force (the branch from grain i to grain j, an
+// angle from the horizontal in [0, pi): the force is a pull along that line, so an angle and its
+// opposite are one orientation; Figure 32), the capillary force, and the total normal force
+// (mechanical minus capillary; negative where the meniscus wins, the dotted lines of Figure 31),
+// and the gap between the solids (negative: touching).
 std::string menisci_table(const GranularModel& m, double t, const std::string& label) {
   const Vec2 centre = walk_centre(m.boundary, m.particles.position);
   std::ostringstream out;
   out << "# " << label << "\n# t = " << io::format_round_trip(t) << " s; SI units\n"
-      << "i,j,radius,suction,volume\n";
+      << "i,j,radius,suction,volume,orientation,capillary_force,total_normal,gap\n";
   for (const Contact& c : m.contacts) {
     if (!c.has_meniscus) continue;
     const Vec2 mid = 0.5 * (m.particles.position[c.i] + m.particles.position[c.j]);
+    const Vec2 branch = m.particles.position[c.j] - m.particles.position[c.i];
+    double orientation = std::atan2(branch.y, branch.x);
+    if (orientation < 0.0) orientation += constants::pi;
+    if (orientation >= constants::pi) orientation -= constants::pi;
     out << c.i << ',' << c.j << ',' << io::format_round_trip(norm(mid - centre)) << ','
-        << io::format_round_trip(c.suction) << ',' << io::format_round_trip(c.meniscus_volume) << "\n";
+        << io::format_round_trip(c.suction) << ',' << io::format_round_trip(c.meniscus_volume) << ','
+        << io::format_round_trip(orientation) << ',' << io::format_round_trip(c.capillary_force) << ','
+        << io::format_round_trip(c.total_normal()) << ',' << io::format_round_trip(c.gap) << "\n";
   }
   return out.str();
 }

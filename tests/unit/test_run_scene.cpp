@@ -246,3 +246,62 @@ TEST_CASE("CVODE applies the saturation rule at path breakpoints, as the explici
   CHECK(o.err.find("path segment 1 'ramp 10us s=0'") != std::string::npos);
   CHECK(o.err.find("saturation_suction") != std::string::npos);
 }
+
+TEST_CASE("the meniscus table gives each capillary force's orientation, size and the total normal force",
+          "[scene][run]") {
+  const std::string dir = temp_dir();
+  REQUIRE(run(scene + " --out " + dir).exit_code == 0);
+  // Grain positions of the last snapshot are those of final.sample (the run ends with a snapshot).
+  std::vector<std::pair<double, double>> position;
+  {
+    std::istringstream in(read(dir + "/final.sample"));
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream f(line);
+      std::vector<std::string> w;
+      std::string x;
+      while (f >> x) w.push_back(x);
+      if (w.size() == 8 && std::isdigit(static_cast<unsigned char>(w[0][0]))) position.emplace_back(std::stod(w[1]), std::stod(w[2]));
+    }
+  }
+  REQUIRE(position.size() == 40);
+  std::string last;
+  for (int k = 0; k < 100; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/menisci_%03d.csv", k);
+    if (exists(dir + name)) last = dir + name;
+  }
+  REQUIRE_FALSE(last.empty());
+  std::vector<std::string> header;
+  const auto table = rows(read(last), header);
+  REQUIRE(table.size() > 10);
+  const std::size_t i = column(header, "i"), j = column(header, "j"), orientation = column(header, "orientation"),
+                    force = column(header, "capillary_force"), total = column(header, "total_normal"),
+                    gap = column(header, "gap");
+  int negative_touching = 0, touching = 0;
+  for (const auto& row : table) {
+    const auto a = position[static_cast<std::size_t>(row[i])], b = position[static_cast<std::size_t>(row[j])];
+    double expected = std::atan2(b.second - a.second, b.first - a.first);
+    if (expected < 0.0) expected += M_PI;
+    CHECK(row[orientation] >= 0.0);
+    CHECK(row[orientation] < M_PI);
+    // The same line through the two centres; 1e-9 rad: the positions round-trip in the files,
+    // and an angle within 1e-9 of 0 or pi may wrap to the other end.
+    CHECK(std::min(std::fabs(row[orientation] - expected), M_PI - std::fabs(row[orientation] - expected)) < 1e-9);
+    // At s = 90 kPa a bridge between 15-25 um grains pulls with about 2 pi gamma r: 5-12 uN.
+    CHECK(row[force] > 1e-6);
+    CHECK(row[force] < 2e-5);
+    if (row[gap] < 0.0) {
+      ++touching;
+      if (row[total] < 0.0) ++negative_touching;
+    } else {
+      CHECK(row[total] == Approx(-row[force]));  // apart: the pull alone
+    }
+  }
+  // The negative share among solid contacts of the timeseries' last row (src/model/measures.cpp):
+  // every touching pair at s = 90 kPa has a meniscus, so the table counts the same contacts.
+  std::vector<std::string> th;
+  const auto series = rows(read(dir + "/timeseries.csv"), th);
+  CHECK(touching == Approx(series.back()[column(th, "solid_contacts")]));
+  CHECK(negative_touching == Approx(series.back()[column(th, "negative_normal_fraction")] * touching).margin(1e-9));
+}
