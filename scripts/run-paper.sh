@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Every numerical test of Gili & Alonso (2002), sections 6.1-6.6, and every picture drawn from them.
+#   usage: scripts/run-paper.sh [OUT]          (default OUT = out/paper)
+# Builds wetgrain if needed, runs each paper scene of models/ one after another (under nice) into
+# OUT/<scene>/, then draws the figures into OUT/figures/ (scripts/paper-figures.sh).
+# Expected wall time on the project's 2-core VM (shared; one run, 2026-12-14): about WALLTIME
+# (per scene: see the "Run time" line in each models/*.ini and OUT/run-paper.log).
+# WETGRAIN_SCENES="a b" runs only those scenes (names of models/*.ini, in that order);
+# WETGRAIN_REUSE=1 keeps a scene's finished output (its stats.json newer than its scene file).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-out/paper}
+scenes=${WETGRAIN_SCENES:-"isotropic_loading collapse wetting_drying_ACDG loading_wetting_AEF friction_loss
+  wetting_drying_ACHI suction_cycles deviatoric_wetting_10 deviatoric_wetting_20 deviatoric_wetting_30"}
+if [ ! -x build/wetgrain ]; then
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+fi
+cmake --build build -j"${WETGRAIN_JOBS:-1}" --target wetgrain >/dev/null
+mkdir -p "$out"
+log="$out/run-paper.log"
+echo "# run-paper.sh $(date -u +%FT%TZ) on $(nproc) cores" >>"$log"
+for name in $scenes; do
+  scene="models/$name.ini"
+  [ -f "$scene" ] || { echo "run-paper.sh: no scene $scene" >&2; exit 2; }
+  if [ "${WETGRAIN_REUSE:-0}" = 1 ] && [ "$out/$name/stats.json" -nt "$scene" ]; then
+    echo "run-paper.sh: $name: kept (WETGRAIN_REUSE=1)"
+    continue
+  fi
+  echo "run-paper.sh: $name ..."
+  start=$(date +%s)
+  nice build/wetgrain run "$scene" --out "$out/$name" --quiet
+  echo "$name $(( $(date +%s) - start )) s" >>"$log"
+done
+bash scripts/paper-figures.sh "$out"
+echo "run-paper.sh: outputs in $out/<scene>/, figures in $out/figures/, wall times in $log"
