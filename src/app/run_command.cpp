@@ -448,6 +448,9 @@ int run_command(int argc, char** argv) {
     io::ForceChainOptions strong = all;
     strong.threshold_fraction = threshold;
     io::write_force_chains_svg(out_dir + name + ".svg", snap, strong);
+    io::ForceChainOptions negative = all;  // Figure 31, left: contacts the menisci pull together
+    negative.negative_only = true;
+    io::write_force_chains_svg(out_dir + name + "_negative.svg", snap, negative);
     // Pores (Figures 12 and 21): faces of the bond graph, free areas net of grains and menisci.
     std::snprintf(name, sizeof name, "/pores_%03d.csv", snapshot_index);
     io::write_file_atomically(out_dir + name, pore_table(model, label));

@@ -109,6 +109,7 @@ std::string caption(const Snapshot& snapshot, const ForceChainOptions& options, 
                   100.0 * options.threshold_fraction);
     text += buffer;
   }
+  if (options.negative_only) text += "  |  negative total normal forces only";
   return text;
 }
 
@@ -166,6 +167,7 @@ std::string force_chains_svg(const Snapshot& snapshot, const ForceChainOptions& 
   for (const SnapshotContact& c : snapshot.contacts) {
     const double force = force_magnitude(c);
     if (options.threshold_fraction > 0.0 && !(force > threshold)) continue;
+    if (options.negative_only && !(c.total_normal < 0.0)) continue;
     const Vec2 a = to_screen(snapshot.grains[c.i].position);
     const Vec2 b = to_screen(snapshot.grains[c.j].position);
     const Vec2 middle = 0.5 * (a + b);

@@ -582,8 +582,18 @@ TEST_CASE("SVG: one rectangle per contact above threshold, dotted when negative"
     std::size_t negatives = 0;
     for (const auto* c : shown) negatives += c->total_normal < 0.0 ? 1 : 0;
     CHECK(elements(svg, "<rect class=\"force-negative\"").size() == negatives);
+    if (threshold == 0.0) CHECK(negatives > 0);  // the sample has negative contacts to draw
     CHECK(elements(svg, "<circle").size() == s.grains.size());
     CHECK(elements(svg, "<polygon class=\"boundary\"").size() == 1);
+    // Negative forces only (Figure 31, left): exactly the dotted rectangles of the full picture,
+    // with the same widths (scaled to the largest force of all contacts).
+    options.negative_only = true;
+    const std::string only = force_chains_svg(s, options);
+    CHECK(tags_balance(only));
+    const std::vector<std::string> dotted = elements(svg, "<rect class=\"force-negative\"");
+    CHECK(elements(only, "<rect class=\"force-").size() == negatives);
+    CHECK(elements(only, "<rect class=\"force-negative\"") == dotted);
+    CHECK(only.find("negative total normal forces only") != std::string::npos);
   }
 }
 

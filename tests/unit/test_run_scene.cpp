@@ -227,13 +227,20 @@ TEST_CASE("CVODE applies the saturation rule at path breakpoints, as the explici
     const auto table = rows(read(dir + "/timeseries.csv"), header);
     const std::size_t s = column(header, "s"), menisci = column(header, "menisci"),
                       contacts = column(header, "solid_contacts");
-    int flooded_rows = 0;
+    const std::size_t mean_suction = column(header, "mean_suction");
+    int flooded_rows = 0, ramp_rows = 0;
     for (const auto& row : table) {
       if (row[s] == 0.0) {
         ++flooded_rows;
         CHECK(row[menisci] == 0.0);
+      } else if (row[s] > 1e3 && row[s] < 90e3) {
+        // Inside a suction ramp every meniscus is at the path's suction (water.mode = uniform),
+        // in both integrators; 1e-9: the rows round-trip, the suction is copied, not solved.
+        ++ramp_rows;
+        CHECK(row[mean_suction] == Approx(row[s]).epsilon(1e-9));
       }
     }
+    CHECK(ramp_rows >= 15);  // two 10 us ramps, a row every microsecond
     CHECK(flooded_rows >= 10);  // the 10 us hold at s = 0, a row every microsecond
     CHECK(table.front()[menisci] > 0.0);
     // The explicit scheme records the controls at its last step's start: 45 Pa behind on this ramp.

@@ -17,6 +17,9 @@ struct ForceChainOptions {
   // Draw only forces with |F| > threshold_fraction * max |F|; 0 draws every contact.
   // Figure 13 of the paper uses 0.15.
   double threshold_fraction = 0.0;
+  // Draw only the contacts whose total normal force is negative (the left half of Figure 31);
+  // widths stay relative to the largest force of all contacts.
+  bool negative_only = false;
   double max_force_width_px = 10.0;  // rectangle width of the largest force
   int image_width_px = 800;
   int image_height_px = 800;
