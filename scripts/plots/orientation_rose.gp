@@ -20,6 +20,8 @@ set grid polar 30
 set rtics
 set ttics 0,30 format '%g'
 set key bottom center horizontal
+set label 1 '0 deg: horizontal (sigma2)' at graph 1.0, 0.47 right
+set label 2 '90 deg: vertical (sigma1)' at graph 0.52, 0.97 left
 plot rose u 1:2 w l lw 2.5 lc rgb '#1f4fa0' t 'share of the capillary force, all menisci', \
      rose u 1:4 w l lw 2 dt 2 lc rgb '#c03020' t 'share, menisci with a negative total normal force', \
      rose u 1:3 w l lw 1 lc rgb '#808080' t 'share of the number of menisci'

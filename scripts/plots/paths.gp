@@ -65,6 +65,6 @@ if (states eq '') {
   plot for [k = 1:count] word(files, k) u (xv(k)):(yv(k)) w l lw 2 lc k t word(titles, k)
 } else {
   plot for [k = 1:count] word(files, k) u (xv(k)):(yv(k)) w l lw 2 lc k t word(titles, k), \
-       for [k = 1:count] word(states, k) u (sxv(k)):(syv(k)) w p pt 7 ps 1.2 lc k notitle, \
-       for [k = 1:count] word(states, k) u (sxv(k)):(syv(k)):(stringcolumn("label")) w labels offset 1,0.8 tc lt k notitle
+       for [k = 1:words(states)] word(states, k) u (sxv(k)):(syv(k)) w p pt 7 ps 1.2 lc k notitle, \
+       for [k = 1:words(states)] word(states, k) u (sxv(k)):(syv(k)):(stringcolumn("label")) w labels offset 1,0.8 tc lt k notitle
 }
