@@ -28,8 +28,9 @@ if have collapse; then
   mkdir -p "$fig/collapse"
   gp "dir='$out/collapse'" collapse
   cp "$out/collapse/figure17_collapse.png" "$fig/collapse/"
-  gp "files='$out/collapse/menisci_002.csv $out/collapse/menisci_008.csv'; titles='start_of_wetting 1.75ms'; out='$fig/collapse/figure15_menisci_suction.png'" menisci_suction
-  scripts/path-states.sh "$out/collapse" "A:1 B:3 end:5"
+  # Snapshots every 250 us (collapse.ini): 002 is during the hold at 10 kPa, 008 late in the wetting.
+  gp "files='$out/collapse/menisci_002.csv $out/collapse/menisci_008.csv'; titles='menisci_002 menisci_008'; out='$fig/collapse/figure15_menisci_suction.png'" menisci_suction
+  scripts/path-states.sh "$out/collapse" "A:0 B:2 end:4"
   cp "$out/collapse/states.csv" "$fig/collapse/states.csv"
 fi
 

@@ -45,7 +45,7 @@ if [ -f "$out/isotropic_loading/states.csv" ]; then
 fi
 if [ -f "$out/collapse/states.csv" ]; then
   section "6.2: contacts and forces before and after wetting (Figure 16), kinetic energy (Figure 17)"
-  for lt in "B 3" "end 5"; do
+  for lt in "A 0" "B 2" "end 4"; do
     set -- $lt
     t=$(awk -F, -v l="$1" '$1 == l { print $2 }' "$out/collapse/states.csv")
     echo "$1 (t = $t s): solid contacts $(column_at collapse solid_contacts "$t"), coordination $(column_at collapse coordination "$t"), mean suction $(column_at collapse mean_suction "$t") Pa, negative share $(column_at collapse negative_normal_fraction "$t")"
@@ -53,7 +53,7 @@ if [ -f "$out/collapse/states.csv" ]; then
   last=$(ls "$out"/collapse/forces_[0-9][0-9][0-9].svg | tail -1)
   echo "largest force after wetting ($(basename "$last")): $(grep -o 'Maximum force: [0-9.e+-]* N' "$last")"
   awk -F, '/^#/ { next } !h { for (k = 1; k <= NF; ++k) c[$k] = k; h = 1; next }
-    $c["segment"] == 3 && $c["kinetic_energy"] > ke { ke = $c["kinetic_energy"]; tk = $c["t"] }
+    $c["segment"] >= 2 && $c["kinetic_energy"] > ke { ke = $c["kinetic_energy"]; tk = $c["t"] }
     END { printf "largest kinetic energy while wetting: %g J at t = %g s\n", ke, tk }' "$out/collapse/timeseries.csv"
 fi
 if [ -f "$out/wetting_drying_ACDG/states.csv" ] && [ -f "$out/loading_wetting_AEF/states.csv" ]; then
