@@ -94,7 +94,7 @@ done
 if [ -n "$dev" ]; then
   d=$fig/deviatoric_wetting; mkdir -p "$d"
   gp "files='${dev# }'; titles='${devtitles# }'; states='${devstates# }'; out='$d/figure28_sizes_vs_t.png'" deviatoric
-  gp "files='${dev# }'; titles='${devtitles# }'; xcol='p'; ycol='phi_mob'; states='${devstates# }'; out='$d/figure28a_paths.png'; name='Deviatoric paths: phi_mob against p (cf. Figure 28a; then wetted at constant p, phi_mob)'" paths
+  gp "files='${dev# }'; titles='${devtitles# }'; xcol='s'; ycol='phi_mob'; states='${devstates# }'; out='$d/figure28a_paths.png'; name='Deviatoric paths at p = 2 kPa: phi_mob against suction (cf. Figure 28a)'" paths
   # Figure 29: strains of the wetting stage, from L to the end of the common 1.5 ms hold after flooding.
   {
     echo "phi_deg,e11,e22,porosity_change,t_L,t_end"

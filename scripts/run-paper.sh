@@ -3,8 +3,9 @@
 #   usage: scripts/run-paper.sh [OUT]          (default OUT = out/paper)
 # Builds wetgrain if needed, runs each paper scene of models/ one after another (under nice) into
 # OUT/<scene>/, then draws the figures into OUT/figures/ (scripts/paper-figures.sh).
-# Expected wall time on the project's 2-core VM (shared; one run, 2026-12-14): about WALLTIME
-# (per scene: see the "Run time" line in each models/*.ini and OUT/run-paper.log).
+# Expected wall time on the project's 2-core VM (shared with other jobs; one run, 2026-12-14):
+# 55 minutes -- 6.1 33 s and 6.2 118 s (explicit scheme), the eight CVODE scenes 16-865 s each,
+# 6.5 the longest (per scene: the "Run time" line of each models/*.ini, and OUT/run-paper.log).
 # WETGRAIN_SCENES="a b" runs only those scenes (names of models/*.ini, in that order);
 # WETGRAIN_REUSE=1 keeps a scene's finished output (its stats.json newer than its scene file).
 set -euo pipefail

@@ -27,7 +27,7 @@ for run in isotropic_loading collapse wetting_drying_ACDG loading_wetting_AEF fr
   states "$run"
   if [ -f "$out/$run/stats.json" ]; then
     for key in wall_seconds steps simulated_time klu_factorisations reinitialisations final_porosity; do
-      grep -o "\"$key\": [0-9.e+-]*" "$out/$run/stats.json" | head -1 | tr '\n' ' '
+      { grep -o "\"$key\": [0-9.e+-]*" "$out/$run/stats.json" || true; } | head -1 | tr '\n' ' '
     done
     echo
   fi
