@@ -393,7 +393,10 @@ int run_command(int argc, char** argv) {
         }
       }
     } else {
-      if (!cvode) cvode = std::make_unique<CvodeIntegrator>(*system, cvode_options, t);
+      if (!cvode) {
+        system->refresh_friction_modes(t);  // a friction changed at the breakpoint (path segment)
+        cvode = std::make_unique<CvodeIntegrator>(*system, cvode_options, t);
+      }
       cvode->advance_to(target);
       t = target;
       controls = path.at(t, segment);

@@ -159,7 +159,11 @@ void MechanicsSystem::initialise_modes() {
     if (k.contact_mode && !k.unloading) k.max_overlap = -gap;
     const double limit = c.friction * normal_spring_force(model_.settings.law, -gap, k.max_overlap);
     k.slip_sign = 0;
-    if (k.contact_mode && std::fabs(model_.settings.law.tangential_stiffness * k.tangential_displacement) > limit) {
+    // Beyond the limit, or at a zero friction (where a spring at rest sits on the limit and the
+    // stick -> slip root, starting at zero, would never cross): sliding.
+    const bool beyond = std::fabs(model_.settings.law.tangential_stiffness * k.tangential_displacement) > limit ||
+                        c.friction == 0.0;
+    if (k.contact_mode && beyond) {
       k.slip_sign = friction_relaxation_ > 0.0 ? 0 : (k.tangential_displacement > 0 ? 1 : -1);
       const int side = k.tangential_displacement > 0 ? 1 : -1;
       k.tangential_displacement = side * limit / model_.settings.law.tangential_stiffness;
@@ -500,7 +504,8 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
                                           : law.normal_stiffness * (-gap);
         r[2] = c.friction * spring - std::fabs(law.tangential_stiffness * s[0]);
       } else {
-        r[2] = k.slip_sign * vt;  // sliding ends when the relative motion reverses
+        // Sliding ends when the relative motion reverses; never at zero friction (T = 0 either way).
+        r[2] = c.friction != 0.0 ? k.slip_sign * vt : 1.0;
       }
     }
     if (liquid_ && wet_[q]) {
@@ -651,6 +656,34 @@ void MechanicsSystem::set_friction_relaxation(double seconds) {
   }
 }
 
+
+long MechanicsSystem::refresh_friction_modes(double t) {
+  // A sticking contact whose spring exceeds the Coulomb limit of the controls at t (the friction
+  // stepped or its slope changed at a path breakpoint) slides: its stick -> slip root is already
+  // negative, so CVODE would never see it cross.
+  if (friction_relaxation_ > 0.0) return 0;
+  const ContactParameters& law = model_.settings.law;
+  const Controls c = controls_(t);
+  const Particles& p = model_.particles;
+  long switched = 0;
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    Contact& k = model_.contacts[q];
+    if (!k.contact_mode || k.slip_sign != 0) continue;
+    double& xi = saved_state_[pair_offset_ + pair_entries_ * q];
+    const double dmax = saved_state_[pair_offset_ + pair_entries_ * q + 1];
+    const Vec2 xi_pos = {saved_state_[kGrainEntries * k.i] + reference_[k.i].x, saved_state_[kGrainEntries * k.i + 1] + reference_[k.i].y};
+    const Vec2 xj_pos = {saved_state_[kGrainEntries * k.j] + reference_[k.j].x, saved_state_[kGrainEntries * k.j + 1] + reference_[k.j].y};
+    const double overlap = p.radius[k.i] + p.radius[k.j] - norm(xj_pos - xi_pos);
+    const double limit = c.friction * normal_spring_force(law, overlap, k.unloading ? dmax : overlap);
+    if (std::fabs(law.tangential_stiffness * xi) <= limit && c.friction != 0.0) continue;
+    k.slip_sign = xi > 0.0 ? 1 : -1;
+    xi = k.slip_sign * limit / law.tangential_stiffness;
+    ++counts_.slips;
+    counts_.last_slip = t;
+    ++switched;
+  }
+  return switched;
+}
 
 void MechanicsSystem::set_state(double t, const std::vector<double>& y) {
   if (static_cast<int>(y.size()) != layout_.size()) throw std::logic_error("MechanicsSystem::set_state: wrong size");

@@ -391,3 +391,21 @@ TEST_CASE("the meniscus table gives each capillary force's orientation, size and
   CHECK(touching == Approx(series.back()[column(th, "solid_contacts")]));
   CHECK(negative_touching == Approx(series.back()[column(th, "negative_normal_fraction")] * touching).margin(1e-9));
 }
+
+TEST_CASE("friction stepped to zero at a breakpoint: both integrators collapse alike", "[scene][run][cvode]") {
+  // mu 0.5 -> 0 at 10 us: every contact slides, and the sample compacts by ~2e-3 in porosity.
+  // CVODE must switch its sticking contacts at the breakpoint (their stick -> slip root is already
+  // at or below zero there, so it never crosses): before that fix it kept the sample as it was.
+  const std::string a = temp_dir(), b = temp_dir();
+  const std::string path = scene + " --set path.segment=\"hold 10us min=10us\" --set path.segment=\"step mu=0\""
+                                   " --set path.segment=\"hold 40us min=40us\"";
+  REQUIRE(run(path + " --out " + a).exit_code == 0);
+  REQUIRE(run(path + " --set integrator=cvode --out " + b).exit_code == 0);
+  std::vector<std::string> ha, hb;
+  const auto ta = rows(read(a + "/timeseries.csv"), ha), tb = rows(read(b + "/timeseries.csv"), hb);
+  const std::size_t n = column(ha, "porosity");
+  CHECK(ta.front()[n] - ta.back()[n] > 1e-3);  // the collapse (measured 2.1e-3)
+  // Measured 1.3e-10 to 1.3e-7 apart (with the output times as stop times or not: the collapse is
+  // a dynamic slide, sensitive to CVODE's step sequence); 1e-6, under 0.5 % of the collapse.
+  CHECK(std::fabs(tb.back()[n] - ta.back()[n]) < 1e-6);
+}

@@ -76,6 +76,9 @@ class MechanicsSystem : public System {
   // Copies y into the model's grains and refreshes the contacts' force records and the grains'
   // unbalanced forces (for outputs and the equilibrium test).
   void sync_model(double t, const double* y);
+  // At the start of an integration session (a path breakpoint): sticking contacts beyond the
+  // Coulomb limit of the controls at t are switched to sliding. Returns how many.
+  long refresh_friction_modes(double t);
   // Restart point (e.g. at a path breakpoint): the state to give the next integrator.
   void set_state(double t, const std::vector<double>& y);
 
