@@ -51,19 +51,6 @@ std::string short_number(double v) {
   return buf;
 }
 
-void make_dirs(const std::string& dir) {
-  std::string partial;
-  std::istringstream parts(dir);
-  std::string piece;
-  if (!dir.empty() && dir[0] == '/') partial = "/";
-  while (std::getline(parts, piece, '/')) {
-    if (piece.empty()) continue;
-    partial += piece + "/";
-    if (mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST) {
-      throw std::runtime_error("cannot create directory '" + partial + "'");
-    }
-  }
-}
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -107,7 +94,7 @@ struct RunResult {
 };
 
 RunResult run_point(const std::string& scene, const std::vector<std::string>& sets, const std::string& dir) {
-  make_dirs(dir);
+  io::make_directories(dir);
   std::vector<std::string> args{"wetgrain", "run", scene, "--out", dir, "--quiet"};
   for (const std::string& s : sets) {
     args.push_back("--set");
@@ -547,7 +534,7 @@ int work_precision(int argc, char** argv) {
     analytic.scene = &s.scene;
     analytic.description = analytic_impact(s.scene, 0.0).description;
   }
-  make_dirs(s.out + "/runs");
+  io::make_directories(s.out + "/runs");
 
   struct Point {
     std::string integrator, setting;
@@ -718,7 +705,7 @@ int stability(int argc, char** argv) {
   if (which != "explicit" && which != "cvode" && which != "explicit,cvode" && which != "cvode,explicit") {
     throw CliError("--integrators = '" + which + "': expected explicit, cvode or explicit,cvode");
   }
-  make_dirs(s.out + "/runs");
+  io::make_directories(s.out + "/runs");
   std::fprintf(stderr, "wetgrain bench stability: reference, CVODE rtol %s ... ", short_number(ref_rtol[0]).c_str());
   const RunResult ref_run = run_point(s.scene_path, with(s.sets, {"integrator=cvode", "cvode.rtol=" + fmt(ref_rtol[0])}), s.out + "/runs/reference");
   std::fprintf(stderr, "%s\n", status_of(ref_run).c_str());
@@ -891,8 +878,8 @@ int scaling(int argc, char** argv) {
   const std::string segment = vm["segment"].as<std::string>();
   std::vector<std::string> sets = vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
   sets.push_back("path.segment=" + segment);
-  make_dirs(out + "/samples");
-  make_dirs(out + "/runs");
+  io::make_directories(out + "/samples");
+  io::make_directories(out + "/runs");
   std::ostringstream csv;
   csv << "# wetgrain bench scaling: lattice samples (wetgrain bench make-sample), uniform water s = 90 kPa, path '" << segment
       << "'\n# cpu_seconds: getrusage of the child run; peak_rss_kb: its ru_maxrss; one run each on a shared 2-core machine\n";

@@ -154,19 +154,6 @@ std::string json_escape(const std::string& s) {
   return out;
 }
 
-void make_directory(const std::string& dir) {
-  std::string partial;
-  std::istringstream parts(dir);
-  std::string piece;
-  if (!dir.empty() && dir[0] == '/') partial = "/";
-  while (std::getline(parts, piece, '/')) {
-    if (piece.empty()) continue;
-    partial += piece + "/";
-    if (mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST) {
-      throw std::runtime_error("cannot create output directory '" + partial + "'");
-    }
-  }
-}
 
 }  // namespace
 
@@ -302,7 +289,7 @@ int run_command(int argc, char** argv) {
               << layout_only.layout().describe();
     return 0;
   }
-  make_directory(out_dir);
+  io::make_directories(out_dir);
   const double output_interval = scene.quantity("output.interval");
   const double snapshot_interval = scene.quantity("output.snapshot_interval");
   const double threshold = scene.quantity("output.force_threshold");

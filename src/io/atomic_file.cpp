@@ -1,8 +1,10 @@
 #include "wetgrain/io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -122,6 +124,22 @@ void write_file_atomically(const std::string& path, const std::string& content) 
   AtomicFile file(path);
   file.write(content);
   file.commit();
+}
+
+void make_directories(const std::string& dir) {
+  std::string partial;
+  if (!dir.empty() && dir[0] == '/') partial = "/";
+  std::size_t start = 0;
+  while (start <= dir.size()) {
+    const std::size_t end = std::min(dir.find('/', start), dir.size());
+    const std::string piece = dir.substr(start, end - start);
+    start = end + 1;
+    if (piece.empty()) continue;
+    partial += piece + "/";
+    if (mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST) {
+      throw std::runtime_error("cannot create directory '" + partial + "': " + std::strerror(errno));
+    }
+  }
 }
 
 }  // namespace wetgrain::io

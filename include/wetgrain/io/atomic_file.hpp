@@ -56,4 +56,8 @@ class AtomicFile {
 // The whole of `content` in one AtomicFile: after it returns the file is complete on disk.
 void write_file_atomically(const std::string& path, const std::string& content);
 
+// mkdir -p: creates `dir` and its missing parents (0755). Throws std::runtime_error naming the
+// first directory that cannot be created.
+void make_directories(const std::string& dir);
+
 }  // namespace wetgrain::io
