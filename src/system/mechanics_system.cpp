@@ -504,8 +504,11 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
                                           : law.normal_stiffness * (-gap);
         r[2] = c.friction * spring - std::fabs(law.tangential_stiffness * s[0]);
       } else {
-        // Sliding ends when the relative motion reverses; never at zero friction (T = 0 either way).
-        r[2] = c.friction != 0.0 ? k.slip_sign * vt : 1.0;
+        // Sliding ends when the relative motion reverses (by a thousandth of the velocity
+        // tolerance: a contact that has just slipped at v_t = 0 must not stick again at once, the
+        // stick <-> slip chatter of a reversal point, measured as an event storm on test 6.3's
+        // AEF); never at zero friction (T = 0 either way).
+        r[2] = c.friction != 0.0 ? k.slip_sign * vt + 1e-3 * velocity_tolerance : 1.0;
       }
     }
     if (liquid_ && wet_[q]) {
