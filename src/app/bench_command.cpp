@@ -253,13 +253,13 @@ struct ImpactReference {
 
 ImpactReference analytic_impact(const Scene& scene, double T) {
   const std::string origin = scene.source_path();
-  ContactParameters law = ContactParameters::by_name(scene.text("material"));
-  auto pick = [&](const char* key, double& field) { field = scene.quantity_or(key, field); };
-  pick("contact.normal_stiffness", law.normal_stiffness);
-  pick("contact.unloading_stiffness", law.unloading_stiffness);
-  pick("contact.normal_damping", law.normal_damping);
-  pick("contact.global_damping", law.global_damping);
-  const double density = scene.quantity("contact.density");
+  ContactParameters law;
+  try {
+    law = resolve_law(scene);
+  } catch (const SceneError& e) {
+    throw CliError(e.what());
+  }
+  const double density = law.density;
   auto refuse = [&](const std::string& why) {
     throw CliError("--reference analytic: " + origin + ": " + why +
                    " (the closed form is a two-grain head-on impact on a linear spring-dashpot)");

@@ -6,6 +6,8 @@
 
 #include <boost/program_options.hpp>
 
+#include "wetgrain/io/scene_file.hpp"
+#include "wetgrain/model/materials.hpp"
 #include "wetgrain/physics/units.hpp"
 
 namespace wetgrain::app {
@@ -26,6 +28,10 @@ double quantity_option(const boost::program_options::variables_map& vm, const st
 bool parse_options(int argc, char** argv, const boost::program_options::options_description& options,
                    boost::program_options::variables_map& vm,
                    const boost::program_options::positional_options_description* positional = nullptr);
+
+// The contact law of a scene: the material's Table III row with every contact.* key the scene
+// sets (run_command.cpp); SceneError where K_D < K_N.
+ContactParameters resolve_law(const Scene& scene);
 
 int bench_command(int argc, char** argv);
 int bridge_command(int argc, char** argv);

@@ -31,25 +31,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The contact law of the scene: the material's Table III row, with any key the scene sets.
-ContactParameters resolve_law(const Scene& scene) {
-  ContactParameters law = ContactParameters::by_name(scene.text("material"));
-  auto pick = [&](const char* key, double& field) { field = scene.quantity_or(key, field); };
-  pick("contact.friction", law.friction);
-  pick("contact.normal_stiffness", law.normal_stiffness);
-  pick("contact.unloading_stiffness", law.unloading_stiffness);
-  pick("contact.tangential_stiffness", law.tangential_stiffness);
-  pick("contact.normal_damping", law.normal_damping);
-  pick("contact.tangential_damping", law.tangential_damping);
-  pick("contact.global_damping", law.global_damping);
-  pick("contact.global_rotational_damping", law.global_rotational_damping);
-  law.density = scene.quantity("contact.density");
-  if (law.unloading_stiffness < law.normal_stiffness) {
-    throw SceneError(scene.origin("contact.unloading_stiffness") +
-                     ": contact.unloading_stiffness must be at least contact.normal_stiffness (K_D >= K_N)");
-  }
-  return law;
-}
 
 Snapshot make_snapshot(const GranularModel& m, double t, const std::string& label, const Controls& c) {
   Snapshot s;
@@ -156,6 +137,26 @@ std::string json_escape(const std::string& s) {
 
 
 }  // namespace
+
+// The contact law of the scene: the material's Table III row, with any key the scene sets.
+ContactParameters resolve_law(const Scene& scene) {
+  ContactParameters law = ContactParameters::by_name(scene.text("material"));
+  auto pick = [&](const char* key, double& field) { field = scene.quantity_or(key, field); };
+  pick("contact.friction", law.friction);
+  pick("contact.normal_stiffness", law.normal_stiffness);
+  pick("contact.unloading_stiffness", law.unloading_stiffness);
+  pick("contact.tangential_stiffness", law.tangential_stiffness);
+  pick("contact.normal_damping", law.normal_damping);
+  pick("contact.tangential_damping", law.tangential_damping);
+  pick("contact.global_damping", law.global_damping);
+  pick("contact.global_rotational_damping", law.global_rotational_damping);
+  law.density = scene.quantity("contact.density");
+  if (law.unloading_stiffness < law.normal_stiffness) {
+    throw SceneError(scene.origin("contact.unloading_stiffness") +
+                     ": contact.unloading_stiffness must be at least contact.normal_stiffness (K_D >= K_N)");
+  }
+  return law;
+}
 
 int run_command(int argc, char** argv) {
   po::options_description options(

@@ -161,16 +161,7 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
         if (ruptured) {
           // Liquid mode: the water goes to the film of the two grains, half each, and from there
           // to their remaining menisci at the next flow step.
-          if (liquid && s.grain_air) {
-            (*s.grain_air)[i] += 0.5 * c.dissolved_air;
-            (*s.grain_air)[j] += c.dissolved_air - 0.5 * c.dissolved_air;
-          }
-          c.dissolved_air = 0.0;
-          if (liquid && s.grain_water) release_meniscus_water(c, *s.grain_water);
-          c.has_meniscus = false;
-          c.psi_hint = 0.0;
-          c.meniscus_volume = 0.0;
-          c.suction = 0.0;
+          release_meniscus(c, liquid ? s.grain_water : nullptr, liquid ? s.grain_air : nullptr);
           ++events.menisci_ruptured;
         }
       }
@@ -186,10 +177,16 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
   }
 }
 
-void release_meniscus_water(Contact& c, std::vector<double>& grain_water) {
-  const double half = 0.5 * c.meniscus_volume;
-  grain_water[c.i] += half;
-  grain_water[c.j] += c.meniscus_volume - half;
+void release_meniscus(Contact& c, std::vector<double>* grain_water, std::vector<double>* grain_air) {
+  auto share = [&](std::vector<double>* to, double amount) {
+    if (to == nullptr) return;
+    const double half = 0.5 * amount;
+    (*to)[c.i] += half;
+    (*to)[c.j] += amount - half;
+  };
+  share(grain_water, c.meniscus_volume);
+  share(grain_air, c.dissolved_air);
+  c.dissolved_air = 0.0;
   c.has_meniscus = false;
   c.psi_hint = 0.0;
   c.meniscus_volume = 0.0;

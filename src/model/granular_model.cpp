@@ -28,7 +28,8 @@ void GranularModel::update_neighbours(bool force_rebuild) {
     while (k < contacts.size() && std::make_pair(contacts[k].i, contacts[k].j) < std::make_pair(c.i, c.j)) ++k;
     if (k < contacts.size() && contacts[k].i == c.i && contacts[k].j == c.j) continue;
     if (grain_water.size() != particles.size()) grain_water.assign(particles.size(), 0.0);
-    release_meniscus_water(c, grain_water);
+    if (grain_air.size() != particles.size()) grain_air.assign(particles.size(), 0.0);
+    release_meniscus(c, &grain_water, &grain_air);
     ++events.menisci_ruptured;
   }
 }

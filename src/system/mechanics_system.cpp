@@ -515,10 +515,7 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
       // Liquid mode: rupture 0.1 % before the rupture distance of the meniscus's own water
       // (Lian's, or where the neck closes first); and, where flooding can happen (the boundary
       // suction within ten times s_sat), the meniscus's suction reaching s_sat.
-      if (gap > 0.0) {
-        r[3] = s[2] > 0.0 ? (1.0 - 1e-3) * capillary::rupture_distance(p.radius[k.i], p.radius[k.j], s[2], model_.settings.contact_angle) / gap - 1.0
-                          : -1.0;
-      }
+      if (gap > 0.0) r[3] = liquid_rupture_margin(k, gap, s[2]);
       const double s_sat = model_.settings.saturation_suction;
       if (flooding_ && c.suction <= 10.0 * s_sat && s[2] > 0.0) {
         capillary::PairGeometry geometry{p.radius[k.i], p.radius[k.j], gap, model_.settings.contact_angle,
@@ -660,6 +657,14 @@ void MechanicsSystem::set_friction_relaxation(double seconds) {
 }
 
 
+double MechanicsSystem::liquid_rupture_margin(const Contact& k, double gap, double volume) const {
+  if (!(volume > 0.0)) return -1.0;
+  const Particles& p = model_.particles;
+  return (1.0 - 1e-3) * capillary::rupture_distance(p.radius[k.i], p.radius[k.j], volume, model_.settings.contact_angle) /
+             gap -
+         1.0;
+}
+
 long MechanicsSystem::refresh_friction_modes(double t) {
   // A sticking contact whose spring exceeds the Coulomb limit of the controls at t (the friction
   // stepped or its slope changed at a path breakpoint) slides: its stick -> slip root is already
@@ -782,16 +787,14 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
       // The root is also the flooding one (s reaching s_sat): a rupture only where the rupture
       // margin is the one at zero.
       const double v = state[volume_index(q)];
-      ruptures = k.gap > 0.0 && v > 0.0 &&
-                 (1.0 - 1e-3) * capillary::rupture_distance(model_.particles.radius[k.i], model_.particles.radius[k.j], v,
-                                                           model_.settings.contact_angle) / k.gap - 1.0 < 1e-6;
+      ruptures = k.gap > 0.0 && v > 0.0 && liquid_rupture_margin(k, k.gap, v) < 1e-6;
     }
     if (ruptures) {
       if (liquid_) {
         // The water goes to the two grains' films, and from there (settle_water below) to their
         // remaining menisci.
         k.meniscus_volume = state[volume_index(q)];
-        release_meniscus_water(k, model_.grain_water);
+        release_meniscus(k, &model_.grain_water, nullptr);  // (no dissolved air in liquid mode)
         state[volume_index(q)] = 0.0;
       }
       k.has_meniscus = false;

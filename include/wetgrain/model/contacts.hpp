@@ -83,10 +83,11 @@ inline double normal_spring_force(const ContactParameters& law, double overlap, 
   return f > 0.0 ? f : 0.0;
 }
 
-// Liquid mode, at rupture: the meniscus's water goes to the films of its two grains, half each
-// (exactly: the halves sum to the volume), and from there to their remaining menisci
-// (GranularModel::settle_water). The meniscus is left empty and gone.
-void release_meniscus_water(Contact& c, std::vector<double>& grain_water);
+// At rupture: the meniscus is gone. With water as state (grain_water given) its water goes to the
+// films of its two grains, half each (exactly: the halves sum to the volume), and from there to
+// their remaining menisci (GranularModel::settle_water); its dissolved air likewise to grain_air
+// when given (full mode). Every integrator's and the neighbour list's rupture goes through here.
+void release_meniscus(Contact& c, std::vector<double>* grain_water, std::vector<double>* grain_air);
 
 // Lian et al. (1993) rupture distance, (1 + theta/2) V^(1/3) (MODEL.md decision).
 double lian_rupture_distance(double volume, double contact_angle);

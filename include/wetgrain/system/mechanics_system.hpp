@@ -97,6 +97,10 @@ class MechanicsSystem : public System {
   void water_pattern(std::vector<std::vector<std::int64_t>>& rows) const;
   int volume_index(std::size_t pair) const { return pair_offset_ + pair_entries_ * static_cast<int>(pair) + 2; }
   Vec2 position(const double* y, int grain) const;
+  // Liquid mode, gap > 0: (1 - 1e-3) D_rupt(volume) / gap - 1, the rupture root (0.1 % before
+  // the rupture distance of the meniscus's own water: Lian's, or where the neck closes first);
+  // -1 for an empty meniscus.
+  double liquid_rupture_margin(const Contact& k, double gap, double volume) const;
   // The path's suction, as the boundary suction in liquid mode.
   double boundary_suction(double t) const;
   // Largest suction a meniscus can hold at `gap` between radii (r1, r2), from a table built
