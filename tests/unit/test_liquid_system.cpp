@@ -11,7 +11,7 @@
 #include "wetgrain/integrators/cvode_integrator.hpp"
 #include "wetgrain/system/jacobian_check.hpp"
 #include "wetgrain/system/mechanics_system.hpp"
-#include "controls_helpers.hpp"
+#include "system_test_helpers.hpp"
 #include "wetgrain/water/film_network.hpp"
 
 using namespace wetgrain;

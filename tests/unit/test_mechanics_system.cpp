@@ -10,7 +10,7 @@
 #include "wetgrain/integrators/cvode_integrator.hpp"
 #include "wetgrain/system/jacobian_check.hpp"
 #include "wetgrain/system/mechanics_system.hpp"
-#include "controls_helpers.hpp"
+#include "system_test_helpers.hpp"
 
 using namespace wetgrain;
 
@@ -72,14 +72,7 @@ TEST_CASE("CVODE: an undamped impact restitutes sqrt(K_N/K_D) with events at the
   ContactParameters law = ContactParameters::stiff();
   law.normal_damping = law.tangential_damping = law.global_damping = law.global_rotational_damping = 0.0;
   const double r = 20e-6, gap0 = 1e-8, v0 = 0.01;
-  GranularModel m;
-  m.particles.add({0, 0}, r, law.density);
-  m.particles.add({2 * r + gap0, 0}, r, law.density);
-  m.particles.velocity[0] = {0.5 * v0, 0};
-  m.particles.velocity[1] = {-0.5 * v0, 0};
-  m.settings.law = law;
-  m.settings.water_mode = WaterMode::dry;
-  m.apply_boundary_stress = false;
+  GranularModel m = testing::head_on_pair(law, r, gap0, v0);
   // Tolerances far below the overlap scale (v0/w ~ 7e-10 m): the error then follows rtol
   // (measured: 2e-5, 3e-7, 1e-8 at rtol 1e-6, 1e-8, 1e-10).
   MechanicsSystem system(m, [](double) { return constant(0, 0, 0.5); }, 1e-19);
@@ -150,22 +143,8 @@ TEST_CASE("CVODE: sliding starts when the falling friction meets the tangential 
   // slip event is at t* = (mu0 - F_t / N0) / rate, exactly (nothing moves before it).
   const ContactParameters law = ContactParameters::stiff();
   const double r = 20e-6, n0 = 2e-4, ft = 0.3 * n0, mu0 = 0.5, rate = 1e4;
-  GranularModel m;
-  m.particles.add({0, 0}, r, law.density);
-  m.particles.add({0, 2 * r - n0 / law.normal_stiffness}, r, law.density);
-  m.particles.mass[0] *= 1e12;
-  m.particles.inertia[0] *= 1e12;
-  m.particles.inertia[1] *= 1e12;  // no rolling
-  m.settings.law = law;
-  m.settings.water_mode = WaterMode::dry;
-  m.apply_boundary_stress = false;
-  m.external_force = {{0, 0}, {ft, -n0}};
-  m.update_neighbours(true);
-  Contact& c = m.contacts.front();
-  c.max_overlap = n0 / law.normal_stiffness;
-  // Grain 1 is pushed along +x. The pair's tangent (n = +y from 0 to 1) is t = -x, and grain 1
-  // feels -T t = (T, 0): the spring balances the push with T = K_S xi = -F_t.
-  c.tangential_displacement = -ft / law.tangential_stiffness;
+  // Grain 1 is pushed along +x; its spring balances the push with T = K_S xi = -F_t.
+  GranularModel m = testing::pressed_pair(law, r, n0, ft);
   MechanicsSystem system(m, [&](double t) { return constant(0, 0, mu0 - rate * t); }, 1e-15);
   CvodeOptions options;
   options.rtol = 1e-10;

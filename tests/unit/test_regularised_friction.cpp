@@ -9,6 +9,7 @@
 #include "wetgrain/integrators/cvode_integrator.hpp"
 #include "wetgrain/system/jacobian_check.hpp"
 #include "wetgrain/system/mechanics_system.hpp"
+#include "system_test_helpers.hpp"
 
 using namespace wetgrain;
 
@@ -78,20 +79,7 @@ TEST_CASE("regularised friction: the spring returns to mu N plus K_S tau |v_t| w
   // |T| = mu(t) N0 + K_S tau |v_t| (tau = 1e-9 s, far below the time scales of mu and v).
   const ContactParameters law = ContactParameters::stiff();
   const double r = 20e-6, n0 = 2e-4, ft = 0.3 * n0, mu0 = 0.5, rate = 1e4, tau = 1e-9;
-  GranularModel m;
-  m.particles.add({0, 0}, r, law.density);
-  m.particles.add({0, 2 * r - n0 / law.normal_stiffness}, r, law.density);
-  m.particles.mass[0] *= 1e12;
-  m.particles.inertia[0] *= 1e12;
-  m.particles.inertia[1] *= 1e12;  // no rolling
-  m.settings.law = law;
-  m.settings.water_mode = WaterMode::dry;
-  m.apply_boundary_stress = false;
-  m.external_force = {{0, 0}, {ft, -n0}};
-  m.update_neighbours(true);
-  Contact& c = m.contacts.front();
-  c.max_overlap = n0 / law.normal_stiffness;
-  c.tangential_displacement = -ft / law.tangential_stiffness;
+  GranularModel m = testing::pressed_pair(law, r, n0, ft);
   MechanicsSystem system(m, [&](double t) { return friction_only(mu0 - rate * t); }, 1e-15);
   system.set_friction_relaxation(tau);
   CvodeOptions options;
@@ -130,14 +118,7 @@ TEST_CASE("normal branch from the state: an undamped impact still restitutes sqr
   ContactParameters law = ContactParameters::stiff();
   law.normal_damping = law.tangential_damping = law.global_damping = law.global_rotational_damping = 0.0;
   const double r = 20e-6, gap0 = 1e-8, v0 = 0.01;
-  GranularModel m;
-  m.particles.add({0, 0}, r, law.density);
-  m.particles.add({2 * r + gap0, 0}, r, law.density);
-  m.particles.velocity[0] = {0.5 * v0, 0};
-  m.particles.velocity[1] = {-0.5 * v0, 0};
-  m.settings.law = law;
-  m.settings.water_mode = WaterMode::dry;
-  m.apply_boundary_stress = false;
+  GranularModel m = testing::head_on_pair(law, r, gap0, v0);
   MechanicsSystem system(m, [](double) { return friction_only(0.5); }, 1e-19);
   system.set_normal_branch_by_state(true);
   CvodeOptions options;
