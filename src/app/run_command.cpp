@@ -199,10 +199,6 @@ int run_command(int argc, char** argv) {
   const std::string mode_name = scene.text("water.mode");
   const WaterMode mode = water_mode_by_name(mode_name);
   const bool water_state = mode == WaterMode::liquid || mode == WaterMode::full;
-  if (mode == WaterMode::full && scene.text("integrator") == "cvode") {
-    throw CliError(scene.origin("water.mode") + ": water.mode = 'full' runs with integrator = explicit only so far "
-                   "(the CVODE system has no pore-gas states yet; water.mode = liquid runs with both)");
-  }
   const double saturation_suction = scene.quantity("water.saturation_suction");
   if (mode == WaterMode::uniform && scene.text("integrator") == "cvode") {
     // CVODE applies the saturation rule (no menisci at s <= s_sat) at path breakpoints only (see
@@ -340,6 +336,9 @@ int run_command(int argc, char** argv) {
     if (scene.text("cvode.water_jacobian") == "volumes") system->set_water_jacobian(MechanicsSystem::WaterJacobian::volumes);
     system->set_friction_relaxation(scene.quantity("cvode.friction_relaxation_time"));
     system->set_normal_branch_by_state(scene.text("cvode.normal_branch") == "error_control");
+    if (scene.quantity("cvode.pore_refresh_distance") > 0.0) {
+      system->set_pore_refresh_distance(scene.quantity("cvode.pore_refresh_distance"));
+    }
   }
   double t = 0.0;
   auto add_stats = [&](const CvodeStats& s) {
@@ -544,9 +543,14 @@ int run_command(int argc, char** argv) {
         << "},\n"
         << "  \"grains\": " << model.particles.size() << ",\n  \"final_porosity\": " << final_state.boundary.porosity
         << ",\n  \"snapshots\": " << snapshot_index;
-  if (mode == WaterMode::liquid) {
+  if (water_state) {
     stats << ",\n  \"water\": {\"initial\": " << model.initial_water << ", \"final\": " << model.total_water()
           << ", \"boundary_inflow\": " << model.boundary_inflow << ", \"balance_error\": " << model.water_balance_error()
+          << "}";
+  }
+  if (mode == WaterMode::full) {
+    stats << ",\n  \"air\": {\"initial\": " << model.initial_air << ", \"final\": " << model.total_air()
+          << ", \"boundary_inflow\": " << model.air_boundary_inflow << ", \"balance_error\": " << model.air_balance_error()
           << "}";
   }
   if (use_cvode) {
@@ -556,7 +560,8 @@ int run_command(int argc, char** argv) {
           << ", \"reloadings\": " << e.reloadings << ", \"slips\": " << e.slips << ", \"sticks\": " << e.sticks
           << ", \"menisci_formed\": " << e.menisci_formed << ", \"menisci_ruptured\": " << e.menisci_ruptured
           << ", \"neighbour_rebuilds\": " << e.neighbour_rebuilds << ", \"water_settlements\": " << e.water_settlements
-          << ", \"pore_changes\": " << e.pore_changes << "}"
+          << ", \"pore_changes\": " << e.pore_changes << ", \"pore_geometry_refreshes\": " << system->pore_refreshes()
+          << "}"
           << ",\n  \"saturation_rule\": {\"menisci_submerged\": " << menisci_submerged
           << ", \"menisci_formed\": " << menisci_emerged << "}";
   }

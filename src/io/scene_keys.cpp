@@ -132,6 +132,10 @@ std::vector<SceneKey> declare_keys() {
       Declare("cvode.water_jacobian", Kind::choice).defaults("exact").choices({"exact", "volumes"}).doc(
           "Liquid water: the Newton matrix keeps all the film flow's derivatives (exact), or only those with "
           "respect to the meniscus volumes (volumes: less KLU fill; the same solution, a modified Newton iteration)."),
+      Declare("cvode.pore_refresh_distance", Kind::quantity, Dimension::length).defaults("0m").at_least("0").doc(
+          "water.mode = full: the pores' gas volumes, areas and centroids (fixed between events) are refreshed when "
+          "some grain has moved this far, or a meniscus's water changed by 10 %, since the last refresh; 0: 1 % of "
+          "the mean radius."),
 
       Declare("equilibrium.kinetic_energy", Kind::quantity).defaults("1e-16").above("0").doc(
           "Equilibrium needs the total kinetic energy below this, in J (a plain number)."),

@@ -91,6 +91,39 @@ double GranularModel::air_balance_error() const {
   return initial_air > 0.0 ? (total_air() - initial_air - air_boundary_inflow) / initial_air : 0.0;
 }
 
+GranularModel::GasNetwork GranularModel::gas_network(double boundary_suction) const {
+  GasNetwork gas;
+  const PoreNetwork& net = pore_field.network;
+  const bool exterior_flooded = boundary_suction <= settings.saturation_suction;  // as in pore_water_step
+  gas.pores.resize(net.pores.size());
+  for (const Pore& pore : net.pores) {
+    water::GasPore& g = gas.pores[pore.id];
+    g.open = pore.open;
+    g.flooded = pore.open ? exterior_flooded : pore_field.content[pore.id].flooded;
+    g.free_area = pore_field.free_area[pore.id];
+    g.volume = pore_field.gas_volume[pore.id];
+    g.centroid = pore.centroid;
+    g.vapour_mass = pore_field.content[pore.id].vapour_mass;
+    g.air_mass = pore_field.content[pore.id].air_mass;
+  }
+  gas.sides.assign(contacts.size(), {{-1, -1}});
+  for (std::size_t b = 0; b < pore_field.bonds.size(); ++b) {
+    const int i = std::min(pore_field.bonds[b].first, pore_field.bonds[b].second);
+    const int j = std::max(pore_field.bonds[b].first, pore_field.bonds[b].second);
+    const auto at = std::lower_bound(contacts.begin(), contacts.end(), std::make_pair(i, j),
+                                     [](const Contact& c, const std::pair<int, int>& key) {
+                                       return std::make_pair(c.i, c.j) < key;
+                                     });
+    if (at == contacts.end() || at->i != i || at->j != j) continue;  // left the neighbour list
+    const std::array<int, 2> sides = net.bond_pores[b];
+    gas.sides[static_cast<std::size_t>(at - contacts.begin())] = sides;
+    if (sides[0] != sides[1]) {
+      gas.conduits.push_back({sides[0], sides[1], 0.5 * (particles.position[i] + particles.position[j])});
+    }
+  }
+  return gas;
+}
+
 void GranularModel::initialise_pores(double boundary_suction) {
   const bool full = settings.water_mode == WaterMode::full;
   grain_air.assign(particles.size(), 0.0);
@@ -229,30 +262,16 @@ void GranularModel::pore_water_step(double dt, double boundary_suction) {
   if (!full || dt == 0.0) return;
 
   // 3. Full mode: the gas exchanges (eqs 4-11), one explicit relaxation step.
-  std::vector<water::GasPore> pores(net.pores.size());
-  for (const Pore& pore : net.pores) {
-    water::GasPore& g = pores[pore.id];
-    g.open = pore.open;
-    g.flooded = flooded(pore.id);
-    g.free_area = pore_field.free_area[pore.id];
-    g.volume = pore_field.gas_volume[pore.id];
-    g.centroid = pore.centroid;
-    g.vapour_mass = content[pore.id].vapour_mass;
-    g.air_mass = content[pore.id].air_mass;
-  }
-  std::vector<water::GasConduit> conduits;
+  GasNetwork gas = gas_network(boundary_suction);
+  std::vector<water::GasPore>& pores = gas.pores;
   std::vector<water::GasMeniscus> menisci;
   std::vector<int> meniscus_contact;
   for (std::size_t b = 0; b < bonds.size(); ++b) {
-    const std::array<int, 2> sides = net.bond_pores[b];
     const Contact& c = contacts[contact_of_bond[b]];
-    if (sides[0] != sides[1]) {
-      conduits.push_back({sides[0], sides[1], 0.5 * (particles.position[c.i] + particles.position[c.j])});
-    }
     const MeniscusBridge& mb = bridges[contact_of_bond[b]];
     if (!c.has_meniscus || !mb.ok) continue;
     water::GasMeniscus g;
-    g.pores = sides;
+    g.pores = gas.sides[contact_of_bond[b]];
     g.interface_area = mb.bridge.interface_area;
     g.suction = mb.bridge.suction;
     g.dsuction_dvolume = mb.dsuction_dvolume;
@@ -261,7 +280,7 @@ void GranularModel::pore_water_step(double dt, double boundary_suction) {
     menisci.push_back(g);
     meniscus_contact.push_back(contact_of_bond[b]);
   }
-  const water::GasStepResult r = water::pore_gas_step(pores, conduits, menisci, exterior, dt);
+  const water::GasStepResult r = water::pore_gas_step(pores, gas.conduits, menisci, exterior, dt);
   boundary_inflow += r.vapour_inflow / rho_w;
   air_boundary_inflow += r.air_inflow;
   for (const Pore& pore : net.pores) {

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "wetgrain/capillary/psychrometry.hpp"
 #include "wetgrain/capillary/toroidal_bridge.hpp"
 #include "wetgrain/math/dual.hpp"
 
@@ -115,8 +116,12 @@ PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const Con
 MechanicsSystem::MechanicsSystem(GranularModel& model, std::function<Controls(double)> controls,
                                  double position_tolerance)
     : model_(model), controls_(std::move(controls)), position_tolerance_(position_tolerance) {
-  liquid_ = model_.settings.water_mode == WaterMode::liquid;
-  pair_entries_ = liquid_ ? 3 : 2;
+  full_ = model_.settings.water_mode == WaterMode::full;
+  liquid_ = model_.settings.water_mode == WaterMode::liquid || full_;  // full mode: liquid water and gas
+  pair_entries_ = full_ ? 4 : liquid_ ? 3 : 2;
+  if (full_ && !model_.pore_field.built()) {
+    throw std::invalid_argument("MechanicsSystem: water.mode = full needs the pore field (GranularModel::initialise_pores)");
+  }
   model_.update_neighbours(true);
   reference_ = model_.particles.position;
   initialise_modes();
@@ -135,6 +140,28 @@ MechanicsSystem::MechanicsSystem(GranularModel& model, std::function<Controls(do
     flooding_ = model_.pore_field.built();
     model_.settle_water(boundary_suction(0.0));
     refresh_water_topology();
+  }
+  if (full_) {
+    // Gas tolerances on the water's footing: the same relative size (position tolerance over the
+    // mean radius) of a mean closed pore's exterior vapour and dry air, and of a meniscus's
+    // dissolved air at Henry's equilibrium at 1 atm.
+    const double r = 0.5 * model_.particles.mean_diameter();
+    const double thickness = model_.thickness > 0.0 ? model_.thickness : 2.0 * r;
+    double pore_volume = 0.0;
+    int closed = 0;
+    for (const Pore& pore : model_.pore_field.network.pores) {
+      if (pore.open) continue;
+      pore_volume += model_.pore_field.gas_volume[pore.id];
+      ++closed;
+    }
+    pore_volume = closed > 0 ? pore_volume / closed : r * r * thickness;
+    const capillary::WaterTransferParameters par;
+    const double relative = position_tolerance_ / r;
+    vapour_tolerance_ = relative * capillary::vapour_concentration(par.saturated_vapour_pressure, par) * pore_volume;
+    air_tolerance_ = relative * capillary::dry_air_density(par.atmospheric_pressure, par) * pore_volume;
+    dissolved_tolerance_ = water_tolerance_ * water::boundary_dissolved_air_concentration(par);
+    pore_refresh_distance_ = 0.01 * r;
+    refresh_gas_topology();
   }
   build_layout();
 }
@@ -186,19 +213,31 @@ void MechanicsSystem::build_layout() {
   pair_offset_ = layout_.size();
   for (const Contact& c : model_.contacts) {
     const std::string owner = "pair " + std::to_string(c.i) + "-" + std::to_string(c.j);
-    if (liquid_) {
+    if (full_) {
+      layout_.add(owner, {"xi", "delta_max", "V", "dissolved_air"}, {"m", "m", "m^3", "kg"},
+                  {position_tolerance_, position_tolerance_, water_tolerance_, dissolved_tolerance_});
+    } else if (liquid_) {
       layout_.add(owner, {"xi", "delta_max", "V"}, {"m", "m", "m^3"},
                   {position_tolerance_, position_tolerance_, water_tolerance_});
     } else {
       layout_.add(owner, {"xi", "delta_max"}, {"m", "m"}, {position_tolerance_, position_tolerance_});
     }
   }
+  gas_offset_ = layout_.size();
+  for (int pore : gas_pore_of_slot_) {
+    layout_.add("pore " + std::to_string(pore), {"vapour", "dry_air"}, {"kg", "kg"}, {vapour_tolerance_, air_tolerance_});
+  }
   inflow_index_ = -1;
+  air_inflow_index_ = -1;
   if (liquid_) {
     inflow_index_ = layout_.add("water", {"boundary_inflow"}, {"m^3"},
                                 {water_tolerance_ * std::sqrt(static_cast<double>(model_.contacts.size()) + 1.0)});
   }
-  build_pattern();
+  if (full_) {
+    air_inflow_index_ = layout_.add(
+        "air", {"boundary_inflow"}, {"kg"},
+        {air_tolerance_ * std::sqrt(static_cast<double>(gas_pore_of_slot_.size()) + 1.0)});
+  }
   const int n = layout_.size();
   saved_state_.assign(n, 0.0);
   for (std::size_t g = 0; g < p.size(); ++g) {
@@ -220,6 +259,8 @@ void MechanicsSystem::build_layout() {
     if (liquid_) saved_state_[volume_index(q)] = c.has_meniscus ? c.meniscus_volume : 0.0;
   }
   if (liquid_) saved_state_[inflow_index_] = model_.boundary_inflow;
+  if (full_) write_gas_state(saved_state_.data());
+  build_pattern();  // after the state: the full mode's gas pattern is recorded at it
 }
 
 void MechanicsSystem::build_pattern() {
@@ -249,6 +290,11 @@ void MechanicsSystem::build_pattern() {
   if (liquid_) {
     rows[inflow_index_].push_back(inflow_index_);  // stored diagonal
     water_pattern(rows);
+  }
+  if (full_ && static_cast<int>(saved_state_.size()) == n) {
+    // The gas terms emit every entry their topology allows (gas_jacobian): record where.
+    solve_menisci(saved_state_.data(), true);
+    gas_jacobian(0.0, saved_state_.data(), [&rows](int row, int column, double) { rows[row].push_back(column); });
   }
   pattern_.row_start.assign(1, 0);
   pattern_.columns.clear();
@@ -337,6 +383,7 @@ int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
   }
   if (no_bridge) return 1;
   if (liquid_) water_rhs(y, c.suction, ydot);
+  if (full_) gas_rhs(t, y, ydot);
   for (std::size_t g = 0; g < model_.external_force.size() && g < force.size(); ++g) force[g] += model_.external_force[g];
   if (model_.apply_boundary_stress && c.p != 0.0) {
     std::vector<Vec2> position(n);
@@ -451,10 +498,12 @@ int MechanicsSystem::jacobian(double t, const double* y, double* values) {
     add(inflow_index_, inflow_index_, 0.0);  // stored diagonal
     water_jacobian(y, c.suction, add);
   }
+  if (full_) gas_jacobian(t, y, add);
   return 0;
 }
 
-int MechanicsSystem::root_count() const { return kPairRoots * static_cast<int>(model_.contacts.size()) + 1; }
+// Per pair kPairRoots, then the neighbour-list expiry and the full mode's pore-geometry refresh.
+int MechanicsSystem::root_count() const { return kPairRoots * static_cast<int>(model_.contacts.size()) + 2; }
 
 void MechanicsSystem::root_directions(int* direction) const {
   for (int k = 0; k < root_count(); ++k) direction[k] = -1;
@@ -517,7 +566,10 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
       // suction within ten times s_sat), the meniscus's suction reaching s_sat.
       if (gap > 0.0) r[3] = liquid_rupture_margin(k, gap, s[2]);
       const double s_sat = model_.settings.saturation_suction;
-      if (flooding_ && c.suction <= 10.0 * s_sat && s[2] > 0.0) {
+      // Only for a meniscus above s_sat at the last event: one already at or below it has
+      // crossed (its pore floods, or cannot yet), and a component negative from the start would
+      // hide the rupture root's own crossing inside the min.
+      if (flooding_ && c.suction <= 10.0 * s_sat && s[2] > 0.0 && !saturated_[q]) {
         capillary::PairGeometry geometry{p.radius[k.i], p.radius[k.j], gap, model_.settings.contact_angle,
                                          model_.settings.surface_tension};
         try {
@@ -552,6 +604,7 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
   }
   const double half_skin = 0.5 * model_.neighbours.skin();
   g[kPairRoots * model_.contacts.size()] = half_skin * half_skin - largest;
+  g[kPairRoots * model_.contacts.size() + 1] = full_ ? pore_refresh_root(y) : 1.0;
 }
 
 void MechanicsSystem::sync_model(double t, const double* y) {
@@ -625,6 +678,7 @@ void MechanicsSystem::sync_model(double t, const double* y) {
     }
   }
   if (liquid_) model_.boundary_inflow = y[inflow_index_];
+  if (full_) read_gas_state(y);
 }
 
 void MechanicsSystem::observe(double t, const double* y) { sync_model(t, y); }
@@ -703,7 +757,7 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
   EventOutcome out;
   // Only closest approaches fired: nothing changes, CVODE carries on without a restart.
   {
-    bool other = found[kPairRoots * model_.contacts.size()] != 0;
+    bool other = found[kPairRoots * model_.contacts.size()] != 0 || found[kPairRoots * model_.contacts.size() + 1] != 0;
     for (std::size_t q = 0; q < model_.contacts.size() && !other; ++q) {
       const int* f = found + kPairRoots * q;
       other = f[0] != 0 || f[2] != 0 || f[3] != 0 || (f[1] != 0 && model_.contacts[q].contact_mode);
@@ -794,8 +848,10 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
         // The water goes to the two grains' films, and from there (settle_water below) to their
         // remaining menisci.
         k.meniscus_volume = state[volume_index(q)];
-        release_meniscus(k, &model_.grain_water, nullptr);  // (no dissolved air in liquid mode)
+        if (full_) k.dissolved_air = state[air_index(q)];
+        release_meniscus(k, &model_.grain_water, full_ ? &model_.grain_air : nullptr);
         state[volume_index(q)] = 0.0;
+        if (full_) state[air_index(q)] = 0.0;
       }
       k.has_meniscus = false;
       k.psi_hint = 0.0;
@@ -815,6 +871,7 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
       k.meniscus_volume = k.has_meniscus ? state[volume_index(q)] : 0.0;
     }
     model_.boundary_inflow = state[inflow_index_];
+    if (full_) read_gas_state(state.data());  // dissolved air, pore contents, air inflow
     if (bonds_changed) model_.update_boundary();
     model_.settle_water(c.suction);
     if (flooding_) {
@@ -871,6 +928,7 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
       model_.update_boundary();
       refresh_water_topology();
     }
+    if (full_) refresh_gas_topology();
     const SparsityPattern old = pattern_;
     build_layout();
     out.layout_changed = true;
@@ -878,7 +936,21 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
     bonds_changed = true;
   }
   if (bonds_changed) model_.update_boundary();
-  if (liquid_) {
+  if (found[kPairRoots * model_.contacts.size() + 1] != 0) ++pore_refreshes_;
+  if (full_ && !out.layout_changed) {
+    // The pores' slots follow the field that pore_water_step rebuilt (their geometry refreshed):
+    // the layout is laid out anew from the model, the histories carried into it first.
+    for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+      model_.contacts[q].tangential_displacement = state[pair_offset_ + pair_entries_ * q];
+      model_.contacts[q].max_overlap = state[pair_offset_ + pair_entries_ * q + 1];
+    }
+    refresh_water_topology();
+    refresh_gas_topology();
+    const SparsityPattern old = pattern_;
+    build_layout();
+    out.layout_changed = true;
+    out.pattern_changed = !(old == pattern_);
+  } else if (liquid_) {
     // The menisci holding water, the boundary grains and the pattern that follows from them.
     refresh_water_topology();
     if (!out.layout_changed) {

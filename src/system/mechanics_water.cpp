@@ -19,6 +19,7 @@
 #include "wetgrain/math/dual.hpp"
 #include "wetgrain/system/mechanics_system.hpp"
 #include "wetgrain/water/film_network.hpp"
+#include "wetgrain/water/pore_gas.hpp"
 
 namespace wetgrain {
 
@@ -61,9 +62,11 @@ D8 angle_between(const D8& ux, const D8& uy, const D8& vx, const D8& vy) {
   return math::atan2(abs_of(ux * vy - uy * vx), ux * vx + uy * vy);  // in [0, pi]
 }
 
-// The flow into a, with its derivatives along the exchange's variables.
-D8 flow_dual(const capillary::FilmWaterFlow& f, const MeniscusView& a, const D8& sb, const D8& psib, const D8& angle) {
-  D8 q(f.water_flow_into_i);
+// The flow into a (of water, eq 13, or of dissolved air at fixed concentrations, eq 14), with its
+// derivatives along the exchange's variables through the suctions, filling angles and angle.
+template <typename Flow>
+D8 flow_dual(const Flow& f, double flow_into_a, const MeniscusView& a, const D8& sb, const D8& psib, const D8& angle) {
+  D8 q(flow_into_a);
   for (int k = 0; k < kExchangeVariables; ++k) {
     q.grad[k] = f.dflow_dsuction_i * a.suction.grad[k] + f.dflow_dsuction_j * sb.grad[k] +
                 f.dflow_dfilling_angle_i * a.psi.grad[k] + f.dflow_dfilling_angle_j * psib.grad[k] +
@@ -101,6 +104,20 @@ void MechanicsSystem::refresh_water_topology() {
   walk_centre_ = walk_centre(model_.boundary, model_.particles.position);
   bridge_.assign(model_.contacts.size(), capillary::BridgeState{});
   bridge_d_.assign(model_.contacts.size(), capillary::BridgeDerivatives{});
+  // Which menisci are at or below s_sat now (the flooding root watches the others).
+  saturated_.assign(model_.contacts.size(), 0);
+  if (!flooding_) return;
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    if (!wet_[q]) continue;
+    const Contact& c = model_.contacts[q];
+    const capillary::PairGeometry geometry{model_.particles.radius[c.i], model_.particles.radius[c.j], c.gap,
+                                           model_.settings.contact_angle, model_.settings.surface_tension};
+    try {
+      saturated_[q] = capillary::toroidal_from_volume(geometry, c.meniscus_volume, nullptr, c.psi_hint).suction <=
+                      model_.settings.saturation_suction;
+    } catch (const capillary::NoBridge&) {
+    }
+  }
 }
 
 bool MechanicsSystem::solve_menisci(const double* y, bool derivatives) {
@@ -145,11 +162,21 @@ void MechanicsSystem::water_rhs(const double* y, double boundary_suction, double
         Vec2 db;
         double psi_b;
         seen_from(list[b], g, db, psi_b);
-        const double q = water::film_exchange_flow(p.radius[g], angle(da, db), psi_a, psi_b, sa,
-                                                   bridge_[list[b]].suction, false)
+        const double ab = angle(da, db);
+        const double q = water::film_exchange_flow(p.radius[g], ab, psi_a, psi_b, sa, bridge_[list[b]].suction, false)
                              .water_flow_into_i;
         ydot[volume_index(list[a])] += q;
         ydot[volume_index(list[b])] -= q;
+        if (full_) {
+          // The air the film water carries (upwind) and eq 14's diffusion along the film.
+          const double ca = y[air_index(list[a])] / y[volume_index(list[a])];
+          const double cb = y[air_index(list[b])] / y[volume_index(list[b])];
+          const double air = capillary::advected_dissolved_air_into_i(q, ca, cb) +
+                             water::film_air_exchange(p.radius[g], ab, psi_a, psi_b, sa, bridge_[list[b]].suction, ca, cb)
+                                 .air_flow_into_i;
+          ydot[air_index(list[a])] += air;
+          ydot[air_index(list[b])] -= air;
+        }
       }
       if (on_boundary_[g]) {
         const double q = water::film_exchange_flow(p.radius[g], angle(da, position(y, g) - walk_centre_), psi_a, 0.0,
@@ -157,6 +184,12 @@ void MechanicsSystem::water_rhs(const double* y, double boundary_suction, double
                              .water_flow_into_i;
         ydot[volume_index(list[a])] += q;
         ydot[inflow_index_] += q;
+        if (full_) {  // boundary water brings the air of Henry's equilibrium at 1 atm; leaving, its own
+          const double air = capillary::advected_dissolved_air_into_i(
+              q, y[air_index(list[a])] / y[volume_index(list[a])], water::boundary_dissolved_air_concentration());
+          ydot[air_index(list[a])] += air;
+          ydot[air_inflow_index_] += air;
+        }
       }
     }
   }
@@ -188,12 +221,43 @@ void MechanicsSystem::water_jacobian(const double* y, double boundary_suction,
         const D8 ang = angle_between(dax, day, pb[0] - pg[0], pb[1] - pg[1]);
         const capillary::FilmWaterFlow f = water::film_exchange_flow(p.radius[g], ang.value, va.psi.value, vb.psi.value,
                                                                      va.suction.value, vb.suction.value, false);
-        const D8 q = flow_dual(f, va, vb.suction, vb.psi, ang);
+        const D8 q = flow_dual(f, f.water_flow_into_i, va, vb.suction, vb.psi, ang);
         const int columns[kExchangeVariables] = {6 * g, 6 * g + 1, 6 * oa, 6 * oa + 1, 6 * ob, 6 * ob + 1, va_row,
                                                  volume_index(list[b])};
         for (int v = lean ? 6 : 0; v < kExchangeVariables; ++v) {
           add(va_row, columns[v], q.d(v));
           add(volume_index(list[b]), columns[v], -q.d(v));
+        }
+        if (full_) {
+          const int qa = list[a], qb = list[b];
+          const double Va = y[volume_index(qa)], Vb = y[volume_index(qb)];
+          const double Aa = y[air_index(qa)], Ab = y[air_index(qb)];
+          const double ca = Aa / Va, cb = Ab / Vb;
+          // Upwind advection: q c_up, c_up = A_up / V_up.
+          const bool from_b = q.value > 0.0;
+          const double c_up = from_b ? cb : ca;
+          D8 air(0.0);
+          for (int v = 0; v < kExchangeVariables; ++v) air.grad[v] = c_up * q.d(v);
+          air.grad[from_b ? 7 : 6] += q.value * -(from_b ? Ab / (Vb * Vb) : Aa / (Va * Va));
+          double d_air_a = from_b ? 0.0 : q.value / Va, d_air_b = from_b ? q.value / Vb : 0.0;
+          // Eq 14 at fixed concentrations, then through them.
+          const capillary::FilmAirDiffusion fd = water::film_air_exchange(
+              p.radius[g], ang.value, va.psi.value, vb.psi.value, va.suction.value, vb.suction.value, ca, cb);
+          const D8 diffusion = flow_dual(fd, fd.air_flow_into_i, va, vb.suction, vb.psi, ang);
+          for (int v = 0; v < kExchangeVariables; ++v) air.grad[v] += diffusion.d(v);
+          air.grad[6] += fd.dflow_dconcentration_i * -(Aa / (Va * Va));
+          air.grad[7] += fd.dflow_dconcentration_j * -(Ab / (Vb * Vb));
+          d_air_a += fd.dflow_dconcentration_i / Va;
+          d_air_b += fd.dflow_dconcentration_j / Vb;
+          for (int v = lean ? 6 : 0; v < kExchangeVariables; ++v) {
+            add(air_index(qa), columns[v], air.d(v));
+            add(air_index(qb), columns[v], -air.d(v));
+          }
+          for (int row : {air_index(qa), air_index(qb)}) {
+            const double sign = row == air_index(qa) ? 1.0 : -1.0;
+            add(row, air_index(qa), sign * d_air_a);
+            add(row, air_index(qb), sign * d_air_b);
+          }
         }
       }
       if (on_boundary_[g]) {
@@ -201,12 +265,24 @@ void MechanicsSystem::water_jacobian(const double* y, double boundary_suction,
         const D8 ang = angle_between(dax, day, ox, oy);
         const capillary::FilmWaterFlow f = water::film_exchange_flow(p.radius[g], ang.value, va.psi.value, 0.0,
                                                                      va.suction.value, boundary_suction, true);
-        const D8 q = flow_dual(f, va, D8(boundary_suction), D8(0.0), ang);
+        const D8 q = flow_dual(f, f.water_flow_into_i, va, D8(boundary_suction), D8(0.0), ang);
         const int columns[7] = {6 * g, 6 * g + 1, 6 * oa, 6 * oa + 1, -1, -1, va_row};
         for (int v = lean ? 6 : 0; v < 7; ++v) {
           if (columns[v] < 0) continue;
           add(va_row, columns[v], q.d(v));
           add(inflow_index_, columns[v], q.d(v));
+        }
+        if (full_) {
+          const double Va = y[volume_index(list[a])], Aa = y[air_index(list[a])];
+          const bool inflow = q.value > 0.0;
+          const double c_up = inflow ? water::boundary_dissolved_air_concentration() : Aa / Va;
+          const double dv = inflow ? 0.0 : q.value * -(Aa / (Va * Va)), da = inflow ? 0.0 : q.value / Va;
+          for (int row : {air_index(list[a]), air_inflow_index_}) {
+            for (int v = lean ? 6 : 0; v < 7; ++v) {
+              if (columns[v] >= 0) add(row, columns[v], c_up * q.d(v) + (v == 6 ? dv : 0.0));
+            }
+            add(row, air_index(list[a]), da);
+          }
         }
       }
     }
@@ -230,12 +306,27 @@ void MechanicsSystem::water_pattern(std::vector<std::vector<std::int64_t>>& rows
         const std::int64_t columns[] = {static_cast<std::int64_t>(6 * g), static_cast<std::int64_t>(6 * g + 1), 6 * oa,
                                         6 * oa + 1, 6 * ob, 6 * ob + 1, va, vb};
         for (std::int64_t r : {va, vb}) rows[r].insert(rows[r].end(), std::begin(columns) + first, std::end(columns));
+        if (full_) {  // the dissolved air: the same columns and both menisci's air
+          const std::int64_t aa = air_index(list[a]), ab = air_index(list[b]);
+          for (std::int64_t r : {aa, ab}) {
+            rows[r].insert(rows[r].end(), std::begin(columns) + first, std::end(columns));
+            rows[r].push_back(aa);
+            rows[r].push_back(ab);
+          }
+        }
       }
       if (on_boundary_[g]) {
         const std::int64_t columns[] = {static_cast<std::int64_t>(6 * g), static_cast<std::int64_t>(6 * g + 1), 6 * oa,
                                         6 * oa + 1, va};
         for (std::int64_t r : {va, static_cast<std::int64_t>(inflow_index_)}) {
           rows[r].insert(rows[r].end(), std::begin(columns) + (first ? 4 : 0), std::end(columns));
+        }
+        if (full_) {
+          const std::int64_t aa = air_index(list[a]);
+          for (std::int64_t r : {aa, static_cast<std::int64_t>(air_inflow_index_)}) {
+            rows[r].insert(rows[r].end(), std::begin(columns) + (first ? 4 : 0), std::end(columns));
+            rows[r].push_back(aa);
+          }
         }
       }
     }

@@ -42,6 +42,21 @@ double two_reservoir_transfer(double conductance, double potential_i, double pot
   return difference / c * (-std::expm1(-x));
 }
 
+ConduitGeometry conduit_geometry(const GasPore& a, const GasPore& b, Vec2 bond_midpoint) {
+  if (b.open) return {2.0 * norm(a.centroid - bond_midpoint), a.free_area};
+  return {norm(a.centroid - b.centroid), b.free_area};
+}
+
+capillary::FilmAirDiffusion film_air_exchange(double radius, double angle, double psi_i, double psi_j,
+                                              double suction_i, double suction_j, double concentration_i,
+                                              double concentration_j, const WaterTransferParameters& parameters,
+                                              double minimum_free_length_fraction) {
+  const capillary::FilmGeometry geo =
+      capillary::film_geometry(radius, angle, psi_i, psi_j, minimum_free_length_fraction * radius);
+  return capillary::film_dissolved_air_diffusion(geo, suction_i, suction_j, concentration_i, concentration_j,
+                                                 parameters);
+}
+
 namespace {
 
 [[noreturn]] void fail(const std::string& what) { throw std::invalid_argument("pore_gas_step: " + what); }
@@ -95,14 +110,8 @@ GasStepResult pore_gas_step(std::vector<GasPore>& pores, const std::vector<GasCo
     GasPore& a = pores[i];
     if (a.open || a.flooded || pores[j].flooded) continue;
     const bool reservoir = pores[j].open;
-    double distance, area_j;
-    if (reservoir) {
-      distance = 2.0 * norm(a.centroid - k.bond_midpoint);
-      area_j = a.free_area;
-    } else {
-      distance = norm(a.centroid - pores[j].centroid);
-      area_j = pores[j].free_area;
-    }
+    const ConduitGeometry geometry = conduit_geometry(a, pores[j], k.bond_midpoint);
+    const double distance = geometry.centroid_distance, area_j = geometry.far_free_area;
     if (!(distance > 0.0)) continue;
     double& vap_j = reservoir ? exterior_vapour : pores[j].vapour_mass;
     double& air_j = reservoir ? exterior_air : pores[j].air_mass;
@@ -250,12 +259,10 @@ void film_air_diffusion_step(const std::vector<FilmGrain>& grains, const std::ve
         const int i = list[a], j = list[b];
         const Vec2 di = direction(i, gi), dj = direction(j, gi);
         const double angle = std::atan2(std::fabs(cross(di, dj)), dot(di, dj));
-        const double R = grains[g].radius;
-        const capillary::FilmGeometry geo = capillary::film_geometry(R, angle, psi_on(i, gi), psi_on(j, gi),
-                                                                     minimum_free_length_fraction * R);
         const double vi = menisci[i].volume, vj = menisci[j].volume;
-        const capillary::FilmAirDiffusion d = capillary::film_dissolved_air_diffusion(
-            geo, bridges[i].suction, bridges[j].suction, air[i] / vi, air[j] / vj, parameters);
+        const capillary::FilmAirDiffusion d =
+            film_air_exchange(grains[g].radius, angle, psi_on(i, gi), psi_on(j, gi), bridges[i].suction,
+                              bridges[j].suction, air[i] / vi, air[j] / vj, parameters, minimum_free_length_fraction);
         const double amount = two_reservoir_transfer(d.conductance, air[i] / vi, air[j] / vj, 1.0 / vi, 1.0 / vj, dt);
         move(amount, air[i], air[j]);
       }

@@ -1,10 +1,38 @@
 #pragma once
 // Shared set-ups of the system tests that drive a MechanicsSystem without a path: constant
 // controls, and the two-grain problems with analytic solutions.
+#include <cmath>
+
 #include "wetgrain/model/granular_model.hpp"
 #include "wetgrain/model/loading_path.hpp"
 
 namespace wetgrain::testing {
+
+// Seven grains: a centre and a ring of six, all touching (1 nm overlap), at rest, with water
+// (liquid or full mode) at 90 kPa and their pores built: six closed pores.
+inline GranularModel hexagon(WaterMode mode) {
+  const ContactParameters law = ContactParameters::stiff();
+  const double r = 20e-6, d = 2.0 * r - 1e-9;
+  GranularModel m;
+  m.particles.add({0.0, 0.0}, r, law.density);
+  for (int k = 0; k < 6; ++k) {
+    const double a = k * constants::pi / 3.0;
+    m.particles.add({d * std::cos(a), d * std::sin(a)}, r, law.density);
+  }
+  m.settings.law = law;
+  m.settings.water_mode = mode;
+  m.settings.suction = 90e3;
+  m.settings.saturation_suction = 1e3;
+  m.settings.friction = law.friction;
+  m.apply_boundary_stress = false;
+  m.thickness = 2.0 * r;
+  m.update_neighbours(true);
+  m.evaluate_explicit_forces(0.0);
+  m.update_boundary();  // from the bonds the evaluation found
+  m.initialise_liquid(90e3);
+  m.initialise_pores(90e3);
+  return m;
+}
 
 inline Controls constant(double p, double suction, double friction) {
   Controls c;

@@ -8,34 +8,13 @@
 
 #include "wetgrain/model/granular_model.hpp"
 
+#include "system_test_helpers.hpp"
+
 using namespace wetgrain;
 
 namespace {
 
-// Seven grains: a centre and a ring of six, all touching (1 nm overlap), at rest.
-GranularModel hexagon(WaterMode mode) {
-  const ContactParameters law = ContactParameters::stiff();
-  const double r = 20e-6, d = 2.0 * r - 1e-9;
-  GranularModel m;
-  m.particles.add({0.0, 0.0}, r, law.density);
-  for (int k = 0; k < 6; ++k) {
-    const double a = k * constants::pi / 3.0;
-    m.particles.add({d * std::cos(a), d * std::sin(a)}, r, law.density);
-  }
-  m.settings.law = law;
-  m.settings.water_mode = mode;
-  m.settings.suction = 90e3;
-  m.settings.saturation_suction = 1e3;
-  m.settings.friction = law.friction;
-  m.apply_boundary_stress = false;
-  m.thickness = 2.0 * r;
-  m.update_neighbours(true);
-  m.evaluate_explicit_forces(0.0);
-  m.update_boundary();  // from the bonds the evaluation found
-  m.initialise_liquid(90e3);
-  m.initialise_pores(90e3);
-  return m;
-}
+using testing::hexagon;
 
 // Water steps only (the grains do not move): the film flow, the pores, then one force evaluation
 // with dt = 0 so that every meniscus's suction and force follow its new volume.

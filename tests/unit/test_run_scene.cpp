@@ -236,27 +236,48 @@ TEST_CASE("liquid water: the explicit scheme and CVODE agree on a boundary wetti
   for (const auto& row : tb) CHECK(std::fabs(row[balance]) < 1e-12);
 }
 
-TEST_CASE("full mode: wetting from the boundary keeps the water and air balances", "[scene][run][water][full]") {
-  const std::string dir = temp_dir();
-  const Outcome o = run(scene + " --set water.mode=full --set path.segment=\"ramp 20us s=10kPa\""
-                                " --set path.segment=\"hold 60us min=60us\" --out " + dir);
-  REQUIRE(o.exit_code == 0);
-  std::vector<std::string> header;
-  const auto table = rows(read(dir + "/timeseries.csv"), header);
-  const std::size_t error = column(header, "water_balance_error"), air_error = column(header, "air_balance_error"),
-                    vapour = column(header, "pore_water"), air = column(header, "air_mass"),
-                    suction = column(header, "mean_suction");
-  // Targets of the issue: 1e-12 per step (measured ~1e-14 for water, ~1e-15 for air).
-  for (const auto& row : table) {
-    CHECK(std::fabs(row[error]) < 1e-12);
-    CHECK(std::fabs(row[air_error]) < 1e-12);
+TEST_CASE("full mode: both integrators wet the 40 grains alike and keep the water and air balances",
+          "[scene][run][water][full][cvode]") {
+  // The boundary suction falls 90 -> 10 kPa in 20 us and is held 60 us, with the pores' vapour
+  // and dry air and the menisci's dissolved air as states (CVODE) or explicit exchanges.
+  const std::string a = temp_dir(), b = temp_dir();
+  const std::string wetting = scene + " --set water.mode=full --set path.segment=\"ramp 20us s=10kPa\""
+                                      " --set path.segment=\"hold 60us min=60us\"";
+  const Outcome explicit_run = run(wetting + " --out " + a);
+  REQUIRE(explicit_run.exit_code == 0);
+  const Outcome cvode_run = run(wetting + " --set integrator=cvode --out " + b);
+  REQUIRE(cvode_run.exit_code == 0);
+  std::vector<std::string> ha, hb;
+  const auto ta = rows(read(a + "/timeseries.csv"), ha);
+  const auto tb = rows(read(b + "/timeseries.csv"), hb);
+  REQUIRE(ha == hb);
+  const std::size_t error = column(ha, "water_balance_error"), air_error = column(ha, "air_balance_error"),
+                    vapour = column(ha, "pore_water"), air = column(ha, "air_mass"),
+                    suction = column(ha, "mean_suction"), porosity = column(ha, "porosity");
+  // Targets of the issue: 1e-12 per row (measured: explicit ~1e-14, CVODE ~6e-14 for water after
+  // 70 pore refreshes; ~1e-15 for air).
+  for (const auto* table : {&ta, &tb}) {
+    for (const auto& row : *table) {
+      CHECK(std::fabs(row[error]) < 1e-12);
+      CHECK(std::fabs(row[air_error]) < 1e-12);
+    }
   }
   // The closed pores hold vapour (counted as water) and air; the films still carry the wetting.
-  CHECK(table.front()[vapour] > 0.0);
-  CHECK(table.front()[air] > 0.0);
-  CHECK(table.back()[suction] < 0.2 * table.front()[suction]);
-  const std::string stats = read(dir + "/stats.json");
-  CHECK(stats.find("\"pores\": {\"rebuilds\": ") != std::string::npos);
+  CHECK(ta.front()[vapour] > 0.0);
+  CHECK(ta.front()[air] > 0.0);
+  CHECK(ta.back()[suction] < 0.2 * ta.front()[suction]);
+  // The two integrators differ by the explicit flow scheme's splitting error (its 5e-7 s step):
+  // at 80 us, 3.1e-3 in the mean suction, the same as in liquid mode (12666.8 against CVODE's
+  // 12627.0 Pa; at a quarter of the flow step the explicit scheme gives 12635.8), 2.6e-3 in the
+  // air (which follows the menisci's water) and 1.1e-3 in the pore vapour: 1e-2, 1e-2, 5e-3.
+  // Porosity as in the liquid comparison: 1e-8 (measured 4e-9).
+  CHECK(tb.back()[suction] == Approx(ta.back()[suction]).epsilon(1e-2));
+  CHECK(tb.back()[air] == Approx(ta.back()[air]).epsilon(1e-2));
+  CHECK(tb.back()[vapour] == Approx(ta.back()[vapour]).epsilon(5e-3));
+  CHECK(std::fabs(tb.back()[porosity] - ta.back()[porosity]) < 1e-8);
+  const std::string stats = read(b + "/stats.json");
+  CHECK(stats.find("\"pore_geometry_refreshes\": ") != std::string::npos);
+  CHECK(stats.find("\"air\": {\"initial\": ") != std::string::npos);
 }
 
 TEST_CASE("liquid water: both integrators flood the same pores on wetting to s = 0", "[scene][run][cvode][water]") {

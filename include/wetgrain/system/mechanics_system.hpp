@@ -9,8 +9,17 @@
 //   (so that sum V - inflow is a linear invariant of the ODE, which BDF keeps to rounding);
 //   modes (changed only by events): solids touching, loading/unloading of the normal law,
 //   stick/slip, meniscus present, and the boundary walk that follows from the bonds.
+// In full mode (water.mode = full) the pores' gas and the menisci's dissolved air join the state
+// (mechanics_gas.cpp): per pair a fourth entry, its meniscus's dissolved air; per closed, unflooded
+// pore its vapour and dry-air masses; and a last entry, the cumulative air inflow (so that
+// sum(dissolved air) + sum(pore air) - air inflow is a second linear invariant, and the vapour
+// counts in the water's). The pore network follows the bonds, which change only at events; the
+// pores' gas volumes, free areas and centroids are refreshed at every event and at a pore-geometry
+// root (grains moved cvode.pore_refresh_distance, or a meniscus's water changed by 10 %, since the
+// last refresh), the contents carried over exactly (water::PoreField::rebuild).
 // The pair list is the neighbour list (a superset of the interacting pairs), so the state layout
 // and the Jacobian pattern only change when the list is rebuilt (a neighbour-expiry event).
+#include <array>
 #include <functional>
 #include <map>
 #include <tuple>
@@ -79,6 +88,10 @@ class MechanicsSystem : public System {
   // At the start of an integration session (a path breakpoint): sticking contacts beyond the
   // Coulomb limit of the controls at t are switched to sliding. Returns how many.
   long refresh_friction_modes(double t);
+  // Full mode: the pore geometry is refreshed when some grain has moved this far [m] (or a
+  // meniscus's water changed by 10 %) since the last refresh. Default: 1 % of the mean radius.
+  void set_pore_refresh_distance(double metres);
+  long pore_refreshes() const { return pore_refreshes_; }
   // Restart point (e.g. at a path breakpoint): the state to give the next integrator.
   void set_state(double t, const std::vector<double>& y);
 
@@ -96,6 +109,17 @@ class MechanicsSystem : public System {
   void water_jacobian(const double* y, double boundary_suction, const std::function<void(int, int, double)>& add) const;
   void water_pattern(std::vector<std::vector<std::int64_t>>& rows) const;
   int volume_index(std::size_t pair) const { return pair_offset_ + pair_entries_ * static_cast<int>(pair) + 2; }
+  // Full mode (mechanics_gas.cpp).
+  int air_index(std::size_t pair) const { return volume_index(pair) + 1; }
+  int gas_index(int slot, int species) const { return gas_offset_ + 2 * slot + species; }  // 0 vapour, 1 air
+  // The gas slots, conduits and meniscus sides of the model's pore field (after pore_water_step).
+  void refresh_gas_topology();
+  // State <-> model for the full mode's entries: dissolved air, pore contents, air inflow.
+  void read_gas_state(const double* y);
+  void write_gas_state(double* y) const;
+  void gas_rhs(double t, const double* y, double* ydot) const;
+  void gas_jacobian(double t, const double* y, const std::function<void(int, int, double)>& add) const;
+  double pore_refresh_root(const double* y) const;
   Vec2 position(const double* y, int grain) const;
   // Liquid mode, gap > 0: (1 - 1e-3) D_rupt(volume) / gap - 1, the rupture root (0.1 % before
   // the rupture distance of the meniscus's own water: Lian's, or where the neck closes first);
@@ -120,8 +144,30 @@ class MechanicsSystem : public System {
   double plastic_relaxation_ = 0.0;  // 0: the branch is a mode; else tau_p [s] (see pair_dynamics)
   WaterJacobian water_jacobian_ = WaterJacobian::exact;
   int inflow_index_ = -1;  // liquid mode: the cumulative boundary inflow entry
+  // Full mode.
+  bool full_ = false;
+  int gas_offset_ = 0;
+  int air_inflow_index_ = -1;
+  struct GasConduit {
+    int slot_i = 0, slot_j = -1;  // slot_j = -1: the exterior
+    double air_conductance = 0.0;     // eqs 4-6 [kg/(Pa s)]
+    double vapour_conductance = 0.0;  // eq 7 [m^3/s]
+  };
+  std::vector<int> gas_pore_of_slot_;   // slot -> pore id
+  std::vector<double> gas_volume_;      // per slot [m^3], frozen between refreshes
+  std::vector<GasConduit> conduits_;
+  // Per pair, the sides of its meniscus: a slot, kExterior, or kNoGas (a flooded pore, or no bond);
+  // the second is kSamePore where both sides are one pore (it then faces all of A_LAT).
+  static constexpr int kExterior = -1, kNoGas = -2, kSamePore = -3;
+  std::vector<std::array<int, 2>> meniscus_sides_;
+  std::vector<Vec2> pore_reference_;          // positions at the last pore refresh
+  std::vector<double> pore_reference_volume_; // per pair, meniscus volume then
+  double pore_refresh_distance_ = 0.0;
+  long pore_refreshes_ = 0;
+  double vapour_tolerance_ = 0.0, air_tolerance_ = 0.0, dissolved_tolerance_ = 0.0;
   double water_tolerance_ = 0.0;  // absolute tolerance of a meniscus volume [m^3]
   std::vector<char> wet_;                       // per pair: a meniscus holding water (liquid)
+  std::vector<char> saturated_;                 // per pair: its suction at or below s_sat at the last event
   std::vector<std::vector<int>> menisci_of_;    // per grain: its wet pairs
   std::vector<char> on_boundary_;
   Vec2 walk_centre_;

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "wetgrain/capillary/bridge.hpp"
+#include "wetgrain/capillary/film.hpp"
 #include "wetgrain/capillary/water_parameters.hpp"
 #include "wetgrain/geometry/pore_network.hpp"
 #include "wetgrain/water/film_network.hpp"
@@ -60,6 +61,15 @@ struct GasConduit {
   int pore_j = 0;
   Vec2 bond_midpoint;
 };
+
+// The conduit's length (the centroid distance of eq 5's rule, or the mirror-image one to the
+// exterior) and the far side's free area, for eqs 4-7. Both integrators use it. `a` is closed;
+// `b` closed or open. distance <= 0: no conduit.
+struct ConduitGeometry {
+  double centroid_distance = 0.0;  // [m]
+  double far_free_area = 0.0;      // A_j [m^2] (A_i for the exterior's mirror image)
+};
+ConduitGeometry conduit_geometry(const GasPore& a, const GasPore& b, Vec2 bond_midpoint);
 
 // One meniscus for the gas step.
 struct GasMeniscus {
@@ -113,6 +123,15 @@ void film_air_diffusion_step(const std::vector<FilmGrain>& grains, const std::ve
                              std::vector<double>& air, double dt,
                              const capillary::WaterTransferParameters& parameters = {},
                              double minimum_free_length_fraction = 0.01);
+
+// Eq 14 on one grain of radius R between menisci i and j (film_air_diffusion_step's law, with its
+// floor on the free film length): `angle` between their directions at the grain's centre, their
+// filling angles on this grain, suctions and concentrations. Both integrators use it.
+capillary::FilmAirDiffusion film_air_exchange(double radius, double angle, double psi_i, double psi_j,
+                                              double suction_i, double suction_j, double concentration_i,
+                                              double concentration_j,
+                                              const capillary::WaterTransferParameters& parameters = {},
+                                              double minimum_free_length_fraction = 0.01);
 
 // --- the pores' contents across rebuilds of the network --------------------------------------------
 

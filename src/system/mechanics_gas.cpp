@@ -1,0 +1,309 @@
+// The pores' gas and the menisci's dissolved air in the implicit system (water.mode = full): the
+// explicit scheme's laws (eqs 4-11; water/pore_gas.hpp) as a continuous right-hand side, with
+// the film parts (eq 14 and the air the film water carries) in mechanics_water.cpp.
+//   per conduit between closed pores i and j (or i and the exterior):
+//     dry air into i   F = K_a (p_g,j - p_g,i)       (eqs 4-6, p_g = p_v + p_a, ideal gas)
+//     vapour into i    G = K_v (C_v,j - C_v,i)       (eq 7)
+//   per meniscus q and each side P (half its interface area A_LAT each; all of it when both sides
+//   are the same pore):
+//     vapour into P    E = K_vap A (p_v,eq(s_q) - p_v,P)   (eqs 8-9), V_q loses E / rho_w
+//     air into q       H = beta_H A (C_eq(p_a,P) - M_q / V_q) (eqs 10-11), P's dry air loses it.
+// What enters from the exterior is added to the inflow entries (vapour as water volume in the
+// water's), so sum V + sum M_v / rho_w - Q and sum M_air - Q_air are linear invariants.
+// Modes (changed only at events and pore-geometry refreshes): the pore network, which pores are
+// flooded, the gas volumes, free areas and centroids (hence the conductances K_a, K_v). The
+// exterior's state follows the path's suction at t; it is flooded (no exchange) while that is at
+// or below s_sat, as in the explicit scheme.
+#include <algorithm>
+#include <cmath>
+
+#include "wetgrain/capillary/gas_transfer.hpp"
+#include "wetgrain/capillary/psychrometry.hpp"
+#include "wetgrain/system/mechanics_system.hpp"
+
+namespace wetgrain {
+
+namespace {
+
+const capillary::WaterTransferParameters kGas{};
+
+// dp / d(M / V) of vapour and of dry air (ideal gas) [Pa m^3/kg].
+double vapour_coefficient() { return kGas.gas_constant * kGas.temperature / kGas.water_molar_mass; }
+double air_coefficient() { return kGas.gas_constant * kGas.temperature / kGas.air_molar_mass; }
+
+}  // namespace
+
+void MechanicsSystem::set_pore_refresh_distance(double metres) {
+  if (!(metres > 0.0) || !std::isfinite(metres)) {
+    throw std::invalid_argument("MechanicsSystem: the pore refresh distance must be > 0");
+  }
+  pore_refresh_distance_ = metres;
+}
+
+void MechanicsSystem::refresh_gas_topology() {
+  // (The exterior's flooding follows the path's suction at each t in the right-hand side; the
+  // network's own flag for it is not used here.)
+  const GranularModel::GasNetwork gas = model_.gas_network(model_.settings.saturation_suction * 2.0);
+  gas_pore_of_slot_.clear();
+  gas_volume_.clear();
+  std::vector<int> slot(gas.pores.size(), kNoGas);
+  for (std::size_t p = 0; p < gas.pores.size(); ++p) {
+    const water::GasPore& g = gas.pores[p];
+    if (g.open) {
+      slot[p] = kExterior;
+      continue;
+    }
+    if (model_.pore_field.content[p].flooded) continue;
+    slot[p] = static_cast<int>(gas_pore_of_slot_.size());
+    gas_pore_of_slot_.push_back(static_cast<int>(p));
+    gas_volume_.push_back(g.volume);
+  }
+  conduits_.clear();
+  for (const water::GasConduit& k : gas.conduits) {
+    int i = k.pore_i, j = k.pore_j;
+    if (slot[i] == kExterior) std::swap(i, j);
+    if (slot[i] < 0 || slot[j] == kNoGas) continue;  // the exterior twice cannot be; a flooded side
+    const water::ConduitGeometry geometry = water::conduit_geometry(gas.pores[i], gas.pores[j], k.bond_midpoint);
+    if (!(geometry.centroid_distance > 0.0)) continue;
+    GasConduit c;
+    c.slot_i = slot[i];
+    c.slot_j = slot[j];
+    const double area_i = gas.pores[i].free_area;
+    c.air_conductance = capillary::convective_dry_air_mass_conductance(area_i, geometry.far_free_area,
+                                                                       geometry.centroid_distance, kGas)
+                            .conductance;
+    c.vapour_conductance =
+        capillary::vapour_diffusion_conductance(area_i, geometry.far_free_area, geometry.centroid_distance, kGas)
+            .conductance;
+    conduits_.push_back(c);
+  }
+  meniscus_sides_.assign(model_.contacts.size(), {{kNoGas, kNoGas}});
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    const std::array<int, 2> sides = gas.sides[q];
+    if (sides[0] < 0) continue;  // not a bond
+    meniscus_sides_[q] = {{slot[sides[0]], sides[0] == sides[1] ? kSamePore : slot[sides[1]]}};
+  }
+  pore_reference_ = model_.particles.position;
+  pore_reference_volume_.assign(model_.contacts.size(), 0.0);
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    const Contact& c = model_.contacts[q];
+    pore_reference_volume_[q] = c.has_meniscus ? c.meniscus_volume : 0.0;
+  }
+}
+
+void MechanicsSystem::read_gas_state(const double* y) {
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    Contact& k = model_.contacts[q];
+    k.dissolved_air = k.has_meniscus ? y[air_index(q)] : 0.0;
+  }
+  for (std::size_t s = 0; s < gas_pore_of_slot_.size(); ++s) {
+    water::PoreContent& c = model_.pore_field.content[gas_pore_of_slot_[s]];
+    c.vapour_mass = y[gas_index(static_cast<int>(s), 0)];
+    c.air_mass = y[gas_index(static_cast<int>(s), 1)];
+  }
+  model_.air_boundary_inflow = y[air_inflow_index_];
+}
+
+void MechanicsSystem::write_gas_state(double* y) const {
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    const Contact& k = model_.contacts[q];
+    y[air_index(q)] = k.has_meniscus ? k.dissolved_air : 0.0;
+  }
+  for (std::size_t s = 0; s < gas_pore_of_slot_.size(); ++s) {
+    const water::PoreContent& c = model_.pore_field.content[gas_pore_of_slot_[s]];
+    y[gas_index(static_cast<int>(s), 0)] = c.vapour_mass;
+    y[gas_index(static_cast<int>(s), 1)] = c.air_mass;
+  }
+  y[air_inflow_index_] = model_.air_boundary_inflow;
+}
+
+double MechanicsSystem::pore_refresh_root(const double* y) const {
+  if (gas_pore_of_slot_.empty()) return 1.0;  // no closed pore holds gas: nothing to refresh
+  double largest = 0.0;
+  for (int g = 0; g < model_.particles.count(); ++g) {
+    largest = std::max(largest, norm(position(y, g) - pore_reference_[g]));
+  }
+  double root = 1.0 - largest / pore_refresh_distance_;
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    if (!wet_[q]) continue;
+    const double v0 = pore_reference_volume_[q];
+    if (!(v0 > 0.0)) continue;
+    root = std::min(root, 1.0 - std::fabs(y[volume_index(q)] - v0) / (0.1 * v0));
+  }
+  return root;
+}
+
+// Henry's law (eq 11) is linear, C_eq = slope p_a: written as such, so that a trial state with a
+// slightly negative pore air (within its tolerance) is not an error.
+void MechanicsSystem::gas_rhs(double t, const double* y, double* ydot) const {
+  const double s_b = boundary_suction(t);
+  const bool exterior_open = s_b > model_.settings.saturation_suction;
+  const double vap_c = vapour_coefficient(), air_c = air_coefficient();
+  const double ext_pv = capillary::equilibrium_vapour_pressure(s_b, kGas);
+  const double ext_pa = kGas.atmospheric_pressure;
+  const double ext_cv = capillary::vapour_concentration(ext_pv, kGas);
+  const double rho_w = kGas.water_density;
+  const double henry_slope = capillary::henry_equilibrium_concentration_derivative(kGas);
+  auto mv = [&](int s) { return y[gas_index(s, 0)]; };
+  auto ma = [&](int s) { return y[gas_index(s, 1)]; };
+  for (const GasConduit& k : conduits_) {
+    const int i = k.slot_i, j = k.slot_j;
+    const double vi = gas_volume_[i];
+    const double pg_i = (mv(i) * vap_c + ma(i) * air_c) / vi, cv_i = mv(i) / vi;
+    double pg_j, cv_j;
+    if (j >= 0) {
+      pg_j = (mv(j) * vap_c + ma(j) * air_c) / gas_volume_[j];
+      cv_j = mv(j) / gas_volume_[j];
+    } else {
+      if (!exterior_open) continue;
+      pg_j = ext_pv + ext_pa;
+      cv_j = ext_cv;
+    }
+    const double F = k.air_conductance * (pg_j - pg_i);
+    const double G = k.vapour_conductance * (cv_j - cv_i);
+    ydot[gas_index(i, 1)] += F;
+    ydot[gas_index(i, 0)] += G;
+    if (j >= 0) {
+      ydot[gas_index(j, 1)] -= F;
+      ydot[gas_index(j, 0)] -= G;
+    } else {
+      ydot[air_inflow_index_] += F;
+      ydot[inflow_index_] += G / rho_w;
+    }
+  }
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    if (!wet_[q]) continue;
+    const std::array<int, 2>& sides = meniscus_sides_[q];
+    const bool one_pore = sides[1] == kSamePore;
+    const capillary::BridgeState& b = bridge_[q];
+    const double volume = y[volume_index(q)], concentration = y[air_index(q)] / volume;
+    const double peq = capillary::equilibrium_vapour_pressure(b.suction, kGas);
+    for (int side = 0; side < (one_pore ? 1 : 2); ++side) {
+      const int s = sides[side];
+      if (s == kNoGas || (s == kExterior && !exterior_open)) continue;
+      const double area = (one_pore ? 1.0 : 0.5) * b.interface_area;
+      const double pv = s >= 0 ? mv(s) * vap_c / gas_volume_[s] : ext_pv;
+      const double pa = s >= 0 ? ma(s) * air_c / gas_volume_[s] : ext_pa;
+      const double E = kGas.vapour_kinetic * area * (peq - pv);
+      const double H = kGas.henry_kinetic * area * (henry_slope * pa - concentration);
+      ydot[volume_index(q)] -= E / rho_w;
+      ydot[air_index(q)] += H;
+      if (s >= 0) {
+        ydot[gas_index(s, 0)] += E;
+        ydot[gas_index(s, 1)] -= H;
+      } else {
+        ydot[inflow_index_] -= E / rho_w;
+        ydot[air_inflow_index_] += H;
+      }
+    }
+  }
+}
+
+// Emits every entry that the topology allows, whatever its value (a flooded exterior gives zeros):
+// build_pattern records the pattern from it.
+void MechanicsSystem::gas_jacobian(double t, const double* y, const std::function<void(int, int, double)>& add) const {
+  const double s_b = boundary_suction(t);
+  const double open = s_b > model_.settings.saturation_suction ? 1.0 : 0.0;  // the exterior's factor
+  const double vap_c = vapour_coefficient(), air_c = air_coefficient();
+  const double rho_w = kGas.water_density;
+  const double henry_slope = capillary::henry_equilibrium_concentration_derivative(kGas);
+  auto mv = [&](int s) { return y[gas_index(s, 0)]; };
+  auto ma = [&](int s) { return y[gas_index(s, 1)]; };
+  for (int s = 0; s < static_cast<int>(gas_volume_.size()); ++s) {  // stored diagonals
+    add(gas_index(s, 0), gas_index(s, 0), 0.0);
+    add(gas_index(s, 1), gas_index(s, 1), 0.0);
+  }
+  add(air_inflow_index_, air_inflow_index_, 0.0);
+  for (const GasConduit& k : conduits_) {
+    const int i = k.slot_i, j = k.slot_j;
+    const double f = j >= 0 ? 1.0 : open;
+    const double Ka = f * k.air_conductance, Kv = f * k.vapour_conductance;
+    const double vi = gas_volume_[i];
+    // F = Ka (pg_j - pg_i), G = Kv (cv_j - cv_i).
+    const int air_i = gas_index(i, 1), vap_i = gas_index(i, 0);
+    const int air_row_j = j >= 0 ? gas_index(j, 1) : air_inflow_index_;
+    const int vap_row_j = j >= 0 ? gas_index(j, 0) : inflow_index_;
+    const double sign_j = j >= 0 ? -1.0 : 1.0;        // j's row gets -F (a pore) or +F (the inflow)
+    const double scale_j = j >= 0 ? 1.0 : 1.0 / rho_w;  // vapour as water volume in the inflow
+    const double dF_dmai = -Ka * air_c / vi, dF_dmvi = -Ka * vap_c / vi, dG_dmvi = -Kv / vi;
+    add(air_i, air_i, dF_dmai);
+    add(air_i, vap_i, dF_dmvi);
+    add(vap_i, vap_i, dG_dmvi);
+    add(air_row_j, air_i, sign_j * dF_dmai);
+    add(air_row_j, vap_i, sign_j * dF_dmvi);
+    add(vap_row_j, vap_i, sign_j * scale_j * dG_dmvi);
+    if (j >= 0) {
+      const double vj = gas_volume_[j];
+      const int air_j = gas_index(j, 1), vap_j = gas_index(j, 0);
+      const double dF_dmaj = Ka * air_c / vj, dF_dmvj = Ka * vap_c / vj, dG_dmvj = Kv / vj;
+      add(air_i, air_j, dF_dmaj);
+      add(air_i, vap_j, dF_dmvj);
+      add(vap_i, vap_j, dG_dmvj);
+      add(air_j, air_j, -dF_dmaj);
+      add(air_j, vap_j, -dF_dmvj);
+      add(vap_j, vap_j, -dG_dmvj);
+    }
+  }
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    if (!wet_[q]) continue;
+    const Contact& c = model_.contacts[q];
+    const std::array<int, 2>& sides = meniscus_sides_[q];
+    const bool one_pore = sides[1] == kSamePore;
+    const capillary::BridgeState& b = bridge_[q];
+    const capillary::BridgeDerivatives& d = bridge_d_[q];
+    const double volume = y[volume_index(q)], air = y[air_index(q)], concentration = air / volume;
+    const double peq = capillary::equilibrium_vapour_pressure(b.suction, kGas);
+    const double dpeq_ds = capillary::equilibrium_vapour_pressure_derivative(b.suction, kGas);
+    // The gap's gradient along x_i, y_i, x_j, y_j.
+    const Vec2 l = position(y, c.j) - position(y, c.i);
+    const Vec2 n = (1.0 / norm(l)) * l;
+    const int position_columns[4] = {6 * c.i, 6 * c.i + 1, 6 * c.j, 6 * c.j + 1};
+    const double dgap[4] = {-n.x, -n.y, n.x, n.y};
+    const int v_row = volume_index(q), a_row = air_index(q);
+    for (int side = 0; side < (one_pore ? 1 : 2); ++side) {
+      const int s = sides[side];
+      if (s == kNoGas) continue;
+      const double f = (s == kExterior ? open : 1.0);
+      const double share = (one_pore ? 1.0 : 0.5);
+      const double area = share * b.interface_area;
+      const double pv = s >= 0 ? mv(s) * vap_c / gas_volume_[s] : capillary::equilibrium_vapour_pressure(s_b, kGas);
+      const double pa = s >= 0 ? ma(s) * air_c / gas_volume_[s] : kGas.atmospheric_pressure;
+      const double ceq = henry_slope * pa;
+      // E = Kvap area (peq(s) - pv); H = beta area (ceq(pa) - air / V).
+      const double Kv = f * kGas.vapour_kinetic, Kh = f * kGas.henry_kinetic;
+      const double dE_dV = Kv * (share * d.darea_dvolume * (peq - pv) + area * dpeq_ds * d.dsuction_dvolume);
+      const double dE_dgap = Kv * (share * d.darea_dgap_at_volume * (peq - pv) + area * dpeq_ds * d.dsuction_dgap_at_volume);
+      const double dH_dV = Kh * (share * d.darea_dvolume * (ceq - concentration) + area * air / (volume * volume));
+      const double dH_dgap = Kh * share * d.darea_dgap_at_volume * (ceq - concentration);
+      const double dH_dair = -Kh * area / volume;
+      const int vap_row = s >= 0 ? gas_index(s, 0) : inflow_index_;
+      const int gas_air_row = s >= 0 ? gas_index(s, 1) : air_inflow_index_;
+      const double vap_scale = s >= 0 ? 1.0 : -1.0 / rho_w;  // the pore gains E; the inflow loses E / rho_w
+      const double air_scale = s >= 0 ? -1.0 : 1.0;          // the pore loses H; the inflow gains it
+      // d/dV and d/d(air) of the meniscus.
+      add(v_row, v_row, -dE_dV / rho_w);
+      add(a_row, v_row, dH_dV);
+      add(a_row, a_row, dH_dair);
+      add(vap_row, v_row, vap_scale * dE_dV);
+      add(gas_air_row, v_row, air_scale * dH_dV);
+      add(gas_air_row, a_row, air_scale * dH_dair);
+      for (int e = 0; e < 4; ++e) {
+        add(v_row, position_columns[e], -dE_dgap * dgap[e] / rho_w);
+        add(a_row, position_columns[e], dH_dgap * dgap[e]);
+        add(vap_row, position_columns[e], vap_scale * dE_dgap * dgap[e]);
+        add(gas_air_row, position_columns[e], air_scale * dH_dgap * dgap[e]);
+      }
+      if (s >= 0) {
+        // d/d(pore vapour) and d/d(pore air).
+        const double dE_dmv = -Kv * area * vap_c / gas_volume_[s];
+        const double dH_dma = Kh * area * henry_slope * air_c / gas_volume_[s];
+        add(v_row, gas_index(s, 0), -dE_dmv / rho_w);
+        add(gas_index(s, 0), gas_index(s, 0), dE_dmv);
+        add(a_row, gas_index(s, 1), dH_dma);
+        add(gas_index(s, 1), gas_index(s, 1), -dH_dma);
+      }
+    }
+  }
+}
+
+}  // namespace wetgrain
