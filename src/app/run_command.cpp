@@ -336,6 +336,7 @@ int run_command(int argc, char** argv) {
     if (scene.text("cvode.water_jacobian") == "volumes") system->set_water_jacobian(MechanicsSystem::WaterJacobian::volumes);
     system->set_friction_relaxation(scene.quantity("cvode.friction_relaxation_time"));
     system->set_normal_branch_by_state(scene.text("cvode.normal_branch") == "error_control");
+    system->set_continue_after_switches(!scene.boolean("cvode.restart_after_switches"));
     if (scene.quantity("cvode.pore_refresh_distance") > 0.0) {
       system->set_pore_refresh_distance(scene.quantity("cvode.pore_refresh_distance"));
     }
@@ -353,6 +354,7 @@ int run_command(int argc, char** argv) {
     cvode_totals.roots_found += s.roots_found;
     cvode_totals.reinitialisations += s.reinitialisations;
     cvode_totals.reallocations += s.reallocations;
+    cvode_totals.switches_without_restart += s.switches_without_restart;
     cvode_totals.klu_analyses += s.klu_analyses;
     cvode_totals.klu_factorisations += s.klu_factorisations;
     cvode_totals.klu_full_factorisations += s.klu_full_factorisations;

@@ -301,6 +301,7 @@ std::string CvodeStats::to_json() const {
       << ", \"error_test_failures\": " << error_test_failures
       << ", \"root_function_evaluations\": " << root_function_evaluations << ", \"roots_found\": " << roots_found
       << ", \"reinitialisations\": " << reinitialisations << ", \"reallocations\": " << reallocations
+      << ", \"switches_without_restart\": " << switches_without_restart
       << ", \"klu_analyses\": " << klu_analyses << ", \"klu_factorisations\": " << klu_factorisations
       << ", \"klu_full_factorisations\": " << klu_full_factorisations
       << ", \"warnings\": " << warnings;
@@ -646,7 +647,10 @@ void CvodeIntegrator::Impl::handle_event(const int* found) {
     }
     const bool roots_changed = system.root_count() != registered_roots;
     if (outcome.pattern_changed) reanalyse_pattern();
-    if (outcome.pattern_changed || outcome.state_changed || outcome.modes_changed || roots_changed) {
+    const bool carry_on = outcome.keep_history && !outcome.pattern_changed && !outcome.state_changed && !roots_changed;
+    if (carry_on) {
+      ++banked.switches_without_restart;
+    } else if (outcome.pattern_changed || outcome.state_changed || outcome.modes_changed || roots_changed) {
       klu_counters.keep_analysis = !outcome.pattern_changed && !outcome.layout_changed;
       reinitialise();
     }

@@ -132,6 +132,9 @@ std::vector<SceneKey> declare_keys() {
       Declare("cvode.water_jacobian", Kind::choice).defaults("exact").choices({"exact", "volumes"}).doc(
           "Liquid water: the Newton matrix keeps all the film flow's derivatives (exact), or only those with "
           "respect to the meniscus volumes (volumes: less KLU fill; the same solution, a modified Newton iteration)."),
+      Declare("cvode.restart_after_switches", Kind::boolean).defaults("true").doc(
+          "true: CVODE re-initialises after every event. false: after events that only switch friction (stick/slip) "
+          "or the normal law's branch, the modes switch and CVODE carries on with its history (an option to compare)."),
       Declare("cvode.pore_refresh_distance", Kind::quantity, Dimension::length).defaults("0m").at_least("0").doc(
           "water.mode = full: the pores' gas volumes, areas and centroids (fixed between events) are refreshed when "
           "some grain has moved this far, or a meniscus's water changed by 10 %, since the last refresh; 0: 1 % of "

@@ -544,14 +544,19 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
     }
     if (k.contact_mode) {
       // Loading ends when the overlap stops growing; reloading starts past delta_max.
-      r[1] = plastic_relaxation_ > 0.0 ? 1.0 : (k.unloading ? s[1] - (-gap) : -vn);
+      // (Carrying on after switches, the next mode's root starts at exactly zero where the
+      // state is consistent with the switch, delta_max = delta or |K_S xi| = mu N; CVODE, not
+      // re-initialised, cannot start from a zero: a thousandth of the position tolerance
+      // keeps it off zero. The restarts' own probe handles the zero otherwise.)
+      const double hysteresis = continue_after_switches_ ? 1e-3 * position_tolerance_ : 0.0;
+      r[1] = plastic_relaxation_ > 0.0 ? 1.0 : (k.unloading ? s[1] - (-gap) + hysteresis : -vn);
       if (friction_relaxation_ > 0.0) {
         r[2] = 1.0;  // regularised friction: no stick/slip events
       } else if (k.slip_sign == 0) {
         const bool unloading = plastic_relaxation_ > 0.0 ? -gap < s[1] : k.unloading;
         const double spring = unloading ? std::max(0.0, law.unloading_stiffness * (-gap - s[1] * (1.0 - law.normal_stiffness / law.unloading_stiffness)))
                                           : law.normal_stiffness * (-gap);
-        r[2] = c.friction * spring - std::fabs(law.tangential_stiffness * s[0]);
+        r[2] = c.friction * spring - std::fabs(law.tangential_stiffness * s[0]) + law.tangential_stiffness * hysteresis;
       } else {
         // Sliding ends when the relative motion reverses (by a thousandth of the velocity
         // tolerance: a contact that has just slipped at v_t = 0 must not stick again at once, the
@@ -702,6 +707,8 @@ void MechanicsSystem::set_normal_branch_by_state(bool by_state) {
   }
 }
 
+void MechanicsSystem::set_continue_after_switches(bool carry_on) { continue_after_switches_ = carry_on; }
+
 void MechanicsSystem::set_friction_relaxation(double seconds) {
   if (!(seconds >= 0.0) || !std::isfinite(seconds)) throw std::invalid_argument("MechanicsSystem: friction relaxation time must be >= 0");
   friction_relaxation_ = seconds;
@@ -769,6 +776,13 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
   }
   out.modes_changed = true;
   long closest_approaches = 0;
+  // Only switches of friction and of the normal law's branch (no contact, meniscus, neighbour
+  // or pore event)?
+  bool only_switches = found[kPairRoots * model_.contacts.size()] == 0 && found[kPairRoots * model_.contacts.size() + 1] == 0;
+  for (std::size_t q = 0; q < model_.contacts.size() && only_switches; ++q) {
+    const int* f = found + kPairRoots * q;
+    only_switches = f[0] == 0 && f[3] == 0;
+  }
   sync_model(t, y);
   std::vector<double> state(y, y + layout_.size());
   const ContactParameters& law = model_.settings.law;
@@ -862,8 +876,21 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
     }
   }
   counts_.closest_approaches += closest_approaches > 0 ? 1 : 0;
+  if (continue_after_switches_ && only_switches) {
+    // Stick <-> slip and loading <-> unloading only: the state is continuous through them (xi is
+    // at the Coulomb limit, delta_max at delta, to the root's accuracy) and is left untouched;
+    // the new modes take over and CVODE keeps its history (EventOutcome::keep_history).
+    saved_state_.assign(y, y + layout_.size());
+    out.keep_history = true;
+    ++counts_.switches_without_restart;
+    return out;
+  }
   out.state_changed = true;
-  if (liquid_) {
+  // Full mode: a switch of friction or of the normal law's branch changes no bond and no water,
+  // so the pores keep their field and their frozen geometry (a refresh would start a fast gas
+  // transient at every such event); the liquid mode checks its pores at every event.
+  const bool water_unchanged = full_ && only_switches;
+  if (liquid_ && !water_unchanged) {
     // Carry the water over exactly: the volumes into the contacts, the life cycle (pending
     // menisci and grain films), and back into the state.
     for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
@@ -937,7 +964,9 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
   }
   if (bonds_changed) model_.update_boundary();
   if (found[kPairRoots * model_.contacts.size() + 1] != 0) ++pore_refreshes_;
-  if (full_ && !out.layout_changed) {
+  if (water_unchanged) {
+    // Nothing of the water or the pores changed: the layout and the pattern stand.
+  } else if (full_ && !out.layout_changed) {
     // The pores' slots follow the field that pore_water_step rebuilt (their geometry refreshed):
     // the layout is laid out anew from the model, the histories carried into it first.
     for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
@@ -947,8 +976,11 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
     refresh_water_topology();
     refresh_gas_topology();
     const SparsityPattern old = pattern_;
+    const int old_size = layout_.size();
     build_layout();
-    out.layout_changed = true;
+    // Same size and pattern (no pore came or went): the entries' tolerances are the same too, so
+    // CVODE re-initialises in place and KLU keeps its analysis.
+    out.layout_changed = layout_.size() != old_size;
     out.pattern_changed = !(old == pattern_);
   } else if (liquid_) {
     // The menisci holding water, the boundary grains and the pattern that follows from them.

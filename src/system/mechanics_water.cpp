@@ -75,6 +75,26 @@ D8 flow_dual(const Flow& f, double flow_into_a, const MeniscusView& a, const D8&
   return q;
 }
 
+// Eq 14 between menisci a and b on a grain (water::film_air_exchange) at concentrations ca, cb.
+// The law is linear in cb - ca: it is evaluated at the unit difference (0, 1) and scaled, so that
+// a trial state holding a slightly negative air mass (within its tolerance) is no error.
+capillary::FilmAirDiffusion film_air(double radius, double angle, double psi_a, double psi_b, double sa, double sb,
+                                     double ca, double cb) {
+  capillary::FilmAirDiffusion d = water::film_air_exchange(radius, angle, psi_a, psi_b, sa, sb, 0.0, 1.0);
+  const double difference = cb - ca;
+  d.air_flow_into_i *= difference;
+  d.dflow_dsuction_i *= difference;
+  d.dflow_dsuction_j *= difference;
+  d.dflow_dfilling_angle_i *= difference;
+  d.dflow_dfilling_angle_j *= difference;
+  d.dflow_dangle *= difference;
+  return d;  // dflow_dconcentration_i, _j (-K, +K) do not depend on the concentrations
+}
+
+// The air the film water carries, upwind (capillary::advected_dissolved_air_into_i, without its
+// admissibility checks for the same reason).
+double advected_air(double flow_into_a, double ca, double cb) { return flow_into_a * (flow_into_a > 0.0 ? cb : ca); }
+
 }  // namespace
 
 void MechanicsSystem::set_water_jacobian(WaterJacobian choice) {
@@ -171,9 +191,8 @@ void MechanicsSystem::water_rhs(const double* y, double boundary_suction, double
           // The air the film water carries (upwind) and eq 14's diffusion along the film.
           const double ca = y[air_index(list[a])] / y[volume_index(list[a])];
           const double cb = y[air_index(list[b])] / y[volume_index(list[b])];
-          const double air = capillary::advected_dissolved_air_into_i(q, ca, cb) +
-                             water::film_air_exchange(p.radius[g], ab, psi_a, psi_b, sa, bridge_[list[b]].suction, ca, cb)
-                                 .air_flow_into_i;
+          const double air =
+              advected_air(q, ca, cb) + film_air(p.radius[g], ab, psi_a, psi_b, sa, bridge_[list[b]].suction, ca, cb).air_flow_into_i;
           ydot[air_index(list[a])] += air;
           ydot[air_index(list[b])] -= air;
         }
@@ -185,8 +204,8 @@ void MechanicsSystem::water_rhs(const double* y, double boundary_suction, double
         ydot[volume_index(list[a])] += q;
         ydot[inflow_index_] += q;
         if (full_) {  // boundary water brings the air of Henry's equilibrium at 1 atm; leaving, its own
-          const double air = capillary::advected_dissolved_air_into_i(
-              q, y[air_index(list[a])] / y[volume_index(list[a])], water::boundary_dissolved_air_concentration());
+          const double air = advected_air(q, y[air_index(list[a])] / y[volume_index(list[a])],
+                                          water::boundary_dissolved_air_concentration());
           ydot[air_index(list[a])] += air;
           ydot[air_inflow_index_] += air;
         }
@@ -241,8 +260,8 @@ void MechanicsSystem::water_jacobian(const double* y, double boundary_suction,
           air.grad[from_b ? 7 : 6] += q.value * -(from_b ? Ab / (Vb * Vb) : Aa / (Va * Va));
           double d_air_a = from_b ? 0.0 : q.value / Va, d_air_b = from_b ? q.value / Vb : 0.0;
           // Eq 14 at fixed concentrations, then through them.
-          const capillary::FilmAirDiffusion fd = water::film_air_exchange(
-              p.radius[g], ang.value, va.psi.value, vb.psi.value, va.suction.value, vb.suction.value, ca, cb);
+          const capillary::FilmAirDiffusion fd =
+              film_air(p.radius[g], ang.value, va.psi.value, vb.psi.value, va.suction.value, vb.suction.value, ca, cb);
           const D8 diffusion = flow_dual(fd, fd.air_flow_into_i, va, vb.suction, vb.psi, ang);
           for (int v = 0; v < kExchangeVariables; ++v) air.grad[v] += diffusion.d(v);
           air.grad[6] += fd.dflow_dconcentration_i * -(Aa / (Va * Va));

@@ -157,6 +157,64 @@ TEST_CASE("CVODE: sliding starts when the falling friction meets the tangential 
   CHECK(m.particles.velocity[1].x > 0.0);
 }
 
+TEST_CASE("CVODE carrying on after mode switches keeps the impact's and the slide's analytic event times",
+          "[cvode]") {
+  // set_continue_after_switches(true) (cvode.restart_after_switches = false): the unloading and
+  // the stick -> slip switches still happen at their root-found times, but CVODE keeps its
+  // history through them instead of re-initialising. The two analytic problems above again.
+  {
+    ContactParameters law = ContactParameters::stiff();
+    law.normal_damping = law.tangential_damping = law.global_damping = law.global_rotational_damping = 0.0;
+    const double r = 20e-6, gap0 = 1e-8, v0 = 0.01;
+    GranularModel m = testing::head_on_pair(law, r, gap0, v0);
+    MechanicsSystem system(m, [](double) { return constant(0, 0, 0.5); }, 1e-19);
+    system.set_continue_after_switches(true);
+    CvodeOptions options;
+    options.rtol = 1e-10;
+    CvodeIntegrator cvode(system, options);
+    const double m_red = 0.5 * m.particles.mass[0];
+    const double wn = std::sqrt(law.normal_stiffness / m_red), wd = std::sqrt(law.unloading_stiffness / m_red);
+    const double t_onset = gap0 / v0, d_max = v0 / wn;
+    const double plastic = d_max * (1 - law.normal_stiffness / law.unloading_stiffness);
+    const double v1 = (d_max - plastic) * wd;
+    const double t_loss = t_onset + 0.5 * M_PI / wn + 0.5 * M_PI / wd + plastic / v1;
+    cvode.advance_to(t_loss * 1.5);
+    const MechanicsEventCounts& e = system.event_counts();
+    CHECK(e.unloadings == 1);
+    CHECK(e.switches_without_restart == 1);  // the unloading; onset and loss still restart
+    CHECK(cvode.stats().switches_without_restart == 1);
+    // The switch itself is found as precisely as with restarts (1e-9).
+    CHECK(e.last_unloading == Approx(t_onset + 0.5 * M_PI / wn).epsilon(1e-9));
+    // What follows is not: CVODE had already taken the step that straddles the root with the
+    // old mode (K_N beyond the largest overlap), and keeping its history keeps that step. The
+    // error is O(h x the jump in the force's slope), outside the error control: measured 1.3e-4
+    // on the restitution and about 1e-5 on the loss time (with restarts: 1e-7 and 1e-9). That is the
+    // price of the option, which docs/benchmarks.md weighs against its speed.
+    INFO("loss at " << e.last_loss << " against " << t_loss);
+    CHECK(e.last_loss == Approx(t_loss).epsilon(1e-4));
+    const std::vector<double> y = cvode.state();
+    CHECK((y[6 + 3] - y[3]) / v0 == Approx(std::sqrt(law.normal_stiffness / law.unloading_stiffness)).epsilon(5e-4));
+  }
+  {
+    const ContactParameters law = ContactParameters::stiff();
+    const double r = 20e-6, n0 = 2e-4, ft = 0.3 * n0, mu0 = 0.5, rate = 1e4;
+    GranularModel m = testing::pressed_pair(law, r, n0, ft);
+    MechanicsSystem system(m, [&](double t) { return constant(0, 0, mu0 - rate * t); }, 1e-15);
+    system.set_continue_after_switches(true);
+    CvodeOptions options;
+    options.rtol = 1e-10;
+    CvodeIntegrator cvode(system, options);
+    const double t_slip = (mu0 - ft / n0) / rate;
+    cvode.advance_to(1.5 * t_slip);
+    REQUIRE(system.event_counts().slips >= 1);
+    CHECK(system.event_counts().switches_without_restart >= 1);
+    // The root is offset by a thousandth of the position tolerance in K_S xi (1e-18 m x K_S
+    // here, far below the 1e-9 relative bound on the time).
+    CHECK(system.event_counts().last_slip == Approx(t_slip).epsilon(1e-9));
+    CHECK(m.particles.velocity[1].x > 0.0);
+  }
+}
+
 TEST_CASE("CVODE: a brief glancing contact inside one would-be step is not missed", "[cvode]") {
   // Grain 1 flies past a (heavy) grain 0 at 1 m/s, its closest centre distance 1e-10 m below
   // contact (or above it, for the near miss): the contact lasts ~1e-7 s, while free flight lets

@@ -188,6 +188,25 @@ TEST_CASE("the explicit scheme and CVODE agree on the 40-grain loading", "[scene
   const auto ta = rows(read(a + "/timeseries.csv"), ha), tb = rows(read(b + "/timeseries.csv"), hb);
   const std::size_t n = column(ha, "porosity");
   CHECK(tb.back()[n] == Approx(ta.back()[n]).epsilon(1e-7));
+  // CVODE carrying on after the friction and branch switches (no restarts there) keeps the
+  // steps that straddle each switch in the old mode (docs/benchmarks.md): at rtol 1e-6 that
+  // adds switches (5 slips against 4) and the final positions differ by 4e-9 m; at rtol 1e-8 the
+  // events are the same and they differ by 5e-10 m (measured), against 6e-12 m with restarts.
+  // Bound: 2e-9 m, a tenth of a typical overlap; porosity 1e-5 (measured 4.3e-6).
+  const std::string c = temp_dir();
+  REQUIRE(run(scene + " --set integrator=cvode --set cvode.rtol=1e-8 --set cvode.restart_after_switches=false --out " + c)
+              .exit_code == 0);
+  const auto pc = positions(read(c + "/final.sample"));
+  REQUIRE(pc.size() == 40);
+  double largest_c = 0.0;
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    largest_c = std::max(largest_c, std::hypot(pa[k].first - pc[k].first, pa[k].second - pc[k].second));
+  }
+  CHECK(largest_c < 2e-9);
+  std::vector<std::string> hc;
+  const auto tc = rows(read(c + "/timeseries.csv"), hc);
+  CHECK(tc.back()[n] == Approx(ta.back()[n]).epsilon(1e-5));
+  CHECK(read(c + "/stats.json").find("\"switches_without_restart\": 0,") == std::string::npos);
   // and CVODE took far fewer steps
   const std::string stats = read(b + "/stats.json");
   CHECK(stats.find("\"integrator\": \"cvode\"") != std::string::npos);

@@ -65,6 +65,7 @@ struct CvodeStats {
   long roots_found = 0;        // events handed to handle_events (CVODE's and those at restarts)
   long reinitialisations = 0;  // restarts after events, reallocations included
   long reallocations = 0;      // rebuilds after a layout change
+  long switches_without_restart = 0;  // events whose system asked to keep the history (keep_history)
   // Counted by a forwarding wrapper around SUNDIALS' KLU solver: an analysis is a setup that KLU
   // starts with klu_analyze (its first after initialisation or SUNLinSol_KLUReInit); every setup
   // is one numeric factorisation (klu_factor after an analysis, klu_refactor otherwise; KLU's own

@@ -39,6 +39,7 @@ struct MechanicsEventCounts {
   long closest_approaches = 0;  // events that only split a step (no restart)
   long water_settlements = 0;   // liquid mode: events at which pending menisci or grain films got water
   long pore_changes = 0;        // liquid mode with pores: floods, drains and submerged menisci at events
+  long switches_without_restart = 0;  // mode switches carried on without a restart (set_continue_after_switches)
   // Time of the latest event of each kind [s] (-1: none yet), for tests and diagnostics.
   double last_onset = -1, last_loss = -1, last_unloading = -1, last_reloading = -1, last_slip = -1,
          last_stick = -1, last_rupture = -1;
@@ -81,6 +82,11 @@ class MechanicsSystem : public System {
   // or read from the state (delta < delta_max: unloading), its kink left to error control, with
   // delta_max pulled up to delta in tau_p = 1e-3 sqrt(m_min / 2 K_D) while loading.
   void set_normal_branch_by_state(bool by_state);
+  // Stick <-> slip and loading <-> unloading events with nothing else: the modes switch at the
+  // root-found time as always, but the state is left as it is and CVODE carries on without a
+  // re-initialisation (true), or restarts as after any event (false, the default). A point on
+  // the speed/accuracy chart (docs/benchmarks.md).
+  void set_continue_after_switches(bool carry_on);
   const MechanicsEventCounts& event_counts() const { return counts_; }
   // Copies y into the model's grains and refreshes the contacts' force records and the grains'
   // unbalanced forces (for outputs and the equilibrium test).
@@ -141,6 +147,7 @@ class MechanicsSystem : public System {
   bool liquid_ = false;
   bool flooding_ = false;  // liquid mode with the model's pore field built (initialise_pores)
   double friction_relaxation_ = 0.0;
+  bool continue_after_switches_ = false;
   double plastic_relaxation_ = 0.0;  // 0: the branch is a mode; else tau_p [s] (see pair_dynamics)
   WaterJacobian water_jacobian_ = WaterJacobian::exact;
   int inflow_index_ = -1;  // liquid mode: the cumulative boundary inflow entry

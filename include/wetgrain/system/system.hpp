@@ -25,6 +25,11 @@ struct SparsityPattern {
 struct EventOutcome {
   bool state_changed = false;    // y was modified (a re-initialisation is needed)
   bool modes_changed = false;    // rhs changed discontinuously (a re-initialisation is needed)
+  // Only modes changed, the state is untouched and the system asks to carry on without a
+  // re-initialisation: the integrator keeps its history and lets its error control (and its
+  // Newton failures, which refresh the Jacobian) absorb the switch. Ignored when anything else
+  // changed.
+  bool keep_history = false;
   bool layout_changed = false;   // size() and the meaning of entries changed: reallocate
   bool pattern_changed = false;  // pattern() changed: KLU must analyse again
   bool stop = false;             // the system asks the integration to stop here
