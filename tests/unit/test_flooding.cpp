@@ -75,7 +75,12 @@ TEST_CASE("a cluster wetted below s_sat floods, its menisci stop pulling; it dra
   double pulling = 0.0;
   for (const Contact& c : m.contacts) pulling += c.capillary_force;
   CHECK(pulling > 0.0);
-  CHECK(m.pore_events.drains == 6);
+  // Every pore drained, at least once: a pore can flood again when the menisci that form from
+  // its films' water fill it (free area <= 0), and drain again at the next step; how often
+  // depends on the last bits of libm (measured 6 on one machine, 12 on another, at the same
+  // commit), so the count is not the test. Each flood was undone by a drain.
+  CHECK(m.pore_events.drains >= 6);
+  CHECK(m.pore_events.drains == m.pore_events.floods);
 }
 
 TEST_CASE("flooding only where both pores are flooded: a ring's menisci facing the air pull again",
