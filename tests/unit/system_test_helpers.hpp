@@ -34,6 +34,54 @@ inline GranularModel hexagon(WaterMode mode) {
   return m;
 }
 
+// A ring of six touching grains of radius 20 um around one closed pore, a seventh grain at
+// (seventh_x, 0) approaching grain 0 at 0.2 m/s, and ring grain 3 leaving at 3 m/s, fast enough
+// to break its two menisci and open the pore; no damping, water at 90 kPa, pores built.
+inline GranularModel leaving_ring(WaterMode mode, double seventh_x) {
+  ContactParameters law = ContactParameters::stiff();
+  law.global_damping = law.global_rotational_damping = 0.0;
+  const double r = 20e-6;
+  GranularModel m;
+  const double ring = 2.0 * r - 1e-9;
+  for (int k = 0; k < 6; ++k) {
+    const double a = k * constants::pi / 3.0;
+    m.particles.add({ring * std::cos(a), ring * std::sin(a)}, r, law.density);
+  }
+  m.particles.add({seventh_x, 0.0}, r, law.density);
+  m.particles.velocity[6] = {-0.2, 0.0};
+  m.particles.velocity[3] = {-3.0, 0.0};
+  m.settings.law = law;
+  m.settings.water_mode = mode;
+  m.settings.suction = 90e3;
+  m.settings.friction = law.friction;
+  m.apply_boundary_stress = false;
+  m.thickness = 2.0 * r;
+  m.update_neighbours(true);
+  m.update_boundary();
+  m.evaluate_explicit_forces(0.0);
+  m.initialise_liquid(90e3);
+  m.initialise_pores(90e3);
+  return m;
+}
+
+// The analytic undamped head-on impact of head_on_pair (gap0, v0): onset after free flight, the
+// largest overlap a quarter period of K_N later (unloading), the loss after the unloading branch
+// on K_D down to the plastic overlap and the flight apart; restitution sqrt(K_N / K_D).
+struct ImpactTimes {
+  double onset = 0.0, unloading = 0.0, loss = 0.0, separation_speed = 0.0;
+};
+inline ImpactTimes impact_times(const ContactParameters& law, double grain_mass, double gap0, double v0) {
+  const double m_red = 0.5 * grain_mass;
+  const double wn = std::sqrt(law.normal_stiffness / m_red), wd = std::sqrt(law.unloading_stiffness / m_red);
+  const double d_max = v0 / wn, plastic = d_max * (1 - law.normal_stiffness / law.unloading_stiffness);
+  ImpactTimes t;
+  t.onset = gap0 / v0;
+  t.unloading = t.onset + 0.5 * constants::pi / wn;
+  t.separation_speed = (d_max - plastic) * wd;
+  t.loss = t.unloading + 0.5 * constants::pi / wd + plastic / t.separation_speed;
+  return t;
+}
+
 inline Controls constant(double p, double suction, double friction) {
   Controls c;
   c.p = p;

@@ -209,29 +209,8 @@ TEST_CASE("liquid and full systems: water and air are conserved through formatio
   // s_sat before they rupture, and the rupture must still be found (it was not, once: the
   // flooding component, negative after its crossing, hid the rupture's inside their min).
   for (const WaterMode mode : {WaterMode::liquid, WaterMode::full}) {
-    ContactParameters law = ContactParameters::stiff();
-    law.global_damping = law.global_rotational_damping = 0.0;
-    const double r = 20e-6;
-    GranularModel m;
-    const double ring = 2.0 * r - 1e-9;
-    for (int k = 0; k < 6; ++k) {
-      const double angle = k * constants::pi / 3.0;
-      m.particles.add({ring * std::cos(angle), ring * std::sin(angle)}, r, law.density);
-    }
-    m.particles.add({ring + 2.0 * r + 0.2e-6, 0.0}, r, law.density);  // 0.2 um from grain 0
-    m.particles.velocity[6] = {-0.2, 0.0};
-    m.particles.velocity[3] = {-3.0, 0.0};
-    m.settings.law = law;
-    m.settings.water_mode = mode;
-    m.settings.suction = 90e3;
-    m.settings.friction = law.friction;
-    m.apply_boundary_stress = false;
-    m.thickness = 2.0 * r;
-    m.update_neighbours(true);
-    m.update_boundary();
-    m.evaluate_explicit_forces(0.0);
-    m.initialise_liquid(90e3);
-    m.initialise_pores(90e3);
+    const double r = 20e-6, ring = 2.0 * r - 1e-9;
+    GranularModel m = testing::leaving_ring(mode, ring + 2.0 * r + 0.2e-6);  // 0.2 um from grain 0
     REQUIRE(m.pore_field.network.closed_pore_count() == 1);
     MechanicsSystem system(m, [](double) { return constant(0, 10e3, 0.5); }, 1e-13);
     CvodeOptions options;

@@ -81,13 +81,8 @@ TEST_CASE("CVODE: an undamped impact restitutes sqrt(K_N/K_D) with events at the
   CvodeIntegrator cvode(system, options);
   // Analytic: onset at gap0/v0; loading quarter period on K_N; unloading on K_D to the plastic
   // overlap; then free flight apart at v1 = v0 sqrt(K_N/K_D) until the solids separate.
-  const double m_red = 0.5 * m.particles.mass[0];
-  const double wn = std::sqrt(law.normal_stiffness / m_red), wd = std::sqrt(law.unloading_stiffness / m_red);
-  const double t_onset = gap0 / v0, d_max = v0 / wn;
-  const double plastic = d_max * (1 - law.normal_stiffness / law.unloading_stiffness);
-  const double v1 = (d_max - plastic) * wd;
-  const double t_slack = t_onset + 0.5 * M_PI / wn + 0.5 * M_PI / wd;
-  const double t_loss = t_slack + plastic / v1;
+  const testing::ImpactTimes impact = testing::impact_times(law, m.particles.mass[0], gap0, v0);
+  const double t_onset = impact.onset, t_loss = impact.loss, v1 = impact.separation_speed;
   cvode.advance_to(t_loss * 1.5);
   const MechanicsEventCounts& e = system.event_counts();
   CHECK(e.contact_onsets == 1);
@@ -97,7 +92,7 @@ TEST_CASE("CVODE: an undamped impact restitutes sqrt(K_N/K_D) with events at the
   // largest overlap a quarter period later, loss after the unloading branch and the flight apart.
   // Root finding is to rounding; the state's error (rtol 1e-10) bounds the times to ~1e-9.
   CHECK(e.last_onset == Approx(t_onset).epsilon(1e-9));
-  CHECK(e.last_unloading == Approx(t_onset + 0.5 * M_PI / wn).epsilon(1e-9));
+  CHECK(e.last_unloading == Approx(impact.unloading).epsilon(1e-9));
   CHECK(e.last_loss == Approx(t_loss).epsilon(1e-9));
   const std::vector<double> y = cvode.state();
   const double v_after = y[6 + 3] - y[3];
@@ -143,25 +138,33 @@ TEST_CASE("CVODE: sliding starts when the falling friction meets the tangential 
   // slip event is at t* = (mu0 - F_t / N0) / rate, exactly (nothing moves before it).
   const ContactParameters law = ContactParameters::stiff();
   const double r = 20e-6, n0 = 2e-4, ft = 0.3 * n0, mu0 = 0.5, rate = 1e4;
-  // Grain 1 is pushed along +x; its spring balances the push with T = K_S xi = -F_t.
-  GranularModel m = testing::pressed_pair(law, r, n0, ft);
-  MechanicsSystem system(m, [&](double t) { return constant(0, 0, mu0 - rate * t); }, 1e-15);
-  CvodeOptions options;
-  options.rtol = 1e-10;
-  CvodeIntegrator cvode(system, options);
-  const double t_slip = (mu0 - ft / n0) / rate;
-  cvode.advance_to(1.5 * t_slip);
-  REQUIRE(system.event_counts().slips >= 1);
-  CHECK(system.event_counts().last_slip == Approx(t_slip).epsilon(1e-9));
-  // before the slip the grain had not moved; after it, it slides along x
-  CHECK(m.particles.velocity[1].x > 0.0);
+  // Grain 1 is pushed along +x; its spring balances the push with T = K_S xi = -F_t. With
+  // restarts after every event, and carrying on through the switch
+  // (set_continue_after_switches: the slip root is then offset by 1e-3 of the position
+  // tolerance in K_S xi, 1e-18 m x K_S here, far below the 1e-9 bound on the time).
+  for (const bool carry_on : {false, true}) {
+    GranularModel m = testing::pressed_pair(law, r, n0, ft);
+    MechanicsSystem system(m, [&](double t) { return constant(0, 0, mu0 - rate * t); }, 1e-15);
+    system.set_continue_after_switches(carry_on);
+    CvodeOptions options;
+    options.rtol = 1e-10;
+    CvodeIntegrator cvode(system, options);
+    const double t_slip = (mu0 - ft / n0) / rate;
+    cvode.advance_to(1.5 * t_slip);
+    INFO("carrying on: " << carry_on);
+    REQUIRE(system.event_counts().slips >= 1);
+    CHECK((system.event_counts().switches_without_restart >= 1) == carry_on);
+    CHECK(system.event_counts().last_slip == Approx(t_slip).epsilon(1e-9));
+    // before the slip the grain had not moved; after it, it slides along x
+    CHECK(m.particles.velocity[1].x > 0.0);
+  }
 }
 
-TEST_CASE("CVODE carrying on after mode switches keeps the impact's and the slide's analytic event times",
+TEST_CASE("CVODE carrying on after mode switches finds the impact's unloading at its analytic time",
           "[cvode]") {
-  // set_continue_after_switches(true) (cvode.restart_after_switches = false): the unloading and
-  // the stick -> slip switches still happen at their root-found times, but CVODE keeps its
-  // history through them instead of re-initialising. The two analytic problems above again.
+  // set_continue_after_switches(true) (cvode.restart_after_switches = false): the unloading
+  // still happens at its root-found time, but CVODE keeps its history through it instead of
+  // re-initialising. The undamped impact above again (the slide's onset: the test above).
   {
     ContactParameters law = ContactParameters::stiff();
     law.normal_damping = law.tangential_damping = law.global_damping = law.global_rotational_damping = 0.0;
@@ -172,19 +175,15 @@ TEST_CASE("CVODE carrying on after mode switches keeps the impact's and the slid
     CvodeOptions options;
     options.rtol = 1e-10;
     CvodeIntegrator cvode(system, options);
-    const double m_red = 0.5 * m.particles.mass[0];
-    const double wn = std::sqrt(law.normal_stiffness / m_red), wd = std::sqrt(law.unloading_stiffness / m_red);
-    const double t_onset = gap0 / v0, d_max = v0 / wn;
-    const double plastic = d_max * (1 - law.normal_stiffness / law.unloading_stiffness);
-    const double v1 = (d_max - plastic) * wd;
-    const double t_loss = t_onset + 0.5 * M_PI / wn + 0.5 * M_PI / wd + plastic / v1;
+    const testing::ImpactTimes impact = testing::impact_times(law, m.particles.mass[0], gap0, v0);
+    const double t_loss = impact.loss;
     cvode.advance_to(t_loss * 1.5);
     const MechanicsEventCounts& e = system.event_counts();
     CHECK(e.unloadings == 1);
     CHECK(e.switches_without_restart == 1);  // the unloading; onset and loss still restart
     CHECK(cvode.stats().switches_without_restart == 1);
     // The switch itself is found as precisely as with restarts (1e-9).
-    CHECK(e.last_unloading == Approx(t_onset + 0.5 * M_PI / wn).epsilon(1e-9));
+    CHECK(e.last_unloading == Approx(impact.unloading).epsilon(1e-9));
     // What follows is not: CVODE had already taken the step that straddles the root with the
     // old mode (K_N beyond the largest overlap), and keeping its history keeps that step. The
     // error is O(h x the jump in the force's slope), outside the error control: measured 1.3e-4
@@ -194,24 +193,6 @@ TEST_CASE("CVODE carrying on after mode switches keeps the impact's and the slid
     CHECK(e.last_loss == Approx(t_loss).epsilon(1e-4));
     const std::vector<double> y = cvode.state();
     CHECK((y[6 + 3] - y[3]) / v0 == Approx(std::sqrt(law.normal_stiffness / law.unloading_stiffness)).epsilon(5e-4));
-  }
-  {
-    const ContactParameters law = ContactParameters::stiff();
-    const double r = 20e-6, n0 = 2e-4, ft = 0.3 * n0, mu0 = 0.5, rate = 1e4;
-    GranularModel m = testing::pressed_pair(law, r, n0, ft);
-    MechanicsSystem system(m, [&](double t) { return constant(0, 0, mu0 - rate * t); }, 1e-15);
-    system.set_continue_after_switches(true);
-    CvodeOptions options;
-    options.rtol = 1e-10;
-    CvodeIntegrator cvode(system, options);
-    const double t_slip = (mu0 - ft / n0) / rate;
-    cvode.advance_to(1.5 * t_slip);
-    REQUIRE(system.event_counts().slips >= 1);
-    CHECK(system.event_counts().switches_without_restart >= 1);
-    // The root is offset by a thousandth of the position tolerance in K_S xi (1e-18 m x K_S
-    // here, far below the 1e-9 relative bound on the time).
-    CHECK(system.event_counts().last_slip == Approx(t_slip).epsilon(1e-9));
-    CHECK(m.particles.velocity[1].x > 0.0);
   }
 }
 

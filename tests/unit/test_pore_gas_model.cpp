@@ -7,35 +7,15 @@
 
 #include "wetgrain/integrators/explicit_scheme.hpp"
 #include "wetgrain/model/granular_model.hpp"
+#include "system_test_helpers.hpp"
 
 using namespace wetgrain;
 
 TEST_CASE("full mode: water and air are conserved through formation, rupture and pore changes", "[water][full]") {
-  ContactParameters law = ContactParameters::stiff();
-  law.global_damping = law.global_rotational_damping = 0.0;
-  const double r = 20e-6;
-  GranularModel m;
   // A ring of six touching grains (one closed pore) and a seventh approaching from outside;
   // one ring grain leaves fast enough to break its menisci: the pore opens.
-  const double ring = 2.0 * r - 1e-9;
-  for (int k = 0; k < 6; ++k) {
-    const double a = k * constants::pi / 3.0;
-    m.particles.add({ring * std::cos(a), ring * std::sin(a)}, r, law.density);
-  }
-  m.particles.add({2.0 * ring + 2.0 * r + 0.05e-6, 0.0}, r, law.density);
-  m.particles.velocity[6] = {-0.2, 0.0};  // arrives at grain 0: a meniscus forms
-  m.particles.velocity[3] = {-3.0, 0.0};  // leaves the ring: two menisci rupture, the pore opens
-  m.settings.law = law;
-  m.settings.water_mode = WaterMode::full;
-  m.settings.suction = 90e3;
-  m.settings.friction = law.friction;
-  m.apply_boundary_stress = false;
-  m.thickness = 2.0 * r;
-  m.update_neighbours(true);
-  m.update_boundary();
-  m.evaluate_explicit_forces(0.0);
-  m.initialise_liquid(90e3);
-  m.initialise_pores(90e3);
+  const double r = 20e-6, ring = 2.0 * r - 1e-9;
+  GranularModel m = testing::leaving_ring(WaterMode::full, 2.0 * ring + 2.0 * r + 0.05e-6);
   REQUIRE(m.pore_field.network.closed_pore_count() == 1);
   const double water0 = m.total_water(), air0 = m.total_air();
   REQUIRE(m.pore_water() > 0.0);  // the pore's vapour counts as water

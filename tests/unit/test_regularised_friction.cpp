@@ -124,10 +124,7 @@ TEST_CASE("normal branch from the state: an undamped impact still restitutes sqr
   CvodeOptions options;
   options.rtol = 1e-10;
   CvodeIntegrator cvode(system, options);
-  const double m_red = 0.5 * m.particles.mass[0];
-  const double wn = std::sqrt(law.normal_stiffness / m_red), wd = std::sqrt(law.unloading_stiffness / m_red);
-  const double d_max = v0 / wn, plastic = d_max * (1 - law.normal_stiffness / law.unloading_stiffness);
-  const double t_loss = gap0 / v0 + 0.5 * M_PI / wn + 0.5 * M_PI / wd + plastic / ((d_max - plastic) * wd);
+  const double t_loss = testing::impact_times(law, m.particles.mass[0], gap0, v0).loss;
   cvode.advance_to(1.5 * t_loss);
   CHECK(system.event_counts().unloadings == 0);
   CHECK(system.event_counts().contact_losses == 1);
