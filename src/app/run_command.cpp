@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -330,6 +331,7 @@ int run_command(int argc, char** argv) {
   cvode_options.rtol = scene.quantity("cvode.rtol");
   cvode_options.max_step = scene.quantity("cvode.max_step");
   cvode_options.restart_step_fraction = scene.quantity("cvode.restart_step_fraction");
+  cvode_options.delta_gamma_max_setup = scene.quantity("cvode.setup_gamma_change");
   if (use_cvode) {
     system = std::make_unique<MechanicsSystem>(
         model, [&path, &segment](double time) { return path.at(time, segment); }, scene.quantity("cvode.atol_position"));

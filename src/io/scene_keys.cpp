@@ -132,6 +132,9 @@ std::vector<SceneKey> declare_keys() {
       Declare("cvode.water_jacobian", Kind::choice).defaults("exact").choices({"exact", "volumes"}).doc(
           "Liquid water: the Newton matrix keeps all the film flow's derivatives (exact), or only those with "
           "respect to the meniscus volumes (volumes: less KLU fill; the same solution, a modified Newton iteration)."),
+      Declare("cvode.setup_gamma_change", Kind::quantity).defaults("0.3").above("0").doc(
+          "CVODE sets the Newton matrix up again (a KLU factorisation) when h x beta has changed by more than this "
+          "fraction since the last setup (CVodeSetDeltaGammaMaxLSetup; 0.3 is CVODE's default)."),
       Declare("cvode.restart_after_switches", Kind::boolean).defaults("true").doc(
           "true: CVODE re-initialises after every event. false: after events that only switch friction (stick/slip) "
           "or the normal law's branch, the modes switch and CVODE carries on with its history (an option to compare)."),
