@@ -92,27 +92,21 @@ TEST_CASE("full system: Jacobian matches finite differences, gas and dissolved a
     JacobianCheckOptions options;
     options.finite_difference.typical_scale.assign(y.size(), 0.0);
     for (int i = 0; i < system.size(); ++i) {
-      options.finite_difference.typical_scale[i] = std::max(std::fabs(y[i]), system.layout().tolerance(i) / 1e-6);
+      double scale = std::max(std::fabs(y[i]), system.layout().tolerance(i) / 1e-6);
+      // Positions: ten times that (a 6e-11 m step). The grains' rows hold the capillary force of
+      // each bridge solved iteratively from its volume, whose convergence noise divided by the
+      // step showed at 1.6e-6 of the smallest (transverse) entries with the 6e-12 m step, and fell
+      // 25-fold at ten times the step (a truncation error would have grown): noise of the twin,
+      // not an error of the analytic Jacobian. The comparison's own error estimate covers the
+      // larger step's truncation.
+      const std::string name = system.entry_name(i);
+      if (name.find(": x [") != std::string::npos || name.find(": y [") != std::string::npos) scale *= 10.0;
+      options.finite_difference.typical_scale[i] = scale;
     }
-    options.entries_listed = 1 << 20;  // every entry with an error, to judge the rows by block
     const JacobianComparison cmp = compare_jacobian(system, 0.0, y, options);
     INFO("trial " << trial << ":\n" << cmp.report(system));
-    // The water and gas rows (volumes, dissolved air, pore vapour and air, both inflows): 1e-6
-    // relative, with the finite difference's own error accounted for by the comparison.
-    double water_and_gas = 0.0, mechanics = 0.0;
-    for (const JacobianEntryComparison& e : cmp.largest_errors) {
-      const std::string row = system.entry_name(e.row);
-      const bool mechanical = row.rfind("grain ", 0) == 0 || row.find(": xi [") != std::string::npos ||
-                              row.find(": delta_max [") != std::string::npos;
-      (mechanical ? mechanics : water_and_gas) = std::max(mechanical ? mechanics : water_and_gas, e.relative_error);
-    }
-    CHECK(water_and_gas < 1e-6);
-    // The grains' rows hold the capillary force of the bridge solved from its volume: its
-    // iterative solve's convergence (~1e-12 of the force) seen through the 6e-12 m position
-    // step is ~1e4 m/s^2 per m, which is 1e-7 of these rows' scale but up to 5e-5 of their
-    // smallest (transverse) entries here. test_liquid_system.cpp checks the same rows at 1e-6 on
-    // a configuration where no entry is that small.
-    CHECK(mechanics < 1e-4);
+    // 1e-6 relative, with the finite difference's own error accounted for by the comparison.
+    CHECK(cmp.max_relative_error < 1e-6);
     CHECK(cmp.outside_pattern.empty());
     // The invariants' rates: water (meniscus volumes and vapour as liquid) against the water
     // inflow, air (dissolved and pore dry air) against the air inflow, to rounding of the sums.
