@@ -45,6 +45,8 @@ row cv61_ec models/isotropic_loading.ini --set integrator=cvode --set cvode.norm
 row cv61_carry models/isotropic_loading.ini --set integrator=cvode --set cvode.restart_after_switches=false
 row cv61_carry_g1 models/isotropic_loading.ini --set integrator=cvode --set cvode.restart_after_switches=false \
   --set cvode.setup_gamma_change=1
+row cv61_carry_ec models/isotropic_loading.ini --set integrator=cvode --set cvode.restart_after_switches=false \
+  --set cvode.normal_branch=error_control
 row cv61_carry_r5 models/isotropic_loading.ini --set integrator=cvode --set cvode.restart_after_switches=false \
   --set cvode.rtol=1e-5
 row cv61_carry_r7 models/isotropic_loading.ini --set integrator=cvode --set cvode.restart_after_switches=false \

@@ -783,15 +783,11 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
     const int* f = found + kPairRoots * q;
     only_switches = f[0] == 0 && f[3] == 0;
   }
-  if (continue_after_switches_ && only_switches) {
-    // The switches below read only the pairs' gaps (and the state): no need to bring the whole
-    // model to y (every meniscus solved again), which the outputs and restarts do.
-    for (Contact& k : model_.contacts) {
-      k.gap = norm(position(y, k.j) - position(y, k.i)) - model_.particles.radius[k.i] - model_.particles.radius[k.j];
-    }
-  } else {
-    sync_model(t, y);
-  }
+  // The whole model is brought to y, even for the switches alone: that also refreshes each
+  // meniscus's filling-angle hint, which picks the bridge's branch in the right-hand side (a
+  // lighter update of the gaps alone left the hints stale over hundreds of switches and, with
+  // normal_branch = error_control, moved 6.1's porosity by 1e-4 with 1681 Newton failures).
+  sync_model(t, y);
   std::vector<double> state(y, y + layout_.size());
   const ContactParameters& law = model_.settings.law;
   const Controls c = controls_(t);
