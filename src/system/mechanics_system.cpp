@@ -783,10 +783,10 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
     const int* f = found + kPairRoots * q;
     only_switches = f[0] == 0 && f[3] == 0;
   }
-  // The whole model is brought to y, even for the switches alone: that also refreshes each
-  // meniscus's filling-angle hint, which picks the bridge's branch in the right-hand side (a
-  // lighter update of the gaps alone left the hints stale over hundreds of switches and, with
-  // normal_branch = error_control, moved 6.1's porosity by 1e-4 with 1681 Newton failures).
+  // The whole model is brought to y, even for the switches alone (which read only the gaps):
+  // that also refreshes each meniscus's filling-angle warm start. A gaps-only update was tried
+  // and reverted: with normal_branch = error_control it took 1681 Newton failures on 6.1 and
+  // moved its porosity by 1e-4 (docs/develop/next-steps.md).
   sync_model(t, y);
   std::vector<double> state(y, y + layout_.size());
   const ContactParameters& law = model_.settings.law;
