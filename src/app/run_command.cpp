@@ -332,6 +332,10 @@ int run_command(int argc, char** argv) {
   cvode_options.max_step = scene.quantity("cvode.max_step");
   cvode_options.restart_step_fraction = scene.quantity("cvode.restart_step_fraction");
   cvode_options.delta_gamma_max_setup = scene.quantity("cvode.setup_gamma_change");
+  {
+    const std::string refine = scene.text("cvode.refine_solves");
+    cvode_options.refine_solves = refine == "true" || (refine == "auto" && water_state);
+  }
   if (use_cvode) {
     system = std::make_unique<MechanicsSystem>(
         model, [&path, &segment](double time) { return path.at(time, segment); }, scene.quantity("cvode.atol_position"));

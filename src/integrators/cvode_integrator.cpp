@@ -70,6 +70,8 @@ struct SchurReduction {
   std::vector<std::int64_t> check_entries;  // M entries of position rows that must be zero
   double gamma = 0.0;
   std::vector<double> work;
+  bool refine = false;                       // one step of iterative refinement per solve
+  std::vector<double> residual, correction;  // its work space (size n)
   klu_l_common common;
   klu_l_symbolic* symbolic = nullptr;
   klu_l_numeric* numeric = nullptr;
@@ -191,14 +193,12 @@ int schur_setup(KluCounters* counters, SUNMatrix matrix) {
   return SUNLS_SUCCESS;
 }
 
-int schur_solve(KluCounters* counters, SUNMatrix matrix, N_Vector x, N_Vector b) {
-  SchurReduction& r = counters->schur;
+// x = M^-1 b through the Schur complement (positions eliminated). Arrays of size n.
+bool schur_apply(SchurReduction& r, SUNMatrix matrix, const double* bb, double* xx) {
   const sunindextype n = SUNSparseMatrix_NP(matrix);
   const sunindextype* p = SUNSparseMatrix_IndexPointers(matrix);
   const sunindextype* c = SUNSparseMatrix_IndexValues(matrix);
   const double* m = SUNSparseMatrix_Data(matrix);
-  const double* bb = N_VGetArrayPointer(b);
-  double* xx = N_VGetArrayPointer(x);
   for (sunindextype i = 0; i < n; ++i) {
     const int row = r.reduced[i];
     if (row < 0) continue;
@@ -209,13 +209,38 @@ int schur_solve(KluCounters* counters, SUNMatrix matrix, N_Vector x, N_Vector b)
     r.work[row] = v;
   }
   const std::int64_t ns = static_cast<std::int64_t>(r.work.size());
-  if (klu_l_tsolve(r.symbolic, r.numeric, ns, 1, r.work.data(), &r.common) == 0) return SUNLS_PACKAGE_FAIL_REC;
+  if (klu_l_tsolve(r.symbolic, r.numeric, ns, 1, r.work.data(), &r.common) == 0) return false;
   for (sunindextype i = 0; i < n; ++i) {
     if (r.reduced[i] >= 0) xx[i] = r.work[r.reduced[i]];
   }
   for (sunindextype i = 0; i < n; ++i) {
     if (r.reduced[i] < 0) xx[i] = bb[i] + r.gamma * xx[r.velocity_of[i]];
   }
+  return true;
+}
+
+int schur_solve(KluCounters* counters, SUNMatrix matrix, N_Vector x, N_Vector b) {
+  SchurReduction& r = counters->schur;
+  const double* bb = N_VGetArrayPointer(b);
+  double* xx = N_VGetArrayPointer(x);
+  if (!schur_apply(r, matrix, bb, xx)) return SUNLS_PACKAGE_FAIL_REC;
+  if (!r.refine) return SUNLS_SUCCESS;
+  // One step of iterative refinement on the whole M: the Newton matrix mixes metres, m/s, m^3
+  // and kg, and the solve's rounding, amplified by its conditioning, otherwise breaks the linear
+  // invariants (the water and the air) that each exact Newton correction keeps.
+  const sunindextype n = SUNSparseMatrix_NP(matrix);
+  const sunindextype* p = SUNSparseMatrix_IndexPointers(matrix);
+  const sunindextype* c = SUNSparseMatrix_IndexValues(matrix);
+  const double* m = SUNSparseMatrix_Data(matrix);
+  r.residual.resize(static_cast<std::size_t>(n));
+  r.correction.resize(static_cast<std::size_t>(n));
+  for (sunindextype i = 0; i < n; ++i) {
+    double v = bb[i];
+    for (sunindextype k = p[i]; k < p[i + 1]; ++k) v -= m[k] * xx[c[k]];
+    r.residual[static_cast<std::size_t>(i)] = v;
+  }
+  if (!schur_apply(r, matrix, r.residual.data(), r.correction.data())) return SUNLS_PACKAGE_FAIL_REC;
+  for (sunindextype i = 0; i < n; ++i) xx[i] += r.correction[static_cast<std::size_t>(i)];
   return SUNLS_SUCCESS;
 }
 
@@ -459,6 +484,7 @@ void CvodeIntegrator::Impl::build() {
     const std::vector<std::pair<int, int>> pairs = options.eliminate_positions ? system.kinematic_pairs()
                                                                                 : std::vector<std::pair<int, int>>{};
     r.enabled = !pairs.empty();
+    r.refine = options.refine_solves;
     r.needs_analysis = true;
     r.release();
     if (r.enabled) {

@@ -135,6 +135,10 @@ std::vector<SceneKey> declare_keys() {
       Declare("cvode.setup_gamma_change", Kind::quantity).defaults("0.3").above("0").doc(
           "CVODE sets the Newton matrix up again (a KLU factorisation) when h x beta has changed by more than this "
           "fraction since the last setup (CVodeSetDeltaGammaMaxLSetup; 0.3 is CVODE's default)."),
+      Declare("cvode.refine_solves", Kind::choice).defaults("auto").choices({"auto", "true", "false"}).doc(
+          "One step of iterative refinement after each Newton solve (a residual on the whole matrix and a second "
+          "solve), so that the solve's rounding does not break the water and air balances; auto: in the liquid "
+          "and full water modes, which have them."),
       Declare("cvode.restart_after_switches", Kind::boolean).defaults("true").doc(
           "true: CVODE re-initialises after every event. false: after events that only switch friction (stick/slip) "
           "or the normal law's branch, the modes switch and CVODE carries on with its history (an option to compare)."),

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 
@@ -788,6 +790,8 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
   // and reverted: with normal_branch = error_control it took 1681 Newton failures on 6.1 and
   // moved its porosity by 1e-4 (docs/develop/next-steps.md).
   sync_model(t, y);
+  const double water_before = liquid_ ? model_.total_water() - model_.boundary_inflow : 0.0;
+  const double air_before = full_ ? model_.total_air() - model_.air_boundary_inflow : 0.0;
   std::vector<double> state(y, y + layout_.size());
   const ContactParameters& law = model_.settings.law;
   const Controls c = controls_(t);
@@ -994,6 +998,14 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
       build_pattern();
       out.pattern_changed = !(old == pattern_);
     }
+  }
+  if (std::getenv("WG_BALANCE_DEBUG") && liquid_) {
+    const double water_after = model_.total_water() - model_.boundary_inflow;
+    const double air_after = full_ ? model_.total_air() - model_.air_boundary_inflow : 0.0;
+    std::fprintf(stderr, "event t=%.9g water %.3e air %.3e (pores %d flooded %d)\n", t,
+                 (water_after - water_before) / model_.total_water(),
+                 full_ ? (air_after - air_before) / model_.total_air() : 0.0,
+                 model_.pore_field.network.closed_pore_count(), model_.flooded_pore_count());
   }
   return out;
 }

@@ -299,6 +299,25 @@ TEST_CASE("full mode: both integrators wet the 40 grains alike and keep the wate
   CHECK(stats.find("\"air\": {\"initial\": ") != std::string::npos);
 }
 
+TEST_CASE("full mode on 592 grains: CVODE keeps the water and air balances to rounding", "[scene][run][full][cvode]") {
+  // The 4 us window of test 6.2's loading (bench/collapse_window.ini) in full mode: 306 closed
+  // pores with gas states beside the grains, the menisci's water and air. Without refinement of
+  // the Newton solves (cvode.refine_solves = false) the solves' rounding, amplified by the
+  // matrix's conditioning, broke the invariants: 5.3e-14 for the water and 4.6e-12 for the air
+  // (measured); with it (auto in this mode): 1.9e-15 and 5.6e-15.
+  const std::string dir = temp_dir();
+  const std::string window = std::string(WETGRAIN_SOURCE_DIR) + "/bench/collapse_window.ini";
+  REQUIRE(run(window + " --set water.mode=full --out " + dir).exit_code == 0);
+  std::vector<std::string> header;
+  const auto table = rows(read(dir + "/timeseries.csv"), header);
+  const std::size_t water = column(header, "water_balance_error"), air = column(header, "air_balance_error");
+  REQUIRE(table.size() >= 5);
+  for (const auto& row : table) {
+    CHECK(std::fabs(row[water]) < 1e-13);
+    CHECK(std::fabs(row[air]) < 1e-13);
+  }
+}
+
 TEST_CASE("liquid water: both integrators flood the same pores on wetting to s = 0", "[scene][run][cvode][water]") {
   // The 40-grain sample wetted 90 -> 10 -> 1 kPa, then s = 0 at the boundary: pores flood as
   // their menisci reach s_sat, and the menisci between flooded pores are submerged (MODEL.md,

@@ -41,6 +41,10 @@ struct CvodeOptions {
   // Solve the Newton systems by eliminating the positions (System::kinematic_pairs, x' = v) and
   // factoring the Schur complement on the rest with KLU; false: KLU on the whole matrix.
   bool eliminate_positions = true;
+  // With eliminate_positions: one step of iterative refinement on the whole Newton matrix after
+  // each solve (a residual and a second solve), so that the solve's rounding does not break the
+  // system's linear invariants (docs/theory/integration.md).
+  bool refine_solves = false;
   // KLU's partial-pivoting threshold (klu_common.tol): a diagonal pivot is kept unless it is
   // below this fraction of its column's largest entry. KLU's default is 1e-3; see the .cpp.
   double klu_pivot_tolerance = 1e-6;
