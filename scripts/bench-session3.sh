@@ -56,6 +56,8 @@ echo "== 40-grain wetting held 10 ms (bench/wetting_40.ini)"
 hold=(--set "path.segment=ramp 20us s=10kPa" --set "path.segment=hold 10ms min=10ms" --set output.interval=100us)
 row wet_full_ex bench/wetting_40.ini "${hold[@]}" --set water.mode=full --set integrator=explicit
 row wet_full_cv bench/wetting_40.ini "${hold[@]}" --set water.mode=full
+row wet_full_cv_f03 bench/wetting_40.ini "${hold[@]}" --set water.mode=full --set cvode.pore_refresh_water_fraction=0.3
+row wet_full_cv_f1 bench/wetting_40.ini "${hold[@]}" --set water.mode=full --set cvode.pore_refresh_water_fraction=1
 row wet_liq_ex bench/wetting_40.ini "${hold[@]}" --set water.mode=liquid --set integrator=explicit
 row wet_liq_cv bench/wetting_40.ini "${hold[@]}" --set water.mode=liquid
 

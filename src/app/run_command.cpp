@@ -343,6 +343,7 @@ int run_command(int argc, char** argv) {
     system->set_friction_relaxation(scene.quantity("cvode.friction_relaxation_time"));
     system->set_normal_branch_by_state(scene.text("cvode.normal_branch") == "error_control");
     system->set_continue_after_switches(!scene.boolean("cvode.restart_after_switches"));
+    system->set_pore_refresh_water_fraction(scene.quantity("cvode.pore_refresh_water_fraction"));
     if (scene.quantity("cvode.pore_refresh_distance") > 0.0) {
       system->set_pore_refresh_distance(scene.quantity("cvode.pore_refresh_distance"));
     }

@@ -144,8 +144,10 @@ std::vector<SceneKey> declare_keys() {
           "or the normal law's branch, the modes switch and CVODE carries on with its history (an option to compare)."),
       Declare("cvode.pore_refresh_distance", Kind::quantity, Dimension::length).defaults("0m").at_least("0").doc(
           "water.mode = full: the pores' gas volumes, areas and centroids (fixed between events) are refreshed when "
-          "some grain has moved this far, or a meniscus's water changed by 10 %, since the last refresh; 0: 1 % of "
-          "the mean radius."),
+          "some grain has moved this far, or a meniscus's water changed by cvode.pore_refresh_water_fraction, since "
+          "the last refresh; 0: 1 % of the mean radius."),
+      Declare("cvode.pore_refresh_water_fraction", Kind::quantity).defaults("0.1").above("0").doc(
+          "water.mode = full: the change of a meniscus's water, as a fraction of it, that refreshes the pore geometry."),
 
       Declare("equilibrium.kinetic_energy", Kind::quantity).defaults("1e-16").above("0").doc(
           "Equilibrium needs the total kinetic energy below this, in J (a plain number)."),

@@ -40,6 +40,13 @@ void MechanicsSystem::set_pore_refresh_distance(double metres) {
   pore_refresh_distance_ = metres;
 }
 
+void MechanicsSystem::set_pore_refresh_water_fraction(double fraction) {
+  if (!(fraction > 0.0) || !std::isfinite(fraction)) {
+    throw std::invalid_argument("MechanicsSystem: the pore refresh water fraction must be > 0");
+  }
+  pore_refresh_water_fraction_ = fraction;
+}
+
 void MechanicsSystem::refresh_gas_topology() {
   // (The exterior's flooding follows the path's suction at each t in the right-hand side; the
   // network's own flag for it is not used here.)
@@ -128,7 +135,7 @@ double MechanicsSystem::pore_refresh_root(const double* y) const {
     if (!wet_[q]) continue;
     const double v0 = pore_reference_volume_[q];
     if (!(v0 > 0.0)) continue;
-    root = std::min(root, 1.0 - std::fabs(y[volume_index(q)] - v0) / (0.1 * v0));
+    root = std::min(root, 1.0 - std::fabs(y[volume_index(q)] - v0) / (pore_refresh_water_fraction_ * v0));
   }
   return root;
 }

@@ -97,6 +97,8 @@ class MechanicsSystem : public System {
   // Full mode: the pore geometry is refreshed when some grain has moved this far [m] (or a
   // meniscus's water changed by 10 %) since the last refresh. Default: 1 % of the mean radius.
   void set_pore_refresh_distance(double metres);
+  // ... or when a meniscus's water changed by this fraction (default 0.1).
+  void set_pore_refresh_water_fraction(double fraction);
   long pore_refreshes() const { return pore_refreshes_; }
   // Restart point (e.g. at a path breakpoint): the state to give the next integrator.
   void set_state(double t, const std::vector<double>& y);
@@ -170,6 +172,7 @@ class MechanicsSystem : public System {
   std::vector<Vec2> pore_reference_;          // positions at the last pore refresh
   std::vector<double> pore_reference_volume_; // per pair, meniscus volume then
   double pore_refresh_distance_ = 0.0;
+  double pore_refresh_water_fraction_ = 0.1;
   long pore_refreshes_ = 0;
   double vapour_tolerance_ = 0.0, air_tolerance_ = 0.0, dissolved_tolerance_ = 0.0;
   double water_tolerance_ = 0.0;  // absolute tolerance of a meniscus volume [m^3]
