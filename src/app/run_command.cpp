@@ -570,7 +570,8 @@ int run_command(int argc, char** argv) {
           << ", \"menisci_formed\": " << e.menisci_formed << ", \"menisci_ruptured\": " << e.menisci_ruptured
           << ", \"neighbour_rebuilds\": " << e.neighbour_rebuilds << ", \"water_settlements\": " << e.water_settlements
           << ", \"pore_changes\": " << e.pore_changes << ", \"pore_geometry_refreshes\": " << system->pore_refreshes()
-          << "}"
+          << ", \"worst_event_water_change\": " << e.worst_event_water_change
+          << ", \"worst_event_air_change\": " << e.worst_event_air_change << "}"
           << ",\n  \"saturation_rule\": {\"menisci_submerged\": " << menisci_submerged
           << ", \"menisci_formed\": " << menisci_emerged << "}";
   }

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 
@@ -790,8 +788,10 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
   // and reverted: with normal_branch = error_control it took 1681 Newton failures on 6.1 and
   // moved its porosity by 1e-4 (docs/develop/next-steps.md).
   sync_model(t, y);
-  const double water_before = liquid_ ? model_.total_water() - model_.boundary_inflow : 0.0;
-  const double air_before = full_ ? model_.total_air() - model_.air_boundary_inflow : 0.0;
+  const double water_total_before = liquid_ ? model_.total_water() : 0.0;
+  const double air_total_before = full_ ? model_.total_air() : 0.0;
+  const double water_before = water_total_before - (liquid_ ? model_.boundary_inflow : 0.0);
+  const double air_before = air_total_before - (full_ ? model_.air_boundary_inflow : 0.0);
   std::vector<double> state(y, y + layout_.size());
   const ContactParameters& law = model_.settings.law;
   const Controls c = controls_(t);
@@ -999,13 +999,23 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
       out.pattern_changed = !(old == pattern_);
     }
   }
-  if (std::getenv("WG_BALANCE_DEBUG") && liquid_) {
-    const double water_after = model_.total_water() - model_.boundary_inflow;
-    const double air_after = full_ ? model_.total_air() - model_.air_boundary_inflow : 0.0;
-    std::fprintf(stderr, "event t=%.9g water %.3e air %.3e (pores %d flooded %d)\n", t,
-                 (water_after - water_before) / model_.total_water(),
-                 full_ ? (air_after - air_before) / model_.total_air() : 0.0,
-                 model_.pore_field.network.closed_pore_count(), model_.flooded_pore_count());
+  if (liquid_) {
+    // What the event did to the balances (each carry should move one double from one store to
+    // another): reported in stats.json, relative to the larger of the totals before and after.
+    const double water = model_.total_water();
+    const double water_scale = std::max(water, water_total_before);
+    const double water_change = (water - model_.boundary_inflow) - water_before;
+    if (water_scale > 0.0) {
+      counts_.worst_event_water_change = std::max(counts_.worst_event_water_change, std::fabs(water_change) / water_scale);
+    }
+    if (full_) {
+      const double air = model_.total_air();
+      const double air_scale = std::max(air, air_total_before);
+      const double air_change = (air - model_.air_boundary_inflow) - air_before;
+      if (air_scale > 0.0) {
+        counts_.worst_event_air_change = std::max(counts_.worst_event_air_change, std::fabs(air_change) / air_scale);
+      }
+    }
   }
   return out;
 }

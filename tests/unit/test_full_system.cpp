@@ -226,6 +226,9 @@ TEST_CASE("liquid and full systems: water and air are conserved through formatio
     // Every carry at an event moves one double from one store to another, and BDF keeps the
     // linear invariants between events: rounding only.
     CHECK(worst_water < 1e-13);
+    // Each event's own carries, as the system measures them (stats.json reports these): rounding.
+    CHECK(e.worst_event_water_change < 1e-14);
+    CHECK(e.worst_event_air_change < 1e-14);
     if (mode == WaterMode::full) {
       CHECK(m.air_boundary_inflow != 0.0);
       CHECK(worst_air < 1e-13);

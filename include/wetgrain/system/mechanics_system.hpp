@@ -40,6 +40,9 @@ struct MechanicsEventCounts {
   long water_settlements = 0;   // liquid mode: events at which pending menisci or grain films got water
   long pore_changes = 0;        // liquid mode with pores: floods, drains and submerged menisci at events
   long switches_without_restart = 0;  // mode switches carried on without a restart (set_continue_after_switches)
+  // Largest change an event made to (water - inflow) and to (air - air inflow), relative to the
+  // larger of the totals before and after it: 0 to rounding when every carry is exact.
+  double worst_event_water_change = 0.0, worst_event_air_change = 0.0;
   // Time of the latest event of each kind [s] (-1: none yet), for tests and diagnostics.
   double last_onset = -1, last_loss = -1, last_unloading = -1, last_reloading = -1, last_slip = -1,
          last_stick = -1, last_rupture = -1;
