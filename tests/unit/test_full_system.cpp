@@ -221,6 +221,7 @@ TEST_CASE("liquid and full systems: water and air are conserved through formatio
     CHECK(e.menisci_ruptured >= 2);
     CHECK(e.contact_onsets >= 1);
     CHECK(e.menisci_formed >= 1);
+    CHECK(e.neighbour_rebuilds >= 1);  // the leaving grain outruns the list: the layout is rebuilt
     CHECK(m.pore_field.network.closed_pore_count() == 0);  // the pore opened
     CHECK(m.boundary_inflow > 0.0);
     // Every carry at an event moves one double from one store to another, and BDF keeps the
