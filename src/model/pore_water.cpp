@@ -91,15 +91,14 @@ double GranularModel::air_balance_error() const {
   return initial_air > 0.0 ? (total_air() - initial_air - air_boundary_inflow) / initial_air : 0.0;
 }
 
-GranularModel::GasNetwork GranularModel::gas_network(double boundary_suction) const {
+GranularModel::GasNetwork GranularModel::gas_network() const {
   GasNetwork gas;
   const PoreNetwork& net = pore_field.network;
-  const bool exterior_flooded = boundary_suction <= settings.saturation_suction;  // as in pore_water_step
   gas.pores.resize(net.pores.size());
   for (const Pore& pore : net.pores) {
     water::GasPore& g = gas.pores[pore.id];
     g.open = pore.open;
-    g.flooded = pore.open ? exterior_flooded : pore_field.content[pore.id].flooded;
+    g.flooded = !pore.open && pore_field.content[pore.id].flooded;
     g.free_area = pore_field.free_area[pore.id];
     g.volume = pore_field.gas_volume[pore.id];
     g.centroid = pore.centroid;
@@ -262,8 +261,9 @@ void GranularModel::pore_water_step(double dt, double boundary_suction) {
   if (!full || dt == 0.0) return;
 
   // 3. Full mode: the gas exchanges (eqs 4-11), one explicit relaxation step.
-  GasNetwork gas = gas_network(boundary_suction);
+  GasNetwork gas = gas_network();
   std::vector<water::GasPore>& pores = gas.pores;
+  pores[net.exterior].flooded = exterior_flooded;
   std::vector<water::GasMeniscus> menisci;
   std::vector<int> meniscus_contact;
   for (std::size_t b = 0; b < bonds.size(); ++b) {

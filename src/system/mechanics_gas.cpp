@@ -48,9 +48,8 @@ void MechanicsSystem::set_pore_refresh_water_fraction(double fraction) {
 }
 
 void MechanicsSystem::refresh_gas_topology() {
-  // (The exterior's flooding follows the path's suction at each t in the right-hand side; the
-  // network's own flag for it is not used here.)
-  const GranularModel::GasNetwork gas = model_.gas_network(model_.settings.saturation_suction * 2.0);
+  // (The exterior's flooding follows the path's suction at each t in the right-hand side.)
+  const GranularModel::GasNetwork gas = model_.gas_network();
   gas_pore_of_slot_.clear();
   gas_volume_.clear();
   std::vector<int> slot(gas.pores.size(), kNoGas);
@@ -214,6 +213,7 @@ void MechanicsSystem::gas_jacobian(double t, const double* y, const std::functio
   const double vap_c = vapour_coefficient(), air_c = air_coefficient();
   const double rho_w = kGas.water_density;
   const double henry_slope = capillary::henry_equilibrium_concentration_derivative(kGas);
+  const double ext_pv = capillary::equilibrium_vapour_pressure(s_b, kGas);
   auto mv = [&](int s) { return y[gas_index(s, 0)]; };
   auto ma = [&](int s) { return y[gas_index(s, 1)]; };
   for (int s = 0; s < static_cast<int>(gas_volume_.size()); ++s) {  // stored diagonals
@@ -273,7 +273,7 @@ void MechanicsSystem::gas_jacobian(double t, const double* y, const std::functio
       const double f = (s == kExterior ? open : 1.0);
       const double share = (one_pore ? 1.0 : 0.5);
       const double area = share * b.interface_area;
-      const double pv = s >= 0 ? mv(s) * vap_c / gas_volume_[s] : capillary::equilibrium_vapour_pressure(s_b, kGas);
+      const double pv = s >= 0 ? mv(s) * vap_c / gas_volume_[s] : ext_pv;
       const double pa = s >= 0 ? ma(s) * air_c / gas_volume_[s] : kGas.atmospheric_pressure;
       const double ceq = henry_slope * pa;
       // E = Kvap area (peq(s) - pv); H = beta area (ceq(pa) - air / V).

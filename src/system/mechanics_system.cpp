@@ -709,6 +709,13 @@ void MechanicsSystem::set_normal_branch_by_state(bool by_state) {
 
 void MechanicsSystem::set_continue_after_switches(bool carry_on) { continue_after_switches_ = carry_on; }
 
+void MechanicsSystem::store_histories(const std::vector<double>& state) {
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    model_.contacts[q].tangential_displacement = state[pair_offset_ + pair_entries_ * q];
+    model_.contacts[q].max_overlap = state[pair_offset_ + pair_entries_ * q + 1];
+  }
+}
+
 void MechanicsSystem::set_friction_relaxation(double seconds) {
   if (!(seconds >= 0.0) || !std::isfinite(seconds)) throw std::invalid_argument("MechanicsSystem: friction relaxation time must be >= 0");
   friction_relaxation_ = seconds;
@@ -944,10 +951,7 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
   saved_state_ = state;
   if (found[kPairRoots * model_.contacts.size()] != 0) {
     // Neighbour list expired: rebuild, carry the histories over, and lay the state out anew.
-    for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
-      model_.contacts[q].tangential_displacement = state[pair_offset_ + pair_entries_ * q];
-      model_.contacts[q].max_overlap = state[pair_offset_ + pair_entries_ * q + 1];
-    }
+    store_histories(state);
     model_.update_neighbours(true);
     reference_ = model_.particles.position;
     for (Contact& k : model_.contacts) {  // pairs new to the list start apart
@@ -977,10 +981,7 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
   } else if (full_ && !out.layout_changed) {
     // The pores' slots follow the field that pore_water_step rebuilt (their geometry refreshed):
     // the layout is laid out anew from the model, the histories carried into it first.
-    for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
-      model_.contacts[q].tangential_displacement = state[pair_offset_ + pair_entries_ * q];
-      model_.contacts[q].max_overlap = state[pair_offset_ + pair_entries_ * q + 1];
-    }
+    store_histories(state);
     refresh_water_topology();
     refresh_gas_topology();
     const SparsityPattern old = pattern_;
@@ -999,23 +1000,18 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
       out.pattern_changed = !(old == pattern_);
     }
   }
+  // What the event did to the balances (each carry should move one double from one store to
+  // another): reported in stats.json, relative to the larger of the totals before and after.
+  auto record = [](double& worst, double total_before, double balance_before, double total, double inflow) {
+    const double scale = std::max(total, total_before);
+    if (scale > 0.0) worst = std::max(worst, std::fabs((total - inflow) - balance_before) / scale);
+  };
   if (liquid_) {
-    // What the event did to the balances (each carry should move one double from one store to
-    // another): reported in stats.json, relative to the larger of the totals before and after.
-    const double water = model_.total_water();
-    const double water_scale = std::max(water, water_total_before);
-    const double water_change = (water - model_.boundary_inflow) - water_before;
-    if (water_scale > 0.0) {
-      counts_.worst_event_water_change = std::max(counts_.worst_event_water_change, std::fabs(water_change) / water_scale);
-    }
-    if (full_) {
-      const double air = model_.total_air();
-      const double air_scale = std::max(air, air_total_before);
-      const double air_change = (air - model_.air_boundary_inflow) - air_before;
-      if (air_scale > 0.0) {
-        counts_.worst_event_air_change = std::max(counts_.worst_event_air_change, std::fabs(air_change) / air_scale);
-      }
-    }
+    record(counts_.worst_event_water_change, water_total_before, water_before, model_.total_water(),
+           model_.boundary_inflow);
+  }
+  if (full_) {
+    record(counts_.worst_event_air_change, air_total_before, air_before, model_.total_air(), model_.air_boundary_inflow);
   }
   return out;
 }

@@ -90,15 +90,16 @@ class GranularModel {
   // and drains pores, and in full mode one explicit step of the gas exchanges (water/pore_gas.hpp).
   void pore_water_step(double dt, double boundary_suction);
   // The gas network of the current pore field, which both integrators' gas exchanges use: a
-  // GasPore per pore with its contents (flooded as the field says; the exterior flooded while the
-  // boundary suction is at or below s_sat), a GasConduit per bond between two different pores,
-  // and for each contact the pores on its bond's two sides ({-1, -1}: not a bond of the field).
+  // GasPore per pore with its contents (a closed pore flooded as the field says; the exterior's
+  // flag is left false: whether it is flooded follows the boundary suction, the caller's
+  // business), a GasConduit per bond between two different pores, and for each contact the pores
+  // on its bond's two sides ({-1, -1}: not a bond of the field).
   struct GasNetwork {
     std::vector<water::GasPore> pores;
     std::vector<water::GasConduit> conduits;
     std::vector<std::array<int, 2>> sides;  // per contact
   };
-  GasNetwork gas_network(double boundary_suction) const;
+  GasNetwork gas_network() const;
   // Flooded-pore water plus pore vapour as liquid [m^3] (a part of total_water()).
   double pore_water() const;
   int flooded_pore_count() const;

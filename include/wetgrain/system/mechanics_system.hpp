@@ -109,6 +109,9 @@ class MechanicsSystem : public System {
  private:
   void build_layout();
   void build_pattern();
+  // Each pair's tangential spring and largest overlap from `state` into the contacts, before a
+  // new layout is laid out from the model.
+  void store_histories(const std::vector<double>& state);
   void initialise_modes();
   // Liquid mode (mechanics_water.cpp). The menisci holding water, per grain, the boundary
   // grains and the walk's centre are modes, refreshed at events.
