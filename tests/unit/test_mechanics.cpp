@@ -7,6 +7,7 @@
 #include "wetgrain/capillary/toroidal_bridge.hpp"
 #include "wetgrain/integrators/explicit_scheme.hpp"
 #include "wetgrain/model/granular_model.hpp"
+#include "system_test_helpers.hpp"
 
 using namespace wetgrain;
 
@@ -18,18 +19,13 @@ ContactParameters undamped(ContactParameters law) {
   return law;
 }
 
+// testing::head_on_pair with water, the law's friction and the neighbour list built.
 GranularModel two_grains(double r, double gap, double approach_speed, const ContactParameters& law,
                          WaterMode mode = WaterMode::dry, double suction = 0.0) {
-  GranularModel m;
-  m.particles.add({0.0, 0.0}, r, law.density);
-  m.particles.add({2 * r + gap, 0.0}, r, law.density);
-  m.particles.velocity[0] = {0.5 * approach_speed, 0.0};
-  m.particles.velocity[1] = {-0.5 * approach_speed, 0.0};
-  m.settings.law = law;
+  GranularModel m = testing::head_on_pair(law, r, gap, approach_speed);
   m.settings.water_mode = mode;
   m.settings.suction = suction;
   m.settings.friction = law.friction;
-  m.apply_boundary_stress = false;
   m.update_neighbours(true);
   return m;
 }

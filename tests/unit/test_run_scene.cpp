@@ -81,7 +81,45 @@ std::size_t column(const std::vector<std::string>& header, const std::string& na
   return 0;
 }
 
+// Grain centres (x, y) of a sample file's text, in file order.
+std::vector<std::pair<double, double>> positions(const std::string& text) {
+  std::vector<std::pair<double, double>> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream f(line);
+    std::vector<std::string> w;
+    std::string x;
+    while (f >> x) w.push_back(x);
+    if (w.size() == 8 && std::isdigit(static_cast<unsigned char>(w[0][0]))) {
+      out.emplace_back(std::stod(w[1]), std::stod(w[2]));
+    }
+  }
+  return out;
+}
+
 const std::string scene = std::string(WETGRAIN_SOURCE_DIR) + "/tests/data/small_loading.ini";
+
+// One command run by both integrators: as given (the scene's explicit scheme), then with
+// `--set integrator=cvode` and `cvode_sets`; their output directories and time series (the two
+// headers must agree).
+struct BothRuns {
+  std::string explicit_dir, cvode_dir;
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> explicit_rows, cvode_rows;
+};
+BothRuns run_both(const std::string& command, const std::string& cvode_sets = "") {
+  BothRuns r;
+  r.explicit_dir = temp_dir();
+  r.cvode_dir = temp_dir();
+  REQUIRE(run(command + " --out " + r.explicit_dir).exit_code == 0);
+  REQUIRE(run(command + " --set integrator=cvode" + cvode_sets + " --out " + r.cvode_dir).exit_code == 0);
+  std::vector<std::string> cvode_header;
+  r.explicit_rows = rows(read(r.explicit_dir + "/timeseries.csv"), r.header);
+  r.cvode_rows = rows(read(r.cvode_dir + "/timeseries.csv"), cvode_header);
+  REQUIRE(cvode_header == r.header);
+  return r;
+}
 
 }  // namespace
 
@@ -155,24 +193,9 @@ TEST_CASE("a run that diverges reports it and leaves no result posing as one", "
 }
 
 TEST_CASE("the explicit scheme and CVODE agree on the 40-grain loading", "[scene][run][cvode]") {
-  const std::string a = temp_dir(), b = temp_dir();
-  REQUIRE(run(scene + " --out " + a).exit_code == 0);
-  REQUIRE(run(scene + " --set integrator=cvode --set cvode.rtol=1e-6 --out " + b).exit_code == 0);
-  auto positions = [](const std::string& text) {
-    std::vector<std::pair<double, double>> out;
-    std::istringstream in(text);
-    std::string line;
-    while (std::getline(in, line)) {
-      std::istringstream f(line);
-      std::vector<std::string> w;
-      std::string x;
-      while (f >> x) w.push_back(x);
-      if (w.size() == 8 && std::isdigit(static_cast<unsigned char>(w[0][0]))) {
-        out.emplace_back(std::stod(w[1]), std::stod(w[2]));
-      }
-    }
-    return out;
-  };
+  const BothRuns both = run_both(scene, " --set cvode.rtol=1e-6");
+  const std::string& a = both.explicit_dir;
+  const std::string& b = both.cvode_dir;
   const auto pa = positions(read(a + "/final.sample")), pb = positions(read(b + "/final.sample"));
   REQUIRE(pa.size() == 40);
   REQUIRE(pb.size() == 40);
@@ -184,8 +207,9 @@ TEST_CASE("the explicit scheme and CVODE agree on the 40-grain loading", "[scene
     largest = std::max(largest, std::hypot(pa[k].first - pb[k].first, pa[k].second - pb[k].second));
   }
   CHECK(largest < 1e-10);
-  std::vector<std::string> ha, hb;
-  const auto ta = rows(read(a + "/timeseries.csv"), ha), tb = rows(read(b + "/timeseries.csv"), hb);
+  const std::vector<std::string>& ha = both.header;
+  const auto& ta = both.explicit_rows;
+  const auto& tb = both.cvode_rows;
   const std::size_t n = column(ha, "porosity");
   CHECK(tb.back()[n] == Approx(ta.back()[n]).epsilon(1e-7));
   // CVODE carrying on after the friction and branch switches (no restarts there) keeps the
@@ -233,16 +257,13 @@ TEST_CASE("liquid mode: wetting from the boundary keeps the water balance", "[sc
 TEST_CASE("liquid water: the explicit scheme and CVODE agree on a boundary wetting", "[scene][run][cvode][water]") {
   // The 40-grain sample wetted from its boundary, 90 -> 10 kPa in 20 us and held 200 us (the
   // scene bench/wetting_40.ini, where CVODE is ~100x faster over 10 ms: docs/benchmarks.md).
-  const std::string a = temp_dir(), b = temp_dir();
-  const std::string wetting = scene + " --set water.mode=liquid --set path.segment=\"ramp 20us s=10kPa\""
-                                      " --set path.segment=\"hold 200us min=200us\" --set output.interval=5us";
-  REQUIRE(run(wetting + " --out " + a).exit_code == 0);
-  REQUIRE(run(wetting + " --set integrator=cvode --out " + b).exit_code == 0);
-  std::vector<std::string> ha, hb;
-  const auto ta = rows(read(a + "/timeseries.csv"), ha), tb = rows(read(b + "/timeseries.csv"), hb);
+  const BothRuns both = run_both(scene + " --set water.mode=liquid --set path.segment=\"ramp 20us s=10kPa\""
+                                         " --set path.segment=\"hold 200us min=200us\" --set output.interval=5us");
+  const auto& ta = both.explicit_rows;
+  const auto& tb = both.cvode_rows;
   REQUIRE(ta.size() == tb.size());
-  const std::size_t porosity = column(ha, "porosity"), suction = column(ha, "mean_suction"),
-                    inflow = column(ha, "boundary_inflow"), balance = column(hb, "water_balance_error");
+  const std::size_t porosity = column(both.header, "porosity"), suction = column(both.header, "mean_suction"),
+                    inflow = column(both.header, "boundary_inflow"), balance = column(both.header, "water_balance_error");
   // Porosity: the two agree to 6e-10 (measured); 1e-8 is the loading test's explicit spread
   // (dt against dt/2, 3e-9) with margin, and far below the 2e-5 the wetting changes it by.
   CHECK(std::fabs(tb.back()[porosity] - ta.back()[porosity]) < 1e-8);
@@ -259,17 +280,12 @@ TEST_CASE("full mode: both integrators wet the 40 grains alike and keep the wate
           "[scene][run][water][full][cvode]") {
   // The boundary suction falls 90 -> 10 kPa in 20 us and is held 60 us, with the pores' vapour
   // and dry air and the menisci's dissolved air as states (CVODE) or explicit exchanges.
-  const std::string a = temp_dir(), b = temp_dir();
-  const std::string wetting = scene + " --set water.mode=full --set path.segment=\"ramp 20us s=10kPa\""
-                                      " --set path.segment=\"hold 60us min=60us\"";
-  const Outcome explicit_run = run(wetting + " --out " + a);
-  REQUIRE(explicit_run.exit_code == 0);
-  const Outcome cvode_run = run(wetting + " --set integrator=cvode --out " + b);
-  REQUIRE(cvode_run.exit_code == 0);
-  std::vector<std::string> ha, hb;
-  const auto ta = rows(read(a + "/timeseries.csv"), ha);
-  const auto tb = rows(read(b + "/timeseries.csv"), hb);
-  REQUIRE(ha == hb);
+  const BothRuns both = run_both(scene + " --set water.mode=full --set path.segment=\"ramp 20us s=10kPa\""
+                                         " --set path.segment=\"hold 60us min=60us\"");
+  const std::vector<std::string>& ha = both.header;
+  const auto& ta = both.explicit_rows;
+  const auto& tb = both.cvode_rows;
+  const std::string& b = both.cvode_dir;
   const std::size_t error = column(ha, "water_balance_error"), air_error = column(ha, "air_balance_error"),
                     vapour = column(ha, "pore_water"), air = column(ha, "air_mass"),
                     suction = column(ha, "mean_suction"), porosity = column(ha, "porosity");
@@ -322,26 +338,24 @@ TEST_CASE("liquid water: both integrators flood the same pores on wetting to s =
   // The 40-grain sample wetted 90 -> 10 -> 1 kPa, then s = 0 at the boundary: pores flood as
   // their menisci reach s_sat, and the menisci between flooded pores are submerged (MODEL.md,
   // Saturation). CVODE finds the crossings by a root on each meniscus's suction.
-  const std::string a = temp_dir(), b = temp_dir();
-  const std::string wetting = scene + " --set water.mode=liquid --set path.segment=\"ramp 20us s=10kPa\""
-                                      " --set path.segment=\"hold 40us min=40us\" --set path.segment=\"ramp 20us s=1kPa\""
-                                      " --set path.segment=\"step s=0\" --set path.segment=\"hold 40us min=40us\""
-                                      " --set output.interval=5us";
-  REQUIRE(run(wetting + " --out " + a).exit_code == 0);
-  REQUIRE(run(wetting + " --set integrator=cvode --out " + b).exit_code == 0);
+  const BothRuns both =
+      run_both(scene + " --set water.mode=liquid --set path.segment=\"ramp 20us s=10kPa\""
+                       " --set path.segment=\"hold 40us min=40us\" --set path.segment=\"ramp 20us s=1kPa\""
+                       " --set path.segment=\"step s=0\" --set path.segment=\"hold 40us min=40us\""
+                       " --set output.interval=5us");
   auto count = [](const std::string& stats, const std::string& key) {
     const std::size_t at = stats.find("\"" + key + "\": ");
     REQUIRE(at != std::string::npos);
     return std::stol(stats.substr(at + key.size() + 4));
   };
-  const std::string sa = read(a + "/stats.json"), sb = read(b + "/stats.json");
+  const std::string sa = read(both.explicit_dir + "/stats.json"), sb = read(both.cvode_dir + "/stats.json");
   // Measured: 5 pores flooded and 20 menisci submerged by both.
   CHECK(count(sa, "floods") > 0);
   CHECK(count(sb, "floods") == count(sa, "floods"));
   CHECK(count(sb, "submerged_menisci") == count(sa, "submerged_menisci"));
-  std::vector<std::string> ha, hb;
-  const auto ta = rows(read(a + "/timeseries.csv"), ha), tb = rows(read(b + "/timeseries.csv"), hb);
-  const std::size_t porosity = column(ha, "porosity"), balance = column(hb, "water_balance_error");
+  const auto& ta = both.explicit_rows;
+  const auto& tb = both.cvode_rows;
+  const std::size_t porosity = column(both.header, "porosity"), balance = column(both.header, "water_balance_error");
   // The grains move once the submerged menisci stop pulling, sliding contacts included, so the two
   // integrators' stick/slip sequences part: measured 2.0e-6 apart, against a change of 2.5e-5
   // over the run; 5e-6.
@@ -397,18 +411,7 @@ TEST_CASE("the meniscus table gives each capillary force's orientation, size and
   const std::string dir = temp_dir();
   REQUIRE(run(scene + " --out " + dir).exit_code == 0);
   // Grain positions of the last snapshot are those of final.sample (the run ends with a snapshot).
-  std::vector<std::pair<double, double>> position;
-  {
-    std::istringstream in(read(dir + "/final.sample"));
-    std::string line;
-    while (std::getline(in, line)) {
-      std::istringstream f(line);
-      std::vector<std::string> w;
-      std::string x;
-      while (f >> x) w.push_back(x);
-      if (w.size() == 8 && std::isdigit(static_cast<unsigned char>(w[0][0]))) position.emplace_back(std::stod(w[1]), std::stod(w[2]));
-    }
-  }
+  const std::vector<std::pair<double, double>> position = positions(read(dir + "/final.sample"));
   REQUIRE(position.size() == 40);
   std::string last;
   for (int k = 0; k < 100; ++k) {
@@ -455,14 +458,11 @@ TEST_CASE("friction stepped to zero at a breakpoint: both integrators collapse a
   // mu 0.5 -> 0 at 10 us: every contact slides, and the sample compacts by ~2e-3 in porosity.
   // CVODE must switch its sticking contacts at the breakpoint (their stick -> slip root is already
   // at or below zero there, so it never crosses): before that fix it kept the sample as it was.
-  const std::string a = temp_dir(), b = temp_dir();
-  const std::string path = scene + " --set path.segment=\"hold 10us min=10us\" --set path.segment=\"step mu=0\""
-                                   " --set path.segment=\"hold 40us min=40us\"";
-  REQUIRE(run(path + " --out " + a).exit_code == 0);
-  REQUIRE(run(path + " --set integrator=cvode --out " + b).exit_code == 0);
-  std::vector<std::string> ha, hb;
-  const auto ta = rows(read(a + "/timeseries.csv"), ha), tb = rows(read(b + "/timeseries.csv"), hb);
-  const std::size_t n = column(ha, "porosity");
+  const BothRuns both = run_both(scene + " --set path.segment=\"hold 10us min=10us\" --set path.segment=\"step mu=0\""
+                                         " --set path.segment=\"hold 40us min=40us\"");
+  const auto& ta = both.explicit_rows;
+  const auto& tb = both.cvode_rows;
+  const std::size_t n = column(both.header, "porosity");
   CHECK(ta.front()[n] - ta.back()[n] > 1e-3);  // the collapse (measured 2.1e-3)
   // Measured 1.3e-10 to 1.3e-7 apart (with the output times as stop times or not: the collapse is
   // a dynamic slide, sensitive to CVODE's step sequence); 1e-6, under 0.5 % of the collapse.
