@@ -23,7 +23,7 @@ double run(const SampleFile& sample, WaterMode mode, long steps, double* per_ste
   m.stress.p = 2e3;
   m.update_neighbours(true);
   m.update_boundary();
-  ExplicitScheme scheme(m, m.settings.law.paper_time_step);
+  ExplicitScheme scheme(m, m.settings.law.explicit_time_step);
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < steps; ++k) scheme.step(static_cast<double>(k) * scheme.time_step());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -353,7 +353,7 @@ Study load_study(const po::variables_map& vm, const std::string& command) {
   try {
     s.scene = Scene::load(s.scene_path, s.sets);
     const ContactParameters law = ContactParameters::by_name(s.scene.text("material"));
-    s.base_dt = s.scene.quantity_or("explicit.time_step", law.paper_time_step);
+    s.base_dt = s.scene.quantity_or("explicit.time_step", law.explicit_time_step);
     s.output_interval = s.scene.quantity("output.interval");
     s.scene.loading_path(law.friction);
     s.grains = static_cast<int>(read_sample(s.scene.sample_path(), 2650.0).particles.size());
@@ -806,11 +806,11 @@ SampleFile lattice_sample(int grains, unsigned seed, double relax_time, const Co
   m.update_boundary();
   m.evaluate_explicit_forces(0.0);
   m.update_boundary();
-  ExplicitScheme scheme(m, law.paper_time_step);
+  ExplicitScheme scheme(m, law.explicit_time_step);
   double t = 0.0;
   while (t < relax_time) {
     scheme.step(t);
-    t = static_cast<double>(scheme.steps()) * law.paper_time_step;
+    t = static_cast<double>(scheme.steps()) * law.explicit_time_step;
   }
   SampleFile out;
   out.particles = m.particles;

@@ -137,6 +137,19 @@ std::string json_escape(const std::string& s) {
 }
 
 
+// The creep test of a hold's equilibrium: the porosity has changed by less than rate x window
+// over the last `window` of the hold (rows are (t, porosity) at output times, oldest first). False
+// while the hold is younger than the window: creep cannot be ruled out yet.
+bool creeping_slower_than(const std::vector<std::pair<double, double>>& rows, double t, double window, double rate) {
+  if (rows.empty() || rows.front().first > t - window * (1.0 - 1e-9)) return false;
+  // The last row at least `window` before t.
+  auto before = std::upper_bound(rows.begin(), rows.end(), t - window * (1.0 - 1e-9),
+                                 [](double time, const std::pair<double, double>& row) { return time < row.first; });
+  --before;
+  const double change = std::fabs(rows.back().second - before->second);
+  return change < rate * (t - before->first);
+}
+
 }  // namespace
 
 // The contact law of the scene: the material's Table III row, with any key the scene sets.
@@ -150,6 +163,10 @@ ContactParameters resolve_law(const Scene& scene) {
   pick("contact.normal_damping", law.normal_damping);
   pick("contact.tangential_damping", law.tangential_damping);
   pick("contact.global_damping", law.global_damping);
+  // eta_Gtheta: a number, or the rule of contact.rotational_damping applied to the resolved eta_GL.
+  law.global_rotational_damping = scene.text("contact.rotational_damping") == "printed"
+                                      ? law.printed_rotational_damping
+                                      : same_rate_rotational_damping(law.global_damping);
   pick("contact.global_rotational_damping", law.global_rotational_damping);
   law.density = scene.quantity("contact.density");
   if (law.unloading_stiffness < law.normal_stiffness) {
@@ -258,7 +275,7 @@ int run_command(int argc, char** argv) {
   explicit_options.local_damping = scene.quantity("explicit.local_damping");
   const double critical =
       critical_time_step(model.particles, model.contacts, law, 1, explicit_options.density_scaling);
-  const double dt = scene.quantity_or("explicit.time_step", law.paper_time_step);
+  const double dt = scene.quantity_or("explicit.time_step", law.explicit_time_step);
   const bool explicit_run = scene.text("integrator") == "explicit";
   if (explicit_run) {
     std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, explicit dt = %.3g s, critical step %.3g s\n",
@@ -293,6 +310,8 @@ int run_command(int argc, char** argv) {
   const double threshold = scene.quantity("output.force_threshold");
   const double ke_threshold = scene.quantity("equilibrium.kinetic_energy");
   const double unbalanced_threshold = scene.quantity("equilibrium.unbalanced_force");
+  const double creep_rate = scene.quantity("equilibrium.porosity_rate");
+  const double creep_window = scene.quantity("equilibrium.creep_window");
 
   const std::vector<std::string> columns{
       "t", "p", "phi_mob", "s", "mu", "porosity", "l11", "l22", "coordination", "kinetic_energy",
@@ -453,7 +472,7 @@ int run_command(int argc, char** argv) {
                           static_cast<double>(s.solid_contacts), static_cast<double>(segment),
                           model.total_water(), model.boundary_inflow, model.water_balance_error(),
                           model.mean_suction(), model.pore_water(), static_cast<double>(model.flooded_pore_count()),
-                          model.total_air(), model.air_balance_error(), core_porosity(model.particles)});
+                          model.total_air(), model.air_balance_error(), core_porosity(model.particles, overlapping_pairs(model.particles, model.contacts))});
   };
   auto write_snapshot = [&](const std::string& label) {
     const Snapshot snap = make_snapshot(model, t, label, controls);
@@ -480,6 +499,8 @@ int run_command(int argc, char** argv) {
   write_row(model.measure(threshold));
   write_snapshot("start (point A)");
   long equilibrium_checks = 0;
+  // The hold's porosity at its output rows, for the creep test of the equilibrium criterion.
+  std::vector<std::pair<double, double>> hold_porosity;
   while (segment < path.segment_count()) {
     const bool hold = path.is_hold(segment);
     while (t < path.end_time(segment) - 0.5 * dt) {
@@ -492,10 +513,12 @@ int run_command(int argc, char** argv) {
         write_row(model.measure(threshold));
         next_output += output_interval;
         // A hold ends early at equilibrium (after its minimum duration), checked at output rows.
+        if (hold) hold_porosity.emplace_back(t, model.measure().boundary.porosity);
         if (hold && t - path.start_time(segment) >= path.hold_min_duration(segment) && t < segment_end - 0.5 * dt) {
           ++equilibrium_checks;
           const SampleMeasures s = model.measure();
-          if (s.kinetic_energy < ke_threshold && model.unbalanced_force_ratio() < unbalanced_threshold) {
+          if (s.kinetic_energy < ke_threshold && model.unbalanced_force_ratio() < unbalanced_threshold &&
+              creeping_slower_than(hold_porosity, t, creep_window, creep_rate)) {
             path.end_hold_at(segment, t);
             break;
           }
@@ -524,6 +547,7 @@ int run_command(int argc, char** argv) {
       write_snapshot(label);
     }
     restart_at_breakpoint();
+    hold_porosity.clear();
     ++segment;
     apply_saturation_rule(segment);
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "wetgrain/geometry/pore_network.hpp"
 #include "wetgrain/physics/constants.hpp"
 
 namespace wetgrain {
@@ -132,7 +133,8 @@ void add_boundary_tractions(const Boundary& b, const std::vector<Vec2>& position
 }
 
 BoundaryMeasures measure_boundary(const Boundary& b, const std::vector<Vec2>& position,
-                                  const std::vector<double>& radius) {
+                                  const std::vector<double>& radius,
+                                  const std::vector<std::pair<int, int>>& pairs) {
   BoundaryMeasures out;
   const std::size_t m = b.walk.size();
   if (m < 3) return out;
@@ -143,6 +145,10 @@ BoundaryMeasures measure_boundary(const Boundary& b, const std::vector<Vec2>& po
   // what its visits leave of the full turn (zero at the tip of a dangling chain, and right at a
   // grain visited twice).
   std::vector<double> exterior(position.size(), 0.0);
+  // How often the walk runs along each bond: once for a bond on the boundary, twice for a bond of
+  // a chain dangling outwards (walked out and back), never for a bond inside.
+  std::vector<std::pair<int, int>> walked;
+  walked.reserve(m);
   double xmin = position[b.walk[0]].x, xmax = xmin, ymin = position[b.walk[0]].y, ymax = ymin;
   for (std::size_t k = 0; k < m; ++k) {
     const int v = b.walk[k];
@@ -150,6 +156,7 @@ BoundaryMeasures measure_boundary(const Boundary& b, const std::vector<Vec2>& po
     exterior[v] += prev == next ? two_pi
                                 : ccw_from(direction_angle(position[prev] - position[v]),
                                            direction_angle(position[next] - position[v]));
+    walked.emplace_back(std::min(v, next), std::max(v, next));
     if (!on_walk[v]) ++out.boundary_grains;
     on_walk[v] = 1;
     xmin = std::min(xmin, position[v].x);
@@ -157,8 +164,13 @@ BoundaryMeasures measure_boundary(const Boundary& b, const std::vector<Vec2>& po
     ymin = std::min(ymin, position[v].y);
     ymax = std::max(ymax, position[v].y);
   }
+  std::sort(walked.begin(), walked.end());
+  std::vector<char> counted(position.size(), 0);
   for (std::size_t g = 0; g < position.size(); ++g) {
-    if (on_walk[g]) out.solid_area += 0.5 * radius[g] * radius[g] * std::max(0.0, two_pi - exterior[g]);
+    if (on_walk[g]) {
+      counted[g] = 1;
+      out.solid_area += 0.5 * radius[g] * radius[g] * std::max(0.0, two_pi - exterior[g]);
+    }
   }
   // Every other grain whose centre lies inside the polygon (even-odd rule) counts whole.
   for (std::size_t g = 0; g < position.size(); ++g) {
@@ -169,7 +181,21 @@ BoundaryMeasures measure_boundary(const Boundary& b, const std::vector<Vec2>& po
       const Vec2 a = position[b.walk[k]], c = position[b.walk[l]];
       if ((a.y > q.y) != (c.y > q.y) && q.x < (c.x - a.x) * (q.y - a.y) / (c.y - a.y) + a.x) inside = !inside;
     }
-    if (inside) out.solid_area += constants::pi * radius[g] * radius[g];
+    if (inside) {
+      counted[g] = 1;
+      out.solid_area += constants::pi * radius[g] * radius[g];
+    }
+  }
+  // Each overlap lens once: both discs counted it where both count. The bond line halves the
+  // lens, and each half lies inside unless the walk runs along that side of the bond.
+  for (const auto& [i, j] : pairs) {
+    if (!counted[i] || !counted[j]) continue;
+    const double lens = disc_overlap_area(radius[i], radius[j], norm(position[j] - position[i]));
+    if (!(lens > 0.0)) continue;
+    const auto key = std::make_pair(std::min(i, j), std::max(i, j));
+    const auto run = std::equal_range(walked.begin(), walked.end(), key);
+    const double sides_outside = static_cast<double>(std::distance(run.first, run.second));
+    out.solid_area -= lens * std::max(0.0, 1.0 - 0.5 * sides_outside);
   }
   out.porosity = 1.0 - out.solid_area / out.area;
   out.l11 = ymax - ymin;

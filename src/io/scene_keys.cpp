@@ -97,7 +97,13 @@ std::vector<SceneKey> declare_keys() {
       Declare("contact.global_damping", Kind::quantity, Dimension::viscosity).defaults_to_symbol("material").at_least("0").doc(
           "eta_GL, global viscous damping of each grain's velocity."),
       Declare("contact.global_rotational_damping", Kind::quantity).defaults_to_symbol("material").at_least("0").doc(
-          "eta_Gtheta in N m s (a plain number), global viscous damping of each grain's spin."),
+          "eta_Gtheta in N m s (a plain number), global viscous damping of each grain's spin; material: by "
+          "contact.rotational_damping."),
+      Declare("contact.rotational_damping", Kind::choice).defaults("same_rate").choices({"same_rate", "printed"}).doc(
+          "Where eta_Gtheta comes from when contact.global_rotational_damping = material. same_rate: (2/5) R^2 eta_GL "
+          "with R = 20 um, the damping rate of translation (1.25e-15 N m s soft, 3.1e-14 stiff); printed: Table III "
+          "as printed (9.40e-12 soft, 2.35e-10 stiff), which damps spin 7 500 times faster and freezes rolling "
+          "(docs/develop/decisions.md)."),
       Declare("contact.density", Kind::quantity, Dimension::density).defaults("2650kg/m3").above("0").doc(
           "Solid density of the grains (quartz; MODEL.md 2)."),
 
@@ -105,7 +111,8 @@ std::vector<SceneKey> declare_keys() {
           "Out-of-plane thickness t turning boundary stresses into forces, F = sigma n L t (MODEL.md 5)."),
 
       Declare("explicit.time_step", Kind::quantity, Dimension::time).defaults_to_symbol("material").above("0").doc(
-          "Mechanical step of the explicit scheme; material: the paper's, 5e-9 s stiff, 1.25e-7 s soft."),
+          "Mechanical step of the explicit scheme; material: the step measured stable and converged with rolling free, "
+          "2.5e-9 s stiff, 5e-8 s soft (the paper's 5e-9 s and 1.25e-7 s chatter then; docs/develop/decisions.md)."),
       Declare("explicit.allow_unstable", Kind::boolean).defaults("false").doc(
           "The critical step is a conservative estimate: above it, a warning; above ten times it, an error unless true."),
       Declare("explicit.flow_time_step", Kind::quantity, Dimension::time).defaults("5e-7s").above("0").doc(
@@ -153,6 +160,13 @@ std::vector<SceneKey> declare_keys() {
           "Equilibrium needs the total kinetic energy below this, in J (a plain number)."),
       Declare("equilibrium.unbalanced_force", Kind::quantity).defaults("1e-3").above("0").below("1").doc(
           "Equilibrium also needs the largest unbalanced force on a grain over the mean contact force below this."),
+      Declare("equilibrium.porosity_rate", Kind::quantity).defaults("0.05").above("0").doc(
+          "Equilibrium also needs the porosity to change more slowly than this, per second (a plain number; "
+          "0.05/s is 5e-5 per ms), over the last equilibrium.creep_window of the hold: a heavily damped creep has "
+          "almost no kinetic energy."),
+      Declare("equilibrium.creep_window", Kind::quantity, Dimension::time).defaults("100us").above("0").doc(
+          "The window of the creep test: the porosity change over the last this-much of a hold (measured at output "
+          "rows) is compared with equilibrium.porosity_rate times the window."),
 
       Declare("output.interval", Kind::quantity, Dimension::time).defaults("1e-5s").above("0").doc(
           "Time between rows of the time-series output."),

@@ -4,6 +4,10 @@
 
 namespace wetgrain {
 
+double same_rate_rotational_damping(double global_damping) {
+  return 0.4 * kRotationalDampingRadius * kRotationalDampingRadius * global_damping;
+}
+
 ContactParameters ContactParameters::stiff() {
   ContactParameters p;
   p.name = "stiff";
@@ -13,9 +17,11 @@ ContactParameters ContactParameters::stiff() {
   p.normal_damping = 1.96e-3;
   p.tangential_damping = 0.98e-3;
   p.global_damping = 1.96e-4;
-  p.global_rotational_damping = 2.35e-10;
+  p.printed_rotational_damping = 2.35e-10;
+  p.global_rotational_damping = same_rate_rotational_damping(p.global_damping);
   p.friction = 0.5;
   p.paper_time_step = 5e-9;
+  p.explicit_time_step = 2.5e-9;
   return p;
 }
 
@@ -28,9 +34,11 @@ ContactParameters ContactParameters::soft() {
   p.normal_damping = 7.84e-5;
   p.tangential_damping = 3.92e-5;
   p.global_damping = 7.84e-6;
-  p.global_rotational_damping = 9.40e-12;
+  p.printed_rotational_damping = 9.40e-12;
+  p.global_rotational_damping = same_rate_rotational_damping(p.global_damping);
   p.friction = 0.5;
   p.paper_time_step = 1.25e-7;
+  p.explicit_time_step = 5e-8;
   return p;
 }
 

@@ -13,10 +13,18 @@ std::vector<std::pair<int, int>> bond_pairs(const std::vector<Contact>& contacts
   return bonds;
 }
 
+std::vector<std::pair<int, int>> overlapping_pairs(const Particles& p, const std::vector<Contact>& contacts) {
+  std::vector<std::pair<int, int>> pairs;
+  for (const Contact& c : contacts) {
+    if (norm(p.position[c.j] - p.position[c.i]) < p.radius[c.i] + p.radius[c.j]) pairs.emplace_back(c.i, c.j);
+  }
+  return pairs;
+}
+
 SampleMeasures measure_sample(const Particles& p, const std::vector<Contact>& contacts,
                               const Boundary& boundary, double thickness, double drawn_fraction) {
   SampleMeasures m;
-  m.boundary = measure_boundary(boundary, p.position, p.radius);
+  m.boundary = measure_boundary(boundary, p.position, p.radius, overlapping_pairs(p, contacts));
   for (std::size_t k = 0; k < p.size(); ++k) {
     m.kinetic_energy += 0.5 * p.mass[k] * norm2(p.velocity[k]) + 0.5 * p.inertia[k] * p.spin[k] * p.spin[k];
   }

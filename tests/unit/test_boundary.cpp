@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "wetgrain/geometry/boundary.hpp"
+#include "wetgrain/geometry/pore_network.hpp"
 #include "wetgrain/physics/constants.hpp"
 
 using namespace wetgrain;
@@ -37,7 +38,7 @@ TEST_CASE("square lattice: walk, area and porosity 1 - pi/4", "[boundary]") {
     REQUIRE(b.walk.size() == 8);  // the eight outer grains, centre excluded
     CHECK(boundary_area(b, x) == Approx(16 * r * r).epsilon(1e-12));  // counter-clockwise: positive
     const std::vector<double> radius(x.size(), r);
-    const BoundaryMeasures m = measure_boundary(b, x, radius);
+    const BoundaryMeasures m = measure_boundary(b, x, radius, bonds);
     CHECK(m.porosity == Approx(1 - pi / 4).epsilon(1e-12));
     CHECK(m.l11 == Approx(4 * r).epsilon(1e-12));
     CHECK(m.l22 == Approx(4 * r).epsilon(1e-12));
@@ -58,7 +59,35 @@ TEST_CASE("a dangling chain is walked out and back and adds no area", "[boundary
   CHECK(boundary_area(b, x) == Approx(16 * r * r).epsilon(1e-12));
   const std::vector<double> radius(x.size(), r);
   // The dangling grain's sector angle is zero; grain 5 gets its half disc from its two visits.
-  CHECK(measure_boundary(b, x, radius).porosity == Approx(1 - pi / 4).epsilon(1e-12));
+  CHECK(measure_boundary(b, x, radius, bonds).porosity == Approx(1 - pi / 4).epsilon(1e-12));
+}
+
+TEST_CASE("porosity counts each overlap lens once: a squeezed square lattice", "[boundary]") {
+  // Spacing a = 1.9 r: every bond's discs overlap by 5 % of a diameter. The polygon through the
+  // outer centres holds four unit cells, each with one disc's area less two lenses (its right and
+  // upper bonds), so n = 1 - (pi r^2 - 2 L) / a^2 exactly: the sectors and halves of the boundary
+  // grains and bonds add up to whole cells.
+  const double r = 20e-6, a = 1.9 * r;
+  std::vector<Vec2> x;
+  std::vector<std::pair<int, int>> bonds;
+  lattice(3, r, x, bonds);
+  for (Vec2& p : x) p *= 0.95;  // lattice() spaces the centres 2r apart
+  const Boundary b = outer_boundary(x, bonds);
+  const std::vector<double> radius(x.size(), r);
+  const double lens = disc_overlap_area(r, r, a);
+  REQUIRE(lens > 0.01 * r * r);
+  const BoundaryMeasures m = measure_boundary(b, x, radius, bonds);
+  CHECK(m.porosity == Approx(1.0 - (pi * r * r - 2.0 * lens) / (a * a)).epsilon(1e-12));
+  // Without the pairs every lens counts twice: the porosity is lower by 8 lenses over the area.
+  const BoundaryMeasures twice = measure_boundary(b, x, radius, {});
+  CHECK(m.porosity - twice.porosity == Approx(8.0 * lens / (4.0 * a * a)).epsilon(1e-10));
+  // A chain dangling outwards: its bond is walked out and back, and its lens lies outside.
+  x.push_back(x[5] + Vec2{a, 0.0});
+  bonds.emplace_back(5, 9);
+  const std::vector<double> radius10(x.size(), r);
+  const Boundary dangling = outer_boundary(x, bonds);
+  REQUIRE(dangling.walk.size() == 10);
+  CHECK(measure_boundary(dangling, x, radius10, bonds).porosity == Approx(m.porosity).epsilon(1e-12));
 }
 
 TEST_CASE("boundary tractions: no net force, and their virial is -sigma A t", "[boundary]") {

@@ -115,9 +115,9 @@ TEST_CASE("core porosity of a square lattice is 1 - pi/4", "[measures]") {
   // The circle (radius ~ 0.6 x 20 spacings) cuts the lattice's cells at random: the difference
   // from the lattice's 1 - pi/4 is bounded by the discs that straddle its rim, an annulus of width
   // 2r over the circle's area, 4r/R_c ~ 0.08; measured much smaller (cancellation along the rim).
-  const double n = core_porosity(p);
+  const double n = core_porosity(p, {});
   CHECK(n == Approx(1.0 - constants::pi / 4.0).margin(0.01));
   // Moving one far-out grain does not change it (the median is robust, the grain is outside).
   p.position[0] = {1.0, 1.0};
-  CHECK(core_porosity(p) == Approx(n).margin(1e-3));
+  CHECK(core_porosity(p, {}) == Approx(n).margin(1e-3));
 }

@@ -473,7 +473,7 @@ TEST_CASE("pores: on an irregular packing the pores tile the sample and conserve
   CHECK(same_cycle(reversed, boundary.walk));
   // The closed pores tile the polygon, and its solid is theirs (boundary grains: the sectors
   // inside; every other grain whole, rattlers and loose clusters included).
-  const BoundaryMeasures measures = measure_boundary(boundary, s.centres, s.radii);
+  const BoundaryMeasures measures = measure_boundary(boundary, s.centres, s.radii, s.bonds);
   double polygon = 0.0, solid = 0.0, free_area = 0.0, water = 0.0;
   int rattlers = 0, islands = 0;
   for (const Pore& pore : net.pores) {

@@ -468,3 +468,52 @@ TEST_CASE("friction stepped to zero at a breakpoint: both integrators collapse a
   // a dynamic slide, sensitive to CVODE's step sequence); 1e-6, under 0.5 % of the collapse.
   CHECK(std::fabs(tb.back()[n] - ta.back()[n]) < 1e-6);
 }
+
+TEST_CASE("a hold ends at equilibrium only when the porosity has stopped creeping", "[scene][run]") {
+  // One hold of at most 60 us after a loading ramp, with the kinetic-energy and force tests made
+  // lax so that the creep test alone decides. With a rate no change can meet (1e-12 per s: below
+  // 5e-18 over the 5 us window) the hold runs to its end. Then, from that run's own series, the
+  // porosity change over each window c(t) = |n(t) - n(t - 5 us)| gives a rate (their median over
+  // the window): rerun with it, the hold must end at the first output row (after the hold's
+  // minimum and one window; the hold's first row is at 11 us) where c(t) < rate x window.
+  const std::string path = " --set \"path.segment=ramp 10us p=6kPa\" --set \"path.segment=hold 60us min=5us\"";
+  const std::string common = scene + path + " --set equilibrium.kinetic_energy=1 --set equilibrium.unbalanced_force=0.99"
+                             " --set equilibrium.creep_window=5us";
+  const std::string strict = temp_dir();
+  REQUIRE(run(common + " --set equilibrium.porosity_rate=1e-12 --out " + strict).exit_code == 0);
+  std::vector<std::string> header;
+  const auto series = rows(read(strict + "/timeseries.csv"), header);
+  const std::size_t t = column(header, "t"), n = column(header, "porosity");
+  CHECK(series.back()[t] == Approx(70e-6).epsilon(1e-9));
+  const double window = 5e-6;
+  std::vector<std::pair<double, double>> creep;  // (t, c(t)) for rows where the test applies
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    if (series[k][t] < 16e-6 - 1e-12 || series[k][t] > 70e-6 - 0.5e-6) continue;
+    for (std::size_t b = 0; b < k; ++b) {
+      if (std::fabs(series[b][t] - (series[k][t] - window)) < 1e-12) {
+        creep.emplace_back(series[k][t], std::fabs(series[k][n] - series[b][n]));
+      }
+    }
+  }
+  REQUIRE(creep.size() > 20);
+  std::vector<double> changes;
+  for (const auto& c : creep) changes.push_back(c.second);
+  std::nth_element(changes.begin(), changes.begin() + static_cast<long>(changes.size() / 2), changes.end());
+  const double rate = changes[changes.size() / 2] / window;
+  REQUIRE(rate > 0.0);
+  double expected_end = 70e-6;
+  for (const auto& c : creep) {
+    if (c.second < rate * window) {
+      expected_end = c.first;
+      break;
+    }
+  }
+  INFO("rate " << rate << " per s; expected end " << expected_end << " s");
+  REQUIRE(expected_end < 69e-6);
+  const std::string lax = temp_dir();
+  char rate_text[64];
+  std::snprintf(rate_text, sizeof rate_text, "%.17g", rate);
+  REQUIRE(run(common + " --set equilibrium.porosity_rate=" + rate_text + " --out " + lax).exit_code == 0);
+  const auto lax_rows = rows(read(lax + "/timeseries.csv"), header);
+  CHECK(lax_rows.back()[t] == Approx(expected_end).epsilon(1e-9));
+}

@@ -45,10 +45,14 @@ struct BoundaryMeasures {
   int boundary_grains = 0;   // distinct grains on the walk
 };
 
-// Porosity n = 1 - A_solid/A (MODEL.md, Decision (measures)): boundary grains contribute the
-// sector of their disc inside the polygon (its interior angle), every other grain whose centre lies
-// inside counts whole.
+// Porosity n = 1 - A_solid/A, A_solid the union of the grains' cross-sections inside the polygon
+// (docs/theory/mechanics.md, "Measures"): boundary grains contribute the sector of their disc
+// inside the polygon (its interior angle), every other grain whose centre lies inside counts
+// whole, and the lens of every overlapping pair in `pairs` is taken off once where both discs
+// counted it (half of it for a bond on the boundary, whose outer half lies outside). Pairs that
+// do not overlap cost nothing; `pairs` may hold every candidate pair (e.g. the contacts).
 BoundaryMeasures measure_boundary(const Boundary& b, const std::vector<Vec2>& position,
-                                  const std::vector<double>& radius);
+                                  const std::vector<double>& radius,
+                                  const std::vector<std::pair<int, int>>& pairs);
 
 }  // namespace wetgrain

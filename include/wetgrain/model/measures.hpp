@@ -26,6 +26,9 @@ struct SampleMeasures {
 
 // Bonds of the graph whose outer face is the boundary: solid contacts and menisci.
 std::vector<std::pair<int, int>> bond_pairs(const std::vector<Contact>& contacts);
+// The contact pairs whose discs overlap at the current positions (whose lenses the porosity takes
+// off once).
+std::vector<std::pair<int, int>> overlapping_pairs(const Particles& p, const std::vector<Contact>& contacts);
 
 // Love-Weber: sigma = (1 / (A t)) sum over pairs of f (x) l, with f the total force of i on j
 // (mechanical and capillary) and l the branch vector from i to j. In equilibrium under boundary
