@@ -13,14 +13,22 @@ namespace wetgrain::app {
 
 int generate_sample_command(int argc, char** argv) {
   po::options_description options(
-      "wetgrain generate-sample: random loose placement in a circle, gathering, then isotropic\n"
-      "compaction at p and s under boundary tractions until at rest (point A). Options");
+      "wetgrain generate-sample: point A, normally consolidated. The grains are deposited towards the\n"
+      "centre in random order (geometry alone: no contact is loaded), the menisci form at s, the\n"
+      "boundary tractions rise from 0 to p, and the sample is held until at rest. Options");
   options.add_options()
       ("grains", po::value<int>()->default_value(592), "number of grains (equal numbers of 30, 40, 50 um)")
       ("seed", po::value<unsigned>()->default_value(1), "random seed (the output is deterministic for it)")
       ("material", po::value<std::string>()->default_value("stiff"), "stiff | soft (Table III)")
       ("p", po::value<std::string>()->default_value("2kPa"), "net mean stress at point A")
       ("suction", po::value<std::string>()->default_value("90kPa"), "uniform suction at point A")
+      ("protocol", po::value<std::string>()->default_value("membrane"),
+       "membrane: a loose random placement pressed by a membrane on its convex hull | deposition: grains "
+       "deposited towards the centre, rolling to two supports (geometry alone), then pressed")
+      ("dilation", po::value<double>()->default_value(1.08), "membrane: the loose placement is the deposited one moved apart "
+       "from the centre by this factor (>= 1); 0: a random sequential placement at --placement-fraction instead")
+      ("placement-fraction", po::value<double>()->default_value(0.45), "membrane with --dilation 0: solid fraction of the random placement, in (0, 0.55]")
+      ("ramp-time", po::value<std::string>()->default_value("100us"), "the stress rises from 0 to p over this time")
       ("out", po::value<std::string>(), "sample file to write (required)")
       ("help", "this help");
   po::variables_map vm;
@@ -34,6 +42,24 @@ int generate_sample_command(int argc, char** argv) {
   g.suction = quantity_option(vm, "suction", units::Dimension::pressure);
   if (!(g.p > 0.0)) throw CliError("--p: expected a positive pressure");
   if (!(g.suction >= 0.0)) throw CliError("--suction: expected a non-negative pressure");
+  const std::string protocol = vm["protocol"].as<std::string>();
+  if (protocol == "membrane") {
+    g.protocol = GeneratorSettings::Protocol::membrane;
+  } else if (protocol == "deposition") {
+    g.protocol = GeneratorSettings::Protocol::deposition;
+  } else {
+    throw CliError("--protocol " + protocol + ": expected membrane or deposition");
+  }
+  g.placement_fraction = vm["placement-fraction"].as<double>();
+  g.dilation = vm["dilation"].as<double>();
+  g.ramp_time = quantity_option(vm, "ramp-time", units::Dimension::time);
+  if (!(g.ramp_time > 0.0 && g.ramp_time <= 1e-2)) throw CliError("--ramp-time: expected a time in (0, 10 ms]");
+  if (!(g.dilation == 0.0 || (g.dilation >= 1.0 && g.dilation <= 3.0))) {
+    throw CliError("--dilation " + std::to_string(g.dilation) + ": expected 0 or a factor in [1, 3]");
+  }
+  if (!(g.placement_fraction > 0.0 && g.placement_fraction <= 0.55)) {
+    throw CliError("--placement-fraction " + std::to_string(g.placement_fraction) + ": expected a value in (0, 0.55]");
+  }
   ContactParameters law;
   try {
     law = ContactParameters::by_name(vm["material"].as<std::string>());
@@ -44,7 +70,7 @@ int generate_sample_command(int argc, char** argv) {
   const SampleFile sample = generate_sample(g, law, [&](double t, const char* phase, double value) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::fprintf(stderr, "\rgenerate-sample: t = %.4g s  %-10s  %s %.3g  (%.0f s wall)   ", t, phase,
-                 std::string(phase) == "gathering" ? "grains in the cluster" : "kinetic energy [J]", value, wall);
+                 "kinetic energy [J]", value, wall);
   });
   std::fprintf(stderr, "\n");
   io::write_file_atomically(vm["out"].as<std::string>(), format_sample(sample));

@@ -10,7 +10,10 @@
 #include <stdexcept>
 
 #include "wetgrain/integrators/explicit_scheme.hpp"
+#include "wetgrain/geometry/pore_network.hpp"
 #include "wetgrain/io/csv_writer.hpp"
+#include "wetgrain/model/deposition.hpp"
+#include "wetgrain/physics/constants.hpp"
 
 namespace wetgrain {
 
@@ -19,6 +22,50 @@ namespace {
 
 [[noreturn]] void malformed(const std::string& name, int line, const std::string& expected) {
   throw std::runtime_error(name + ":" + std::to_string(line) + ": expected " + expected);
+}
+
+double p_diameter(const Particles& p, const Contact& c) { return p.radius[c.i] + p.radius[c.j]; }
+
+// The grains that are neither in the largest bonded cluster nor inside its outer face (a rattler
+// inside is enclosed); all of them when there is no cluster yet.
+std::vector<int> grains_outside(const GranularModel& m) {
+  const Boundary b = outer_boundary(m.particles.position, bond_pairs(m.contacts));
+  std::vector<int> out;
+  std::vector<char> in(m.particles.size(), 0);
+  for (int g : b.component) in[g] = 1;
+  const std::size_t n = b.walk.size();
+  for (std::size_t g = 0; g < m.particles.size(); ++g) {
+    if (in[g]) continue;
+    const Vec2 q = m.particles.position[g];
+    bool inside = false;
+    for (std::size_t k = 0, l = n - 1; n >= 3 && k < n; l = k++) {
+      const Vec2 a = m.particles.position[b.walk[k]], c = m.particles.position[b.walk[l]];
+      if ((a.y > q.y) != (c.y > q.y) && q.x < (c.x - a.x) * (q.y - a.y) / (c.y - a.y) + a.x) inside = !inside;
+    }
+    if (!inside) out.push_back(static_cast<int>(g));
+  }
+  return out;
+}
+
+// The convex hull of the points, counter-clockwise (Andrew's monotone chain), collinear points left out.
+std::vector<int> convex_hull(const std::vector<Vec2>& x) {
+  std::vector<int> order(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) order[k] = static_cast<int>(k);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return x[a].x < x[b].x || (x[a].x == x[b].x && x[a].y < x[b].y); });
+  std::vector<int> hull(2 * order.size());
+  std::size_t k = 0;
+  auto turn = [&](int o, int a, int b) { return cross(x[a] - x[o], x[b] - x[o]); };
+  for (int i : order) {  // lower hull
+    while (k >= 2 && turn(hull[k - 2], hull[k - 1], i) <= 0.0) --k;
+    hull[k++] = i;
+  }
+  for (std::size_t j = order.size() - 1, lower = k + 1; j-- > 0;) {  // upper hull
+    const int i = order[j];
+    while (k >= lower && turn(hull[k - 2], hull[k - 1], i) <= 0.0) --k;
+    hull[k++] = i;
+  }
+  hull.resize(k > 1 ? k - 1 : k);
+  return hull;
 }
 
 }  // namespace
@@ -128,6 +175,50 @@ SampleFile read_sample(const std::string& path, double density) {
   return parse_sample(text.str(), path, density);
 }
 
+PointAReport describe_point_a(const GranularModel& m) {
+  PointAReport r;
+  const SampleMeasures s = m.measure();
+  r.porosity = s.boundary.porosity;
+  r.coordination = s.coordination;
+  r.diameter = std::sqrt(4.0 * s.boundary.area / constants::pi);
+  r.grains = static_cast<int>(m.particles.size());
+  r.cluster = static_cast<int>(m.boundary.component.size());
+  for (const Contact& c : m.contacts) {
+    if (!c.touching()) continue;
+    ++r.solid_contacts;
+    if (-c.gap >= 0.99 * c.max_overlap) ++r.virgin_contacts;
+    r.largest_overlap = std::max(r.largest_overlap, c.max_overlap / (p_diameter(m.particles, c)));
+  }
+  // Pore sizes: equivalent diameters of the closed faces of the bond graph, net of the grains
+  // (menisci not subtracted: their cross-sections are ~1 % of a pore's area at 90 kPa).
+  const PoreNetwork net = build_pore_network(m.particles.position, m.particles.radius, bond_pairs(m.contacts), {});
+  std::vector<double> sizes;
+  for (const Pore& pore : net.pores) {
+    if (!pore.open) sizes.push_back(pore.equivalent_diameter);
+  }
+  std::sort(sizes.begin(), sizes.end());
+  r.closed_pores = static_cast<int>(sizes.size());
+  if (!sizes.empty()) {
+    r.pore_median = sizes[sizes.size() / 2];
+    r.pore_p90 = sizes[(9 * sizes.size()) / 10];
+    r.pore_largest = sizes.back();
+  }
+  return r;
+}
+
+std::string format_point_a_report(const PointAReport& r) {
+  std::ostringstream h;
+  h.precision(4);
+  h << "at A: porosity " << r.porosity << ", coordination " << r.coordination << ", " << r.virgin_contacts << " of "
+    << r.solid_contacts << " solid contacts on the virgin branch (overlap within 1 % of its largest: "
+    << (r.solid_contacts ? 100.0 * r.virgin_contacts / r.solid_contacts : 0.0) << " %), largest overlap "
+    << 100.0 * r.largest_overlap << " % of the pair's mean diameter, sample diameter " << r.diameter * 1e3
+    << " mm (the paper's: 0.93 mm), " << r.closed_pores << " closed pores of equivalent diameter median "
+    << r.pore_median * 1e3 << " mm, 90th percentile " << r.pore_p90 * 1e3 << " mm, largest " << r.pore_largest * 1e3
+    << " mm (the paper's Fig 12: 0.025-0.12 mm)";
+  return h.str();
+}
+
 SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& law,
                            const std::function<void(double, const char*, double)>& progress) {
   if (g.grains < 3) throw std::invalid_argument("generate_sample: at least 3 grains");
@@ -136,24 +227,40 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
   std::vector<double> radii;
   for (int k = 0; k < g.grains; ++k) radii.push_back(0.5 * g.diameters[k % g.diameters.size()]);
   std::shuffle(radii.begin(), radii.end(), rng);
-  double solid = 0.0;
-  for (double r : radii) solid += constants::pi * r * r;
-  const double circle = std::sqrt(solid / g.placement_fraction / constants::pi);
   GranularModel m;
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  for (double r : radii) {
-    // Random sequential addition: uniform in the circle, rejected on overlap.
-    for (int attempt = 0;; ++attempt) {
-      if (attempt > 200000) throw std::runtime_error("generate_sample: cannot place grains loosely; lower placement_fraction");
-      const Vec2 c{unit(rng) * (circle - r), unit(rng) * (circle - r)};
-      if (norm(c) > circle - r) continue;
-      bool free = true;
-      for (std::size_t k = 0; k < m.particles.size() && free; ++k) {
-        free = norm(c - m.particles.position[k]) > r + m.particles.radius[k] + 0.02 * r;
-      }
-      if (free) {
-        m.particles.add(c, r, law.density);
-        break;
+  int one_support = 0;
+  if (g.protocol == GeneratorSettings::Protocol::deposition) {
+    // Geometry only: the grains, in random order and from random directions, fall towards the
+    // centre and roll on the cluster to a place where two grains hold them (deposition.hpp). No
+    // force acts, so no contact is loaded: every contact starts at zero overlap.
+    const DepositionResult placed = deposit_towards_centre(radii, rng);
+    one_support = placed.unstable;
+    for (std::size_t k = 0; k < radii.size(); ++k) m.particles.add(placed.centres[k], radii[k], law.density);
+  } else if (g.dilation > 0.0) {
+    // A loose placement: the deposited grains (below) moved apart from the centre by the factor
+    // `dilation`, so that every grain has neighbours at gaps of a few per cent of a diameter.
+    const DepositionResult placed = deposit_towards_centre(radii, rng);
+    for (std::size_t k = 0; k < radii.size(); ++k) m.particles.add(g.dilation * placed.centres[k], radii[k], law.density);
+  } else {
+    // A loose random placement: uniform in a circle, rejected on overlap (random sequential
+    // addition at the solid fraction placement_fraction, gaps of at least 2 % of a radius).
+    double solid = 0.0;
+    for (double r : radii) solid += constants::pi * r * r;
+    const double circle = std::sqrt(solid / g.placement_fraction / constants::pi);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    for (double r : radii) {
+      for (int attempt = 0;; ++attempt) {
+        if (attempt > 200000) throw std::runtime_error("generate_sample: cannot place grains loosely; lower placement_fraction");
+        const Vec2 c{unit(rng) * (circle - r), unit(rng) * (circle - r)};
+        if (norm(c) > circle - r) continue;
+        bool free = true;
+        for (std::size_t k = 0; k < m.particles.size() && free; ++k) {
+          free = norm(c - m.particles.position[k]) > r + m.particles.radius[k] + 0.02 * r;
+        }
+        if (free) {
+          m.particles.add(c, r, law.density);
+          break;
+        }
       }
     }
   }
@@ -163,58 +270,77 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
   m.settings.friction = law.friction;
   m.thickness = m.particles.mean_diameter();
   m.update_neighbours(true);
-  const double dt = g.time_step > 0.0 ? g.time_step
-                                      : 0.5 * critical_time_step(m.particles, m.contacts, law, 6);
+  const double dt = g.time_step > 0.0 ? g.time_step : law.explicit_time_step;
   ExplicitScheme scheme(m, dt);
-  double t = 0.0;
-  // Phase 1: gather under a central field, without global damping (it would make the grains crawl
-  // at F / eta_GL).
-  // Preparation is not physics: the dashpots are cut tenfold while gathering (they, not the springs,
-  // limit the explicit step: see critical_time_step), then restored for the compaction.
-  ContactParameters gathering_law = law;
-  gathering_law.global_damping = 0.0;
-  gathering_law.normal_damping *= 0.1;
-  gathering_law.tangential_damping *= 0.1;
-  gathering_law.global_rotational_damping *= 0.1;
-  ExplicitScheme gathering(m, 0.5 * critical_time_step(m.particles, m.contacts, gathering_law, 6));
-  m.settings.law = gathering_law;
-  m.apply_boundary_stress = false;
-  m.external_force.assign(m.particles.size(), Vec2{});
-  long step = 0;
-  // Gather at least gathering_time, and on until every grain belongs to the one bonded cluster
-  // (at most ten times as long): a grain left outside would be a rattler outside the sample.
-  std::size_t gathered = 0;
-  for (; t < 10.0 * g.gathering_time; t += gathering.time_step(), ++step) {
-    if (step % 500 == 0) {
-      gathered = outer_boundary(m.particles.position, bond_pairs(m.contacts)).component.size();
-      if (t >= g.gathering_time && gathered == m.particles.size()) break;
-    }
-    for (std::size_t k = 0; k < m.particles.size(); ++k) {
-      const Vec2 x = m.particles.position[k];
-      const double d = norm(x);
-      m.external_force[k] = d > 0.0 ? (-m.particles.mass[k] * g.gathering_acceleration / d) * x : Vec2{};
-    }
-    gathering.step(t);
-    if (progress && step % 2000 == 0) progress(t, "gathering", static_cast<double>(gathered));
-  }
-  // Phase 2: isotropic compaction at (p, s) under boundary tractions, with the material's damping.
-  m.external_force.clear();
-  m.settings.law = law;
-  m.apply_boundary_stress = true;
-  m.stress.p = g.p;
+  // The menisci at s form wherever grains touch. The stress rises from 0 to p over ramp_time and is
+  // then held until at rest (kinetic energy, unbalanced force and creep). Nothing ever loads the
+  // grains beyond (p, s): point A is normally consolidated.
+  //  - membrane: until the grains form one bonded cluster, the tractions act on the convex hull of
+  //    all the centres (a membrane round a loose placement), then on the cluster's outer face;
+  //  - deposition: on the outer face from the start.
+  m.apply_boundary_stress = g.protocol == GeneratorSettings::Protocol::deposition;
+  m.stress.p = 0.0;
   m.update_boundary();
-  const double t_gathered = t;
-  for (; t < t_gathered + g.max_settle_time; t += dt, ++step) {
+  bool membrane = !m.apply_boundary_stress;
+  std::vector<int> stragglers;
+  double t_membrane_released = membrane ? -1.0 : 0.0;
+  double t = 0.0;
+  long step = 0;
+  std::vector<std::pair<double, double>> porosity_rows;
+  const double max_time = g.ramp_time + g.max_compaction_time + g.max_settle_time;
+  double settle_from = g.ramp_time;
+  for (; t < max_time; t += dt, ++step) {
+    m.stress.p = g.p * std::min(1.0, t / g.ramp_time);
+    if (membrane) {
+      if (step % 500 == 0 && t >= g.ramp_time && grains_outside(m).empty()) {
+        membrane = false;  // one cluster: from now on its outer face carries the stress
+        m.external_force.clear();
+        m.apply_boundary_stress = true;
+        m.update_boundary();
+        t_membrane_released = t;
+        settle_from = t;
+        porosity_rows.clear();
+      } else if (step % 10 == 0) {
+        if (step % 500 == 0) stragglers = grains_outside(m);
+        Boundary hull;
+        hull.walk = convex_hull(m.particles.position);
+        m.external_force.assign(m.particles.size(), Vec2{});
+        add_boundary_tractions(hull, m.particles.position, m.stress.p, m.stress.p, m.thickness, m.external_force);
+        // A grain left outside the cluster and off the hull (in a notch of the cluster) is drawn
+        // towards the centre by a quarter of a boundary grain's load, so that it joins the cluster.
+        Vec2 centre;
+        for (const Vec2& x : m.particles.position) centre += x;
+        centre *= 1.0 / static_cast<double>(m.particles.size());
+        const double pull = 0.25 * m.stress.p * m.thickness * m.particles.mean_diameter();
+        for (int k : stragglers) {
+          const Vec2 in = centre - m.particles.position[k];
+          const double d = norm(in);
+          if (d > 0.0) m.external_force[k] += (pull / d) * in;
+        }
+      }
+      if (membrane && t > g.ramp_time + g.max_compaction_time) {
+        throw std::runtime_error("generate_sample: the grains did not form one bonded cluster within " +
+                                 std::to_string(g.max_compaction_time) + " s at p; raise max_compaction_time");
+      }
+    }
     scheme.step(t);
-    if (step % 500 == 0) {
+    if (step % 200 == 0) {
       const SampleMeasures s = m.measure();
-      if (progress && step % 2000 == 0) progress(t, "compaction", s.kinetic_energy);
-      if (t - t_gathered > 2e-5 && s.kinetic_energy < g.kinetic_energy_threshold &&
+      if (!membrane && t >= settle_from) porosity_rows.emplace_back(t, s.boundary.porosity);
+      if (progress && step % 2000 == 0) progress(t, membrane ? "membrane" : t < g.ramp_time ? "loading" : "settling", s.kinetic_energy);
+      if (!membrane && t - settle_from > g.creep_window && s.kinetic_energy < g.kinetic_energy_threshold &&
           m.unbalanced_force_ratio() < g.unbalanced_threshold) {
-        break;
+        // The creep test: the porosity over the last creep window.
+        std::size_t k = porosity_rows.size();
+        while (k > 0 && porosity_rows[k - 1].first > t - g.creep_window) --k;
+        if (k > 0 && std::fabs(porosity_rows.back().second - porosity_rows[k - 1].second) <
+                         g.porosity_rate * (t - porosity_rows[k - 1].first)) {
+          break;
+        }
       }
     }
   }
+  m.stress.p = g.p;
   SampleFile out;
   out.particles = m.particles;
   for (auto& v : out.particles.velocity) v = {};  // the state is an equilibrium: rest
@@ -222,12 +348,21 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
   out.contacts = m.contacts;
   const SampleMeasures s = m.measure();
   std::ostringstream h;
-  h << "point A: " << g.grains << " grains (" << outer_boundary(m.particles.position, bond_pairs(m.contacts)).component.size()
+  h << "point A: " << g.grains << " grains (" << m.boundary.component.size()
     << " in the bonded cluster), seed " << g.seed << ", material " << law.name << ", p = " << g.p
-    << " Pa, s = " << g.suction << " Pa; equilibrated at t = " << t << " s (dt = " << dt << " s), kinetic energy "
-    << s.kinetic_energy << " J, unbalanced force ratio " << m.unbalanced_force_ratio() << ", porosity " << s.boundary.porosity;
-  out.header.push_back("wetgrain sample (MODEL.md section 2)");
+    << " Pa, s = " << g.suction << " Pa; "
+    << (g.protocol == GeneratorSettings::Protocol::deposition
+            ? "deposited towards the centre (" + std::to_string(one_support) + " grains left on one support)"
+            : (g.dilation > 0.0 ? "deposited towards the centre and moved apart by the factor " + io::format_round_trip(g.dilation)
+                                : "placed at random at solid fraction " + io::format_round_trip(g.placement_fraction)) +
+                  ", pressed by a membrane on the convex hull until one bonded cluster (at t = " +
+                  io::format_round_trip(t_membrane_released) + " s)")
+    << ", stress ramped 0 -> p in " << g.ramp_time << " s, at rest at t = " << t
+    << " s (dt = " << dt << " s), kinetic energy " << s.kinetic_energy << " J, unbalanced force ratio "
+    << m.unbalanced_force_ratio();
+  out.header.push_back("wetgrain sample: point A, normally consolidated (docs/theory/mechanics.md, \"Point A\")");
   out.header.push_back(h.str());
+  out.header.push_back(format_point_a_report(describe_point_a(m)));
   return out;
 }
 

@@ -267,10 +267,12 @@ TEST_CASE("liquid water: the explicit scheme and CVODE agree on a boundary wetti
   // Porosity: the two agree to 6e-10 (measured); 1e-8 is the loading test's explicit spread
   // (dt against dt/2, 3e-9) with margin, and far below the 2e-5 the wetting changes it by.
   CHECK(std::fabs(tb.back()[porosity] - ta.back()[porosity]) < 1e-8);
-  // Water: the explicit flow scheme's pairwise splitting at its 5e-7 s step errs by ~4e-4 in the
-  // mean suction and the inflow at 200 us (3e-6 at 1 ms, as the suctions equalise); 2e-3.
-  CHECK(tb.back()[suction] == Approx(ta.back()[suction]).epsilon(2e-3));
-  CHECK(tb.back()[inflow] == Approx(ta.back()[inflow]).epsilon(2e-3));
+  // Water: the explicit flow scheme's pairwise splitting at its 5e-7 s step errs in the mean
+  // suction and the inflow at 200 us: 2.1e-3 on this sample (10713.1 Pa against CVODE's 10690.8;
+  // at a quarter of the flow step the explicit scheme gives 10693.8, 2.9e-4 off: it is the
+  // splitting, shrinking with the step); 5e-3.
+  CHECK(tb.back()[suction] == Approx(ta.back()[suction]).epsilon(5e-3));
+  CHECK(tb.back()[inflow] == Approx(ta.back()[inflow]).epsilon(5e-3));
   CHECK(tb.back()[suction] < 0.2 * tb.front()[suction]);  // the wetting did happen
   // CVODE keeps the balance to rounding on every row (BDF keeps the linear invariant).
   for (const auto& row : tb) CHECK(std::fabs(row[balance]) < 1e-12);
@@ -305,11 +307,12 @@ TEST_CASE("full mode: both integrators wet the 40 grains alike and keep the wate
   // at 80 us, 3.1e-3 in the mean suction, the same as in liquid mode (12666.8 against CVODE's
   // 12627.0 Pa; at a quarter of the flow step the explicit scheme gives 12635.8), 2.6e-3 in the
   // air (which follows the menisci's water) and 1.1e-3 in the pore vapour: 1e-2, 1e-2, 5e-3.
-  // Porosity as in the liquid comparison: 1e-8 (measured 4e-9).
+  // Porosity: the capillary forces follow the menisci's water, so the splitting error reaches
+  // the grains: 1.2e-8 on this sample (4e-9 on the session-3 one); 3e-8.
   CHECK(tb.back()[suction] == Approx(ta.back()[suction]).epsilon(1e-2));
   CHECK(tb.back()[air] == Approx(ta.back()[air]).epsilon(1e-2));
   CHECK(tb.back()[vapour] == Approx(ta.back()[vapour]).epsilon(5e-3));
-  CHECK(std::fabs(tb.back()[porosity] - ta.back()[porosity]) < 1e-8);
+  CHECK(std::fabs(tb.back()[porosity] - ta.back()[porosity]) < 3e-8);
   const std::string stats = read(b + "/stats.json");
   CHECK(stats.find("\"pore_geometry_refreshes\": ") != std::string::npos);
   CHECK(stats.find("\"air\": {\"initial\": ") != std::string::npos);

@@ -10,7 +10,7 @@ GeneratorSettings small_settings(unsigned seed) {
   GeneratorSettings g;
   g.grains = 24;
   g.seed = seed;
-  g.gathering_time = 4e-5;
+  g.ramp_time = 2e-5;
   g.max_settle_time = 4e-5;
   return g;
 }

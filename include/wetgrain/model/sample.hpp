@@ -32,24 +32,40 @@ SampleFile parse_sample(const std::string& text, const std::string& name, double
 struct GeneratorSettings {
   int grains = 592;
   unsigned seed = 1;
-  std::vector<double> diameters{30e-6, 40e-6, 50e-6};  // equal numbers of each (MODEL.md section 2)
-  double placement_fraction = 0.45;  // solid fraction of the loose random placement
-  double gathering_acceleration = 2e4;  // central field that brings the grains together [m/s^2]
-  double gathering_time = 1e-4;        // [s], at least; on until every grain is in one cluster
+  std::vector<double> diameters{30e-6, 40e-6, 50e-6};  // equal numbers of each
   double p = 2e3;                      // point A
   double suction = 90e3;
-  double max_settle_time = 1e-3;       // [s]
+  enum class Protocol { membrane, deposition };
+  Protocol protocol = Protocol::membrane;
+  double placement_fraction = 0.45;    // membrane with dilation 0: solid fraction of the random placement
+  double dilation = 1.08;              // membrane: the deposited grains moved apart by this factor
+  double max_compaction_time = 2e-2;   // membrane: at most this long to one bonded cluster [s]
+  double ramp_time = 1e-4;             // the boundary tractions rise 0 -> p over this [s]
+  double max_settle_time = 2e-3;       // at most this long at p [s]
   double kinetic_energy_threshold = 1e-16;  // [J]
   double unbalanced_threshold = 1e-2;
-  double time_step = 0.0;              // 0: half the critical step for six contacts a grain
+  double porosity_rate = 0.05;         // creep test: |dn| < rate x window [1/s] ...
+  double creep_window = 1e-4;          // ... over the last window [s]
+  double time_step = 0.0;              // 0: the material's explicit step (ContactParameters)
 };
 
-// Random loose placement inside a circle, deterministic for the seed; gathering under a central
-// field (no global damping, so that it takes ~1e-4 s); then isotropic compaction at p and s under
-// boundary tractions until the kinetic energy and the unbalanced forces have died out.
-// `progress(t, phase, value)` is called now and then: value is the number of grains in the bonded
-// cluster while gathering, the kinetic energy [J] while compacting.
+// Point A, normally consolidated: the grains are deposited towards the centre in random order
+// (deterministic for the seed; model/deposition.hpp), geometry alone, so that no contact is loaded;
+// then the menisci at s form at every contact and the boundary tractions rise from 0 to p, and
+// the sample is held at (p, s) until at rest. No stage loads the grains beyond (p, s).
+// `progress(t, phase, value)` is called now and then with the kinetic energy [J].
 SampleFile generate_sample(const GeneratorSettings& settings, const ContactParameters& law,
                            const std::function<void(double, const char*, double)>& progress = {});
+
+// What point A is like (kept in the sample header): porosity, coordination, the share of solid
+// contacts on the virgin branch (overlap within 1 % of its largest), the largest overlap over the
+// pair's mean diameter, the sample's equivalent diameter sqrt(4 A / pi), and the closed pores' sizes.
+struct PointAReport {
+  int grains = 0, cluster = 0, solid_contacts = 0, virgin_contacts = 0, closed_pores = 0;
+  double porosity = 0.0, coordination = 0.0, largest_overlap = 0.0, diameter = 0.0;
+  double pore_median = 0.0, pore_p90 = 0.0, pore_largest = 0.0;  // equivalent diameters [m]
+};
+PointAReport describe_point_a(const GranularModel& model);
+std::string format_point_a_report(const PointAReport& report);
 
 }  // namespace wetgrain

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# The measurements behind docs/develop/decisions.md, "Session 4: the wetting collapse".
+#   usage: scripts/wetting-checks.sh [dt|rolling|seeds|all] [OUT]    (default: all, out/wetting-checks)
+#   dt       the explicit step with rolling free: a 200 us hold of the old soft point A and a 40 us
+#            hold of the old stiff one at several steps (final porosity, unbalanced force)
+#   rolling  the old soft point A (git history: the session-3 generator) re-equilibrated 5 ms with
+#            rolling free, then wetted (AC); and AC on the shipped sample with the printed eta_Gtheta
+#   seeds    point A from seeds 1, 2 and 3 and their AC wetting (expansion, then net collapse?)
+# Prints one line per run; about 6 minutes in all on the 2-core VM.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+what=${1:-all}
+out=${2:-out/wetting-checks}
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j"${WETGRAIN_JOBS:-2}" --target wetgrain >/dev/null
+mkdir -p "$out"
+w=build/wetgrain
+old=6e53088  # the last commit with the session-3 samples
+AC=(--set integrator=explicit --set "path.segment=hold 50us min=20us" --set "path.segment=ramp 500us s=1kPa"
+    --set "path.segment=step s=0" --set "path.segment=hold 3ms min=500us")
+last() { tail -1 "$1/timeseries.csv" | cut -d, -f6,14 | tr , ' '; }
+ac_summary() {  # A, the largest porosity, the final one and the net change
+  awk -F, '!/^#/ && $1 != "t" { if (a == "") a = $6; if ($6 > mx) mx = $6; f = $6 }
+           END { printf "A %.5f  peak %.5f  final %.5f  net %+.5f\n", a, mx, f, f - a }' "$1/timeseries.csv"
+}
+run() { local dir=$1; shift; rm -rf "$dir"; "$w" run "$@" --out "$dir" --quiet >/dev/null 2>&1; }
+if [ "$what" = dt ] || [ "$what" = all ]; then
+  git show "$old:models/samples/point_a_soft.sample" >"$out/old_soft.sample"
+  git show "$old:models/samples/point_a_stiff.sample" >"$out/old_stiff.sample"
+  for dt in 1.25e-7 8e-8 5e-8 2.5e-8; do
+    run "$out/dt_soft_$dt" models/wetting_drying_ACDG.ini --set sample="$PWD/$out/old_soft.sample" --set integrator=explicit \
+      --set explicit.time_step="${dt}s" --set "path.segment=hold 200us min=200us"
+    echo "soft dt $dt: porosity, unbalanced $(last "$out/dt_soft_$dt")"
+  done
+  for dt in 5e-9 3e-9 2e-9 1e-9; do
+    run "$out/dt_stiff_$dt" models/isotropic_loading.ini --set sample="$PWD/$out/old_stiff.sample" --set integrator=explicit \
+      --set explicit.time_step="${dt}s" --set "path.segment=hold 40us min=40us"
+    echo "stiff dt $dt: porosity, unbalanced $(last "$out/dt_stiff_$dt")"
+  done
+fi
+if [ "$what" = rolling ] || [ "$what" = all ]; then
+  git show "$old:models/samples/point_a_soft.sample" >"$out/old_soft.sample"
+  run "$out/old_A" models/wetting_drying_ACDG.ini --set sample="$PWD/$out/old_soft.sample" --set integrator=explicit \
+    --set "path.segment=hold 5ms min=200us"
+  run "$out/old_AC" models/wetting_drying_ACDG.ini --set sample="$PWD/$out/old_A/final.sample" "${AC[@]}"
+  echo "old point A, rolling free, AC: $(ac_summary "$out/old_AC")"
+  run "$out/printed_AC" models/wetting_drying_ACDG.ini "${AC[@]}" --set contact.rotational_damping=printed
+  echo "shipped point A, printed eta_Gtheta, AC: $(ac_summary "$out/printed_AC")"
+  run "$out/free_AC" models/wetting_drying_ACDG.ini "${AC[@]}"
+  echo "shipped point A, rolling free, AC: $(ac_summary "$out/free_AC")"
+fi
+if [ "$what" = seeds ] || [ "$what" = all ]; then
+  for seed in 1 2 3; do
+    "$w" generate-sample --grains 592 --seed "$seed" --material soft --out "$out/soft_seed$seed.sample" 2>/dev/null \
+      | sed "s/^/seed $seed: /"
+    run "$out/AC_seed$seed" models/wetting_drying_ACDG.ini --set sample="$PWD/$out/soft_seed$seed.sample" "${AC[@]}"
+    echo "seed $seed AC: $(ac_summary "$out/AC_seed$seed")"
+  done
+fi
