@@ -17,7 +17,8 @@ GeneratorSettings small_settings(unsigned seed) {
 }  // namespace
 
 TEST_CASE("the generator is deterministic for a seed and differs between seeds", "[sample]") {
-  const ContactParameters law = ContactParameters::stiff();
+  // Soft grains: their explicit step is 20 times the stiff one's, so this test stays cheap.
+  const ContactParameters law = ContactParameters::soft();
   const std::string a = format_sample(generate_sample(small_settings(5), law));
   const std::string b = format_sample(generate_sample(small_settings(5), law));
   const std::string c = format_sample(generate_sample(small_settings(6), law));
@@ -31,6 +32,23 @@ TEST_CASE("the generator is deterministic for a seed and differs between seeds",
   CHECK(counts[1] == 8);
   CHECK(counts[2] == 8);
   CHECK(s.contacts.size() >= 12);
+  // The header's report describes the state it heads: its contact count is the file's.
+  GranularModel m;
+  m.particles = s.particles;
+  m.contacts = s.contacts;
+  m.settings.law = law;
+  m.update_neighbours(true);
+  m.update_boundary();
+  const PointAReport r = describe_point_a(m);
+  int touching = 0, virgin = 0;
+  for (const Contact& k : m.contacts) {
+    touching += k.touching() ? 1 : 0;
+    virgin += k.touching() && -k.gap >= 0.99 * k.max_overlap ? 1 : 0;
+  }
+  CHECK(r.solid_contacts == touching);
+  CHECK(r.virgin_contacts == virgin);
+  CHECK(r.grains == 24);
+  CHECK(s.header.back().find("solid contacts on the virgin branch") != std::string::npos);
 }
 
 TEST_CASE("sample files round-trip exactly and reject malformed text with file:line", "[sample]") {
