@@ -19,9 +19,12 @@ old=6e53088  # the last commit with the session-3 samples
 AC=(--set integrator=explicit --set "path.segment=hold 50us min=20us" --set "path.segment=ramp 500us s=1kPa"
     --set "path.segment=step s=0" --set "path.segment=hold 3ms min=500us")
 last() { tail -1 "$1/timeseries.csv" | cut -d, -f6,14 | tr , ' '; }
-ac_summary() {  # A, the largest porosity, the final one and the net change
-  awk -F, '!/^#/ && $1 != "t" { if (a == "") a = $6; if ($6 > mx) mx = $6; f = $6 }
-           END { printf "A %.5f  peak %.5f  final %.5f  net %+.5f\n", a, mx, f, f - a }' "$1/timeseries.csv"
+ac_summary() {  # A, the largest porosity, the final one and the net change; the same of the core porosity
+  awk -F, '!/^#/ && !h { for (k = 1; k <= NF; ++k) c[$k] = k; h = 1; next } /^#/ { next }
+           { n = $c["porosity"]; q = $c["core_porosity"]; if (a == "") { a = n; qa = q }
+             if (n > mx) mx = n; if (q > qmx) qmx = q; f = n; qf = q }
+           END { printf "A %.5f  peak %.5f  final %.5f  net %+.5f | core: A %.5f  peak %.5f  final %.5f  net %+.5f\n",
+                        a, mx, f, f - a, qa, qmx, qf, qf - qa }' "$1/timeseries.csv"
 }
 run() { local dir=$1; shift; rm -rf "$dir"; "$w" run "$@" --out "$dir" --quiet >/dev/null 2>&1; }
 if [ "$what" = dt ] || [ "$what" = all ]; then

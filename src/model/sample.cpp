@@ -306,12 +306,15 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
         hull.walk = convex_hull(m.particles.position);
         m.external_force.assign(m.particles.size(), Vec2{});
         add_boundary_tractions(hull, m.particles.position, m.stress.p, m.stress.p, m.thickness, m.external_force);
-        // A grain left outside the cluster and off the hull (in a notch of the cluster) is drawn
-        // towards the centre by a quarter of a boundary grain's load, so that it joins the cluster.
+        // A grain outside the cluster (at first every grain: a weak gathering, a quarter of a
+        // boundary grain's load) is drawn towards the centre so that it joins the cluster; once the
+        // stress is at p, where the global damping would make that a crawl (stiff grains: 4 um per
+        // ms), by what moves it at straggler_speed against that damping.
         Vec2 centre;
         for (const Vec2& x : m.particles.position) centre += x;
         centre *= 1.0 / static_cast<double>(m.particles.size());
-        const double pull = 0.25 * m.stress.p * m.thickness * m.particles.mean_diameter();
+        const double quarter_load = 0.25 * m.stress.p * m.thickness * m.particles.mean_diameter();
+        const double pull = t < g.ramp_time ? quarter_load : std::max(quarter_load, law.global_damping * g.straggler_speed);
         for (int k : stragglers) {
           const Vec2 in = centre - m.particles.position[k];
           const double d = norm(in);

@@ -40,6 +40,7 @@ struct GeneratorSettings {
   double placement_fraction = 0.45;    // membrane with dilation 0: solid fraction of the random placement
   double dilation = 1.08;              // membrane: the deposited grains moved apart by this factor
   double max_compaction_time = 2e-2;   // membrane: at most this long to one bonded cluster [s]
+  double straggler_speed = 0.05;       // membrane: a grain outside the cluster is drawn in at least this fast [m/s]
   double ramp_time = 1e-4;             // the boundary tractions rise 0 -> p over this [s]
   double max_settle_time = 2e-3;       // at most this long at p [s]
   double kinetic_energy_threshold = 1e-16;  // [J]
