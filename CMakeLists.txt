@@ -49,6 +49,7 @@ file(GLOB WETGRAIN_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src
 add_executable(wetgrain ${WETGRAIN_APP_SOURCES})
 target_compile_options(wetgrain PRIVATE ${WETGRAIN_WARNINGS})
 target_link_libraries(wetgrain PRIVATE wetgrain_core Boost::program_options)
+target_compile_definitions(wetgrain PRIVATE WETGRAIN_VERSION="${PROJECT_VERSION}")
 
 enable_testing()
 file(GLOB_RECURSE WETGRAIN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)

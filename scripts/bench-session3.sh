@@ -14,7 +14,7 @@ mkdir -p "$out"
 row() {  # row NAME wetgrain-run-arguments...
   local name=$1
   shift
-  /usr/bin/time -f "%e" -o "$out/$name.time" "$build/wetgrain" run "$@" --quiet --out "$out/$name" > "$out/$name.log" 2>&1
+  /usr/bin/time -f "%e" -o "$out/$name.time" "$build/wetgrain" run "$@" --quiet --overwrite --out "$out/$name" > "$out/$name.log" 2>&1
   python3 - "$out/$name" "$(cat "$out/$name.time")" <<'EOF'
 import csv, json, sys
 d, wall = sys.argv[1], sys.argv[2]

@@ -29,7 +29,7 @@ for name in $scenes; do
   fi
   echo "run-paper.sh: $name ..."
   start=$(date +%s)
-  nice build/wetgrain run "$scene" --out "$out/$name" --quiet
+  nice build/wetgrain run "$scene" --out "$out/$name" --quiet --overwrite
   echo "$name $(( $(date +%s) - start )) s" >>"$log"
 done
 bash scripts/paper-figures.sh "$out"

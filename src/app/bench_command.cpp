@@ -95,7 +95,7 @@ struct RunResult {
 
 RunResult run_point(const std::string& scene, const std::vector<std::string>& sets, const std::string& dir) {
   io::make_directories(dir);
-  std::vector<std::string> args{"wetgrain", "run", scene, "--out", dir, "--quiet"};
+  std::vector<std::string> args{"wetgrain", "run", scene, "--out", dir, "--quiet", "--overwrite"};  // a study reruns into its own directories
   for (const std::string& s : sets) {
     args.push_back("--set");
     args.push_back(s);

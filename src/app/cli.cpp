@@ -1,6 +1,8 @@
 #include "cli.hpp"
 
 #include <iostream>
+#include <string>
+#include <vector>
 
 namespace po = boost::program_options;
 
@@ -18,12 +20,42 @@ double quantity_option(const po::variables_map& vm, const std::string& name,
 
 bool parse_options(int argc, char** argv, const po::options_description& options,
                    po::variables_map& vm, const po::positional_options_description* positional) {
+  // Without a positional description Boost ignores stray words ("bridge junk --r1 ..."); an
+  // empty one makes every word an error, reported below with the word itself.
+  const po::positional_options_description none;
+  const po::positional_options_description& words = positional ? *positional : none;
+  const auto style = po::command_line_style::unix_style ^ po::command_line_style::allow_short;
+  for (int k = 1; k < argc; ++k) {
+    const std::string arg = argv[k];
+    std::string shown;
+    bool control = false;
+    for (unsigned char ch : arg) {
+      control = control || ch < 0x20 || ch == 0x7f;
+      shown += ch < 0x20 || ch == 0x7f ? '?' : static_cast<char>(ch);
+    }
+    if (control) {
+      throw CliError("argument '" + shown + "' holds a control character (shown as ?); expected plain text");
+    }
+  }
   try {
     po::command_line_parser parser(argc, argv);
-    parser.options(options).style(po::command_line_style::unix_style ^ po::command_line_style::allow_short);
-    if (positional) parser.positional(*positional);
+    parser.options(options).style(style).positional(words);
     po::store(parser.run(), vm);
     po::notify(vm);
+  } catch (const po::too_many_positional_options_error&) {
+    std::string stray;
+    try {
+      po::command_line_parser again(argc, argv);
+      const po::parsed_options all = again.options(options).style(style).allow_unregistered().run();
+      const std::vector<std::string> free_words = po::collect_unrecognized(all.options, po::include_positional);
+      const unsigned allowed = words.max_total_count();
+      if (free_words.size() > allowed) stray = free_words[allowed];
+    } catch (const po::error&) {
+    }
+    throw CliError("unexpected argument '" + stray + "'" +
+                   (positional ? std::string("; expected only ") + std::to_string(words.max_total_count()) +
+                                     " positional argument(s) and --options"
+                               : std::string("; this command takes only --options")));
   } catch (const po::error& e) {
     throw CliError(e.what());
   }

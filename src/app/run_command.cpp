@@ -1,5 +1,6 @@
 // `wetgrain run SCENE.ini`: runs one experiment (a scene file) and writes its outputs.
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -17,6 +18,7 @@
 #include "wetgrain/integrators/explicit_scheme.hpp"
 #include "wetgrain/io/atomic_file.hpp"
 #include "wetgrain/io/csv_writer.hpp"
+#include "wetgrain/io/run_directory.hpp"
 #include "wetgrain/io/scene_file.hpp"
 #include "wetgrain/io/svg_force_chains.hpp"
 #include "wetgrain/io/vtk_writer.hpp"
@@ -31,6 +33,13 @@ namespace wetgrain::app {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// Floors and ceilings of a run (checked before it starts; docs/scene_keys.md, "Limits").
+constexpr double min_time_step = 1e-15;      // [s], explicit.time_step, explicit.flow_time_step, cvode.max_step
+constexpr double max_steps = 1e10;           // explicit steps (or CVODE steps forced by cvode.max_step)
+constexpr double max_output_rows = 1e7;      // rows of timeseries.csv
+constexpr double max_snapshots = 1e5;        // snapshots (5 files each)
+constexpr double max_simulated_time = 1e3;   // [s] of path
 
 
 Snapshot make_snapshot(const GranularModel& m, double t, const std::string& label, const Controls& c) {
@@ -126,15 +135,6 @@ std::string menisci_table(const GranularModel& m, double t, const std::string& l
   return out.str();
 }
 
-std::string json_escape(const std::string& s) {
-  std::string out;
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    if (ch == '\n') { out += "\\n"; continue; }
-    out += ch;
-  }
-  return out;
-}
 
 
 }  // namespace
@@ -165,7 +165,8 @@ int run_command(int argc, char** argv) {
   options.add_options()
       ("scene", po::value<std::string>(), "the scene file (positional)")
       ("set", po::value<std::vector<std::string>>()->composing(), "override a key: --set key=value (repeatable)")
-      ("out", po::value<std::string>(), "output directory (default: out/<scene name>)")
+      ("out", po::value<std::string>(), "output directory (default: out/<scene name>); refused if it holds an earlier run")
+      ("overwrite", "replace the earlier run in --out: its files (and nothing else) are removed first")
       ("help-keys", "print every scene key, its unit, default and meaning (Markdown)")
       ("print-layout", "print the implicit integrator's state layout (every entry, unit, tolerance) and stop")
       ("quiet", "no progress line")
@@ -260,23 +261,62 @@ int run_command(int argc, char** argv) {
       critical_time_step(model.particles, model.contacts, law, 1, explicit_options.density_scaling);
   const double dt = scene.quantity_or("explicit.time_step", law.paper_time_step);
   const bool explicit_run = scene.text("integrator") == "explicit";
-  if (explicit_run) {
-    std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, explicit dt = %.3g s, critical step %.3g s\n",
-                 scene_path.c_str(), model.particles.size(), law.name.c_str(), mode_name.c_str(), dt, critical);
-  } else {
-    std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, CVODE rtol = %.3g\n", scene_path.c_str(),
-                 model.particles.size(), law.name.c_str(), mode_name.c_str(), scene.quantity("cvode.rtol"));
-  }
-  if (explicit_run && dt > critical) {
-    std::fprintf(stderr, "wetgrain run: warning: the step %.3g s is %.2f x the estimated critical step %.3g s "
-                 "(a conservative bound: watch for divergence)\n", dt, dt / critical, critical);
-    if (dt > 10.0 * critical && !scene.boolean("explicit.allow_unstable")) {
-      throw CliError(scene.origin("explicit.time_step") + ": explicit.time_step = " + std::to_string(dt) +
-                     " s is more than ten times the critical step " + std::to_string(critical) +
-                     " s; set explicit.allow_unstable = true to run it anyway");
+  // Floors and ceilings, checked before anything is written: a step or an interval so small that
+  // the run would never end (1e-20 s, a denormal 1e-310 s) is refused, not started.
+  {
+    const double duration = path.end_time();
+    auto refuse_count = [&](const std::string& key, double value, double count, double ceiling, const char* what) {
+      if (!(count <= ceiling)) {
+        char text[320];
+        std::snprintf(text, sizeof text, ": %s = %.6g s gives %.3g %s over the path's %.6g s; expected at most %.3g", key.c_str(),
+                      value, count, what, duration, ceiling);
+        throw CliError(scene.origin(key) + text);
+      }
+    };
+    if (!(duration <= max_simulated_time)) {
+      char text[200];
+      std::snprintf(text, sizeof text, ": path.segment: the path lasts %.6g s; expected at most %.6g s of simulated time",
+                    duration, max_simulated_time);
+      throw CliError(scene_path + text);
+    }
+    if (explicit_run) {
+      if (!(dt >= min_time_step)) {
+        char text[200];
+        std::snprintf(text, sizeof text, ": explicit.time_step = %.6g s; expected at least %.3g s", dt, min_time_step);
+        throw CliError(scene.origin("explicit.time_step") + text);
+      }
+      refuse_count("explicit.time_step", dt, duration / dt, max_steps, "steps");
+    } else if (scene.quantity("cvode.max_step") > 0.0) {
+      const double h = scene.quantity("cvode.max_step");
+      if (!(h >= min_time_step)) {
+        char text[200];
+        std::snprintf(text, sizeof text, ": cvode.max_step = %.6g s; expected 0 (unlimited) or at least %.3g s", h, min_time_step);
+        throw CliError(scene.origin("cvode.max_step") + text);
+      }
+      refuse_count("cvode.max_step", h, duration / h, max_steps, "steps at least");
+    }
+    refuse_count("output.interval", scene.quantity("output.interval"), duration / scene.quantity("output.interval"),
+                 max_output_rows, "rows");
+    if (scene.quantity("output.snapshot_interval") > 0.0) {
+      refuse_count("output.snapshot_interval", scene.quantity("output.snapshot_interval"),
+                   duration / scene.quantity("output.snapshot_interval"), max_snapshots, "snapshots");
+    }
+    if (explicit_run) {
+      const double flow = scene.quantity("explicit.flow_time_step");
+      if (!(flow >= min_time_step)) {
+        char text[200];
+        std::snprintf(text, sizeof text, ": explicit.flow_time_step = %.6g s; expected at least %.3g s", flow, min_time_step);
+        throw CliError(scene.origin("explicit.flow_time_step") + text);
+      }
     }
   }
 
+  if (explicit_run && dt > 10.0 * critical && !scene.boolean("explicit.allow_unstable")) {
+    char text[300];
+    std::snprintf(text, sizeof text, ": explicit.time_step = %.6g s is %.3g times the critical step %.3g s; expected at "
+                  "most ten times it, or explicit.allow_unstable = true to run it anyway", dt, dt / critical, critical);
+    throw CliError(scene.origin("explicit.time_step") + text);
+  }
   if (vm.count("print-layout")) {  // nothing is written
     MechanicsSystem layout_only(model, [&path](double time) { return path.at(time); },
                                 scene.quantity("cvode.atol_position"));
@@ -287,305 +327,347 @@ int run_command(int argc, char** argv) {
               << layout_only.layout().describe();
     return 0;
   }
-  io::make_directories(out_dir);
-  const double output_interval = scene.quantity("output.interval");
-  const double snapshot_interval = scene.quantity("output.snapshot_interval");
-  const double threshold = scene.quantity("output.force_threshold");
-  const double ke_threshold = scene.quantity("equilibrium.kinetic_energy");
-  const double unbalanced_threshold = scene.quantity("equilibrium.unbalanced_force");
-
-  const std::vector<std::string> columns{
-      "t", "p", "phi_mob", "s", "mu", "porosity", "l11", "l22", "coordination", "kinetic_energy",
-      "negative_normal_fraction", "negative_drawn_fraction", "love_weber_p", "unbalanced_force", "menisci", "solid_contacts",
-      "segment", "water_volume", "boundary_inflow", "water_balance_error", "mean_suction", "pore_water",
-      "flooded_pores", "air_mass", "air_balance_error", "core_porosity"};
-  io::write_units_csv(out_dir + "/units.csv",
-                      {{"t", "s"}, {"p", "Pa"}, {"phi_mob", "rad"}, {"s", "Pa"}, {"mu", "1"},
-                       {"porosity", "1"}, {"l11", "m"}, {"l22", "m"}, {"coordination", "1"},
-                       {"kinetic_energy", "J"}, {"negative_normal_fraction", "1"},
-                       {"negative_drawn_fraction", "1 (among contacts above output.force_threshold of the largest force)"},
-                       {"love_weber_p", "Pa"},
-                       {"unbalanced_force", "1 (largest unbalanced force / mean contact force)"},
-                       {"menisci", "count"}, {"solid_contacts", "count"}, {"segment", "index (0-based)"},
-                       {"water_volume", "m3 (menisci and grain films)"}, {"boundary_inflow", "m3 (cumulative)"},
-                       {"water_balance_error", "1 ((water - initial - inflow) / initial)"},
-                       {"mean_suction", "Pa (volume-weighted over the menisci)"},
-                       {"pore_water", "m3 (flooded-pore water and pore vapour as liquid; part of water_volume)"},
-                       {"flooded_pores", "count"}, {"air_mass", "kg (pore dry air and dissolved air; full mode)"},
-                       {"air_balance_error", "1 ((air - initial - inflow) / initial; full mode)"},
-                       {"core_porosity", "1 (void fraction within 0.6 R_s of the grains' median centre, model/core_porosity.hpp)"}});
-  io::CsvWriter timeseries(out_dir + "/timeseries.csv", columns,
-                           {"wetgrain run " + scene_path, "SI units; see units.csv",
-                            "title: " + scene.text("title")});
-  io::VtkSeriesWriter vtk(out_dir, "snapshot");
-
-  // --- the integrator: the paper's explicit scheme or CVODE, behind one "advance to t" ---
-  const long flow_every = std::max(1L, std::lround(scene.quantity("explicit.flow_time_step") / dt));
-  const bool use_cvode = scene.text("integrator") == "cvode";
-  int segment = 0;
-  ExplicitScheme scheme(model, dt, explicit_options);
-  std::unique_ptr<MechanicsSystem> system;
-  std::unique_ptr<CvodeIntegrator> cvode;
-  CvodeStats cvode_totals;
-  CvodeOptions cvode_options;
-  cvode_options.rtol = scene.quantity("cvode.rtol");
-  cvode_options.max_step = scene.quantity("cvode.max_step");
-  cvode_options.restart_step_fraction = scene.quantity("cvode.restart_step_fraction");
-  cvode_options.delta_gamma_max_setup = scene.quantity("cvode.setup_gamma_change");
-  {
-    const std::string refine = scene.text("cvode.refine_solves");
-    cvode_options.refine_solves = refine == "true" || (refine == "auto" && water_state);
+  try {
+    io::prepare_output_directory(out_dir, vm.count("overwrite") > 0);
+  } catch (const io::OutputDirectoryError& e) {
+    throw CliError(e.what());
   }
-  if (use_cvode) {
-    system = std::make_unique<MechanicsSystem>(
-        model, [&path, &segment](double time) { return path.at(time, segment); }, scene.quantity("cvode.atol_position"));
-    if (scene.text("cvode.water_jacobian") == "volumes") system->set_water_jacobian(MechanicsSystem::WaterJacobian::volumes);
-    system->set_friction_relaxation(scene.quantity("cvode.friction_relaxation_time"));
-    system->set_normal_branch_by_state(scene.text("cvode.normal_branch") == "error_control");
-    system->set_continue_after_switches(!scene.boolean("cvode.restart_after_switches"));
-    system->set_pore_refresh_water_fraction(scene.quantity("cvode.pore_refresh_water_fraction"));
-    if (scene.quantity("cvode.pore_refresh_distance") > 0.0) {
-      system->set_pore_refresh_distance(scene.quantity("cvode.pore_refresh_distance"));
+  if (explicit_run) {
+    std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, explicit dt = %.3g s, critical step %.3g s\n",
+                 scene_path.c_str(), model.particles.size(), law.name.c_str(), mode_name.c_str(), dt, critical);
+  } else {
+    std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, CVODE rtol = %.3g\n", scene_path.c_str(),
+                 model.particles.size(), law.name.c_str(), mode_name.c_str(), scene.quantity("cvode.rtol"));
+  }
+  if (explicit_run && dt > critical) {
+    std::fprintf(stderr, "wetgrain run: warning: the step %.3g s is %.2f x the estimated critical step %.3g s "
+                 "(a conservative bound: watch for divergence)\n", dt, dt / critical, critical);
+  }
+  io::RunStatus status;
+  status.status = "running";
+  status.program = std::string("wetgrain ") + WETGRAIN_VERSION;
+  status.scene = scene_path;
+  for (int k = 0; k < argc; ++k) status.command.push_back(argv[k]);
+  status.pid = static_cast<long>(::getpid());
+  status.started = io::utc_now();
+  io::write_run_status(out_dir, status);
+  // From here on every way out sets run.json: complete (below), or failed with the reason.
+  try {
+    const double output_interval = scene.quantity("output.interval");
+    const double snapshot_interval = scene.quantity("output.snapshot_interval");
+    const double threshold = scene.quantity("output.force_threshold");
+    const double ke_threshold = scene.quantity("equilibrium.kinetic_energy");
+    const double unbalanced_threshold = scene.quantity("equilibrium.unbalanced_force");
+
+    const std::vector<std::string> columns{
+        "t", "p", "phi_mob", "s", "mu", "porosity", "l11", "l22", "coordination", "kinetic_energy",
+        "negative_normal_fraction", "negative_drawn_fraction", "love_weber_p", "unbalanced_force", "menisci", "solid_contacts",
+        "segment", "water_volume", "boundary_inflow", "water_balance_error", "mean_suction", "pore_water",
+        "flooded_pores", "air_mass", "air_balance_error", "core_porosity"};
+    io::write_units_csv(out_dir + "/units.csv",
+                        {{"t", "s"}, {"p", "Pa"}, {"phi_mob", "rad"}, {"s", "Pa"}, {"mu", "1"},
+                         {"porosity", "1"}, {"l11", "m"}, {"l22", "m"}, {"coordination", "1"},
+                         {"kinetic_energy", "J"}, {"negative_normal_fraction", "1"},
+                         {"negative_drawn_fraction", "1 (among contacts above output.force_threshold of the largest force)"},
+                         {"love_weber_p", "Pa"},
+                         {"unbalanced_force", "1 (largest unbalanced force / mean contact force)"},
+                         {"menisci", "count"}, {"solid_contacts", "count"}, {"segment", "index (0-based)"},
+                         {"water_volume", "m3 (menisci and grain films)"}, {"boundary_inflow", "m3 (cumulative)"},
+                         {"water_balance_error", "1 ((water - initial - inflow) / initial)"},
+                         {"mean_suction", "Pa (volume-weighted over the menisci)"},
+                         {"pore_water", "m3 (flooded-pore water and pore vapour as liquid; part of water_volume)"},
+                         {"flooded_pores", "count"}, {"air_mass", "kg (pore dry air and dissolved air; full mode)"},
+                         {"air_balance_error", "1 ((air - initial - inflow) / initial; full mode)"},
+                         {"core_porosity", "1 (void fraction within 0.6 R_s of the grains' median centre, model/core_porosity.hpp)"}});
+    io::CsvWriter timeseries(out_dir + "/timeseries.csv", columns,
+                             {"wetgrain run " + scene_path, "SI units; see units.csv",
+                              "title: " + scene.text("title")});
+    io::VtkSeriesWriter vtk(out_dir, "snapshot");
+
+    // --- the integrator: the paper's explicit scheme or CVODE, behind one "advance to t" ---
+    const long flow_every = std::max(1L, std::lround(scene.quantity("explicit.flow_time_step") / dt));
+    const bool use_cvode = scene.text("integrator") == "cvode";
+    int segment = 0;
+    ExplicitScheme scheme(model, dt, explicit_options);
+    scheme.reported_critical_step = critical;
+    std::unique_ptr<MechanicsSystem> system;
+    std::unique_ptr<CvodeIntegrator> cvode;
+    CvodeStats cvode_totals;
+    CvodeOptions cvode_options;
+    cvode_options.rtol = scene.quantity("cvode.rtol");
+    cvode_options.max_step = scene.quantity("cvode.max_step");
+    cvode_options.restart_step_fraction = scene.quantity("cvode.restart_step_fraction");
+    cvode_options.delta_gamma_max_setup = scene.quantity("cvode.setup_gamma_change");
+    {
+      const std::string refine = scene.text("cvode.refine_solves");
+      cvode_options.refine_solves = refine == "true" || (refine == "auto" && water_state);
     }
-  }
-  double t = 0.0;
-  auto add_stats = [&](const CvodeStats& s) {
-    cvode_totals.steps += s.steps;
-    cvode_totals.rhs_evaluations += s.rhs_evaluations;
-    cvode_totals.jacobian_evaluations += s.jacobian_evaluations;
-    cvode_totals.linear_setups += s.linear_setups;
-    cvode_totals.newton_iterations += s.newton_iterations;
-    cvode_totals.newton_convergence_failures += s.newton_convergence_failures;
-    cvode_totals.error_test_failures += s.error_test_failures;
-    cvode_totals.root_function_evaluations += s.root_function_evaluations;
-    cvode_totals.roots_found += s.roots_found;
-    cvode_totals.reinitialisations += s.reinitialisations;
-    cvode_totals.reallocations += s.reallocations;
-    cvode_totals.switches_without_restart += s.switches_without_restart;
-    cvode_totals.klu_analyses += s.klu_analyses;
-    cvode_totals.klu_factorisations += s.klu_factorisations;
-    cvode_totals.klu_full_factorisations += s.klu_full_factorisations;
-    cvode_totals.warnings += s.warnings;
-    cvode_totals.wall_seconds += s.wall_seconds;
-  };
-  auto steps_taken = [&]() { return use_cvode ? cvode_totals.steps + (cvode ? cvode->stats().steps : 0) : scheme.steps(); };
-  // Advances the model to `target` within the current segment; the explicit scheme lands on its
-  // step grid, CVODE exactly (a stop time).
-  auto advance = [&](double target) {
-    if (!use_cvode) {
-      while (t < target - 0.5 * dt) {
+    if (use_cvode) {
+      system = std::make_unique<MechanicsSystem>(
+          model, [&path, &segment](double time) { return path.at(time, segment); }, scene.quantity("cvode.atol_position"));
+      if (scene.text("cvode.water_jacobian") == "volumes") system->set_water_jacobian(MechanicsSystem::WaterJacobian::volumes);
+      system->set_friction_relaxation(scene.quantity("cvode.friction_relaxation_time"));
+      system->set_normal_branch_by_state(scene.text("cvode.normal_branch") == "error_control");
+      system->set_continue_after_switches(!scene.boolean("cvode.restart_after_switches"));
+      system->set_pore_refresh_water_fraction(scene.quantity("cvode.pore_refresh_water_fraction"));
+      if (scene.quantity("cvode.pore_refresh_distance") > 0.0) {
+        system->set_pore_refresh_distance(scene.quantity("cvode.pore_refresh_distance"));
+      }
+    }
+    double t = 0.0;
+    auto add_stats = [&](const CvodeStats& s) {
+      cvode_totals.steps += s.steps;
+      cvode_totals.rhs_evaluations += s.rhs_evaluations;
+      cvode_totals.jacobian_evaluations += s.jacobian_evaluations;
+      cvode_totals.linear_setups += s.linear_setups;
+      cvode_totals.newton_iterations += s.newton_iterations;
+      cvode_totals.newton_convergence_failures += s.newton_convergence_failures;
+      cvode_totals.error_test_failures += s.error_test_failures;
+      cvode_totals.root_function_evaluations += s.root_function_evaluations;
+      cvode_totals.roots_found += s.roots_found;
+      cvode_totals.reinitialisations += s.reinitialisations;
+      cvode_totals.reallocations += s.reallocations;
+      cvode_totals.switches_without_restart += s.switches_without_restart;
+      cvode_totals.klu_analyses += s.klu_analyses;
+      cvode_totals.klu_factorisations += s.klu_factorisations;
+      cvode_totals.klu_full_factorisations += s.klu_full_factorisations;
+      cvode_totals.warnings += s.warnings;
+      cvode_totals.wall_seconds += s.wall_seconds;
+    };
+    auto steps_taken = [&]() { return use_cvode ? cvode_totals.steps + (cvode ? cvode->stats().steps : 0) : scheme.steps(); };
+    // Advances the model to `target` within the current segment; the explicit scheme lands on its
+    // step grid, CVODE exactly (a stop time).
+    auto advance = [&](double target) {
+      if (!use_cvode) {
+        while (t < target - 0.5 * dt) {
+          controls = path.at(t, segment);
+          model.settings.suction = controls.suction;
+          model.settings.friction = controls.friction;
+          model.stress.p = controls.p;
+          model.stress.phi_mob = controls.phi_mob;
+          scheme.step(t);
+          t = static_cast<double>(scheme.steps()) * dt;  // on the step grid, no drift from summing
+          // The paper's flow scheme at its own, larger step, interleaved with the mechanics.
+          if (water_state && scheme.steps() % flow_every == 0) {
+            const double boundary_suction = path.at(t, segment).suction;
+            model.water_flow_step(static_cast<double>(flow_every) * dt, boundary_suction);
+            model.pore_water_step(static_cast<double>(flow_every) * dt, boundary_suction);
+          }
+        }
+      } else {
+        if (!cvode) {
+          system->refresh_friction_modes(t);  // a friction changed at the breakpoint (path segment)
+          cvode = std::make_unique<CvodeIntegrator>(*system, cvode_options, t);
+        }
+        cvode->advance_to(target);
+        t = target;
         controls = path.at(t, segment);
         model.settings.suction = controls.suction;
         model.settings.friction = controls.friction;
         model.stress.p = controls.p;
         model.stress.phi_mob = controls.phi_mob;
-        scheme.step(t);
-        t = static_cast<double>(scheme.steps()) * dt;  // on the step grid, no drift from summing
-        // The paper's flow scheme at its own, larger step, interleaved with the mechanics.
-        if (water_state && scheme.steps() % flow_every == 0) {
-          const double boundary_suction = path.at(t, segment).suction;
-          model.water_flow_step(static_cast<double>(flow_every) * dt, boundary_suction);
-          model.pore_water_step(static_cast<double>(flow_every) * dt, boundary_suction);
+      }
+    };
+    // A path breakpoint changes the controls' slope: CVODE restarts there from the current state.
+    auto restart_at_breakpoint = [&]() {
+      if (!use_cvode || !cvode) return;
+      add_stats(cvode->stats());
+      system->set_state(t, cvode->state());
+      cvode.reset();
+    };
+    // The saturation rule (MODEL.md 3) for CVODE in the uniform mode, applied where a segment
+    // begins (the explicit scheme applies it at every step, src/model/contacts.cpp): a segment whose
+    // suction stays at or below s_sat has no menisci (they are submerged: no capillary force), and
+    // in one whose suction rises above s_sat every pair whose solids touch gets one. The path has a
+    // breakpoint wherever it crosses s_sat (checked above), so the rule holds through each segment.
+    long menisci_submerged = 0, menisci_emerged = 0;
+    auto apply_saturation_rule = [&](int k) {
+      if (!use_cvode || mode != WaterMode::uniform || k >= path.segment_count()) return;
+      const double highest = std::max(path.at(path.start_time(k), k).suction, path.at(path.end_time(k), k).suction);
+      const bool capillarity = highest > saturation_suction;
+      bool changed = false;
+      for (Contact& c : model.contacts) {
+        if (!capillarity && c.has_meniscus) {
+          c.has_meniscus = false;
+          c.psi_hint = 0.0;
+          c.meniscus_volume = c.suction = c.capillary_force = 0.0;
+          ++menisci_submerged;
+          changed = true;
+        } else if (capillarity && c.contact_mode && !c.has_meniscus) {
+          c.has_meniscus = true;
+          ++menisci_emerged;
+          changed = true;
         }
       }
-    } else {
-      if (!cvode) {
-        system->refresh_friction_modes(t);  // a friction changed at the breakpoint (path segment)
-        cvode = std::make_unique<CvodeIntegrator>(*system, cvode_options, t);
-      }
-      cvode->advance_to(target);
-      t = target;
-      controls = path.at(t, segment);
-      model.settings.suction = controls.suction;
-      model.settings.friction = controls.friction;
-      model.stress.p = controls.p;
-      model.stress.phi_mob = controls.phi_mob;
-    }
-  };
-  // A path breakpoint changes the controls' slope: CVODE restarts there from the current state.
-  auto restart_at_breakpoint = [&]() {
-    if (!use_cvode || !cvode) return;
-    add_stats(cvode->stats());
-    system->set_state(t, cvode->state());
-    cvode.reset();
-  };
-  // The saturation rule (MODEL.md 3) for CVODE in the uniform mode, applied where a segment
-  // begins (the explicit scheme applies it at every step, src/model/contacts.cpp): a segment whose
-  // suction stays at or below s_sat has no menisci (they are submerged: no capillary force), and
-  // in one whose suction rises above s_sat every pair whose solids touch gets one. The path has a
-  // breakpoint wherever it crosses s_sat (checked above), so the rule holds through each segment.
-  long menisci_submerged = 0, menisci_emerged = 0;
-  auto apply_saturation_rule = [&](int k) {
-    if (!use_cvode || mode != WaterMode::uniform || k >= path.segment_count()) return;
-    const double highest = std::max(path.at(path.start_time(k), k).suction, path.at(path.end_time(k), k).suction);
-    const bool capillarity = highest > saturation_suction;
-    bool changed = false;
-    for (Contact& c : model.contacts) {
-      if (!capillarity && c.has_meniscus) {
-        c.has_meniscus = false;
-        c.psi_hint = 0.0;
-        c.meniscus_volume = c.suction = c.capillary_force = 0.0;
-        ++menisci_submerged;
-        changed = true;
-      } else if (capillarity && c.contact_mode && !c.has_meniscus) {
-        c.has_meniscus = true;
-        ++menisci_emerged;
-        changed = true;
-      }
-    }
-    if (changed) model.update_boundary();  // the bonds (contacts or menisci) changed
-  };
-  apply_saturation_rule(0);
+      if (changed) model.update_boundary();  // the bonds (contacts or menisci) changed
+    };
+    apply_saturation_rule(0);
 
-  const auto start = Clock::now();
-  auto last_progress = start;
-  const bool quiet = vm.count("quiet") > 0;
-  double next_output = output_interval, next_snapshot = snapshot_interval;
-  int snapshot_index = 0;
-  double last_row_time = -1.0;
-  auto write_row = [&](const SampleMeasures& s) {
-    if (t == last_row_time) return;  // a segment's end can coincide with an output time
-    last_row_time = t;
-    timeseries.write_row({t, controls.p, controls.phi_mob, controls.suction, controls.friction,
-                          s.boundary.porosity, s.boundary.l11, s.boundary.l22, s.coordination,
-                          s.kinetic_energy, s.negative_normal_fraction, s.negative_drawn_fraction, s.love_weber_p,
-                          model.unbalanced_force_ratio(), static_cast<double>(s.menisci),
-                          static_cast<double>(s.solid_contacts), static_cast<double>(segment),
-                          model.total_water(), model.boundary_inflow, model.water_balance_error(),
-                          model.mean_suction(), model.pore_water(), static_cast<double>(model.flooded_pore_count()),
-                          model.total_air(), model.air_balance_error(), core_porosity(model.particles)});
-  };
-  auto write_snapshot = [&](const std::string& label) {
-    const Snapshot snap = make_snapshot(model, t, label, controls);
-    vtk.add(snap);
-    char name[64];
-    std::snprintf(name, sizeof name, "/forces_%03d", snapshot_index);
-    io::ForceChainOptions all;
-    all.title = label;
-    io::write_force_chains_svg(out_dir + name + "_all.svg", snap, all);
-    io::ForceChainOptions strong = all;
-    strong.threshold_fraction = threshold;
-    io::write_force_chains_svg(out_dir + name + ".svg", snap, strong);
-    io::ForceChainOptions negative = all;  // Figure 31, left: contacts the menisci pull together
-    negative.negative_only = true;
-    io::write_force_chains_svg(out_dir + name + "_negative.svg", snap, negative);
-    // Pores (Figures 12 and 21): faces of the bond graph, free areas net of grains and menisci.
-    std::snprintf(name, sizeof name, "/pores_%03d.csv", snapshot_index);
-    io::write_file_atomically(out_dir + name, pore_table(model, label));
-    // Menisci (Figure 15): the suction of each against its distance from the sample's centre.
-    std::snprintf(name, sizeof name, "/menisci_%03d.csv", snapshot_index);
-    io::write_file_atomically(out_dir + name, menisci_table(model, t, label));
-    ++snapshot_index;
-  };
-  write_row(model.measure(threshold));
-  write_snapshot("start (point A)");
-  long equilibrium_checks = 0;
-  while (segment < path.segment_count()) {
-    const bool hold = path.is_hold(segment);
-    while (t < path.end_time(segment) - 0.5 * dt) {
-      const double segment_end = path.end_time(segment);
-      double target = std::min(next_output, segment_end);
-      if (snapshot_interval > 0.0) target = std::min(target, next_snapshot);
-      advance(target);
-      const bool output_due = t >= next_output - 0.5 * dt;
-      if (output_due) {
-        write_row(model.measure(threshold));
-        next_output += output_interval;
-        // A hold ends early at equilibrium (after its minimum duration), checked at output rows.
-        if (hold && t - path.start_time(segment) >= path.hold_min_duration(segment) && t < segment_end - 0.5 * dt) {
-          ++equilibrium_checks;
-          const SampleMeasures s = model.measure();
-          if (s.kinetic_energy < ke_threshold && model.unbalanced_force_ratio() < unbalanced_threshold) {
-            path.end_hold_at(segment, t);
-            break;
+    const auto start = Clock::now();
+    auto last_progress = start;
+    const bool quiet = vm.count("quiet") > 0;
+    double next_output = output_interval, next_snapshot = snapshot_interval;
+    int snapshot_index = 0;
+    double last_row_time = -1.0;
+    auto write_row = [&](const SampleMeasures& s) {
+      if (t == last_row_time) return;  // a segment's end can coincide with an output time
+      last_row_time = t;
+      timeseries.write_row({t, controls.p, controls.phi_mob, controls.suction, controls.friction,
+                            s.boundary.porosity, s.boundary.l11, s.boundary.l22, s.coordination,
+                            s.kinetic_energy, s.negative_normal_fraction, s.negative_drawn_fraction, s.love_weber_p,
+                            model.unbalanced_force_ratio(), static_cast<double>(s.menisci),
+                            static_cast<double>(s.solid_contacts), static_cast<double>(segment),
+                            model.total_water(), model.boundary_inflow, model.water_balance_error(),
+                            model.mean_suction(), model.pore_water(), static_cast<double>(model.flooded_pore_count()),
+                            model.total_air(), model.air_balance_error(), core_porosity(model.particles)});
+    };
+    auto write_snapshot = [&](const std::string& label) {
+      const Snapshot snap = make_snapshot(model, t, label, controls);
+      vtk.add(snap);
+      char name[64];
+      std::snprintf(name, sizeof name, "/forces_%03d", snapshot_index);
+      io::ForceChainOptions all;
+      all.title = label;
+      io::write_force_chains_svg(out_dir + name + "_all.svg", snap, all);
+      io::ForceChainOptions strong = all;
+      strong.threshold_fraction = threshold;
+      io::write_force_chains_svg(out_dir + name + ".svg", snap, strong);
+      io::ForceChainOptions negative = all;  // Figure 31, left: contacts the menisci pull together
+      negative.negative_only = true;
+      io::write_force_chains_svg(out_dir + name + "_negative.svg", snap, negative);
+      // Pores (Figures 12 and 21): faces of the bond graph, free areas net of grains and menisci.
+      std::snprintf(name, sizeof name, "/pores_%03d.csv", snapshot_index);
+      io::write_file_atomically(out_dir + name, pore_table(model, label));
+      // Menisci (Figure 15): the suction of each against its distance from the sample's centre.
+      std::snprintf(name, sizeof name, "/menisci_%03d.csv", snapshot_index);
+      io::write_file_atomically(out_dir + name, menisci_table(model, t, label));
+      ++snapshot_index;
+    };
+    write_row(model.measure(threshold));
+    write_snapshot("start (point A)");
+    long equilibrium_checks = 0;
+    while (segment < path.segment_count()) {
+      const bool hold = path.is_hold(segment);
+      while (t < path.end_time(segment) - 0.5 * dt) {
+        const double segment_end = path.end_time(segment);
+        double target = std::min(next_output, segment_end);
+        if (snapshot_interval > 0.0) target = std::min(target, next_snapshot);
+        advance(target);
+        const bool output_due = t >= next_output - 0.5 * dt;
+        if (output_due) {
+          write_row(model.measure(threshold));
+          next_output += output_interval;
+          // A hold ends early at equilibrium (after its minimum duration), checked at output rows.
+          if (hold && t - path.start_time(segment) >= path.hold_min_duration(segment) && t < segment_end - 0.5 * dt) {
+            ++equilibrium_checks;
+            const SampleMeasures s = model.measure();
+            if (s.kinetic_energy < ke_threshold && model.unbalanced_force_ratio() < unbalanced_threshold) {
+              path.end_hold_at(segment, t);
+              break;
+            }
           }
         }
+        if (snapshot_interval > 0.0 && t >= next_snapshot - 0.5 * dt) {
+          write_snapshot("t = " + std::to_string(t) + " s");
+          next_snapshot += snapshot_interval;
+        }
+        const auto now = Clock::now();
+        if (!quiet && std::chrono::duration<double>(now - last_progress).count() > 1.0) {
+          last_progress = now;
+          const double wall = std::chrono::duration<double>(now - start).count();
+          const double rate = static_cast<double>(steps_taken()) / wall;
+          const double eta = wall / std::max(t, 1e-300) * (path.end_time() - t);
+          std::fprintf(stderr, "\rt = %.4g / %.4g s  segment %d/%d (%s)  %.0f steps/s  ETA %.0f s     ", t,
+                       path.end_time(), segment + 1, path.segment_count(), path.describe(segment).c_str(), rate, eta);
+        }
       }
-      if (snapshot_interval > 0.0 && t >= next_snapshot - 0.5 * dt) {
-        write_snapshot("t = " + std::to_string(t) + " s");
-        next_snapshot += snapshot_interval;
+      controls = path.at(t, segment);
+      write_row(model.measure(threshold));
+      {
+        char label[160];
+        std::snprintf(label, sizeof label, "end of segment %d (p = %.4g kPa, phi_mob = %.3g deg, s = %.4g kPa)",
+                      segment + 1, controls.p / 1e3, controls.phi_mob * 180.0 / constants::pi, controls.suction / 1e3);
+        write_snapshot(label);
       }
-      const auto now = Clock::now();
-      if (!quiet && std::chrono::duration<double>(now - last_progress).count() > 1.0) {
-        last_progress = now;
-        const double wall = std::chrono::duration<double>(now - start).count();
-        const double rate = static_cast<double>(steps_taken()) / wall;
-        const double eta = wall / std::max(t, 1e-300) * (path.end_time() - t);
-        std::fprintf(stderr, "\rt = %.4g / %.4g s  segment %d/%d (%s)  %.0f steps/s  ETA %.0f s     ", t,
-                     path.end_time(), segment + 1, path.segment_count(), path.describe(segment).c_str(), rate, eta);
-      }
+      restart_at_breakpoint();
+      ++segment;
+      apply_saturation_rule(segment);
     }
-    controls = path.at(t, segment);
-    write_row(model.measure(threshold));
-    {
-      char label[160];
-      std::snprintf(label, sizeof label, "end of segment %d (p = %.4g kPa, phi_mob = %.3g deg, s = %.4g kPa)",
-                    segment + 1, controls.p / 1e3, controls.phi_mob * 180.0 / constants::pi, controls.suction / 1e3);
-      write_snapshot(label);
+    if (!quiet) std::fprintf(stderr, "\n");
+    timeseries.finish();
+    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    const SampleMeasures final_state = model.measure();
+    std::ostringstream stats;
+    stats.precision(10);
+    if (cvode) add_stats(cvode->stats());
+    const long rhs_evaluations = use_cvode ? cvode_totals.rhs_evaluations : scheme.force_evaluations();
+    stats << "{\n  \"integrator\": \"" << (use_cvode ? "cvode" : "explicit") << "\",\n  \"scene\": "
+          << io::json_string(scene_path) << ",\n"
+          << "  \"wall_seconds\": " << wall << ",\n  \"steps\": " << steps_taken() << ",\n"
+          << "  \"rhs_evaluations\": " << rhs_evaluations << ",\n"
+          << "  \"time_step\": " << dt << ",\n  \"critical_time_step\": " << critical << ",\n"
+          << "  \"density_scaling\": " << explicit_options.density_scaling << ",\n  \"local_damping\": "
+          << explicit_options.local_damping << ",\n"
+          << "  \"simulated_time\": " << t << ",\n  \"neighbour_list_builds\": " << model.neighbours.builds() << ",\n"
+          << "  \"equilibrium_checks\": " << equilibrium_checks << ",\n"
+          << "  \"events\": {\"contacts_made\": " << model.events.contacts_made << ", \"contacts_lost\": "
+          << model.events.contacts_lost << ", \"menisci_formed\": " << model.events.menisci_formed
+          << ", \"menisci_ruptured\": " << model.events.menisci_ruptured << ", \"slips\": " << model.events.slips << "},\n"
+          << "  \"pores\": {\"rebuilds\": " << model.pore_events.rebuilds << ", \"floods\": " << model.pore_events.floods
+          << ", \"drains\": " << model.pore_events.drains << ", \"submerged_menisci\": " << model.pore_events.submerged
+          << "},\n"
+          << "  \"grains\": " << model.particles.size() << ",\n  \"final_porosity\": " << final_state.boundary.porosity
+          << ",\n  \"snapshots\": " << snapshot_index;
+    if (water_state) {
+      stats << ",\n  \"water\": {\"initial\": " << model.initial_water << ", \"final\": " << model.total_water()
+            << ", \"boundary_inflow\": " << model.boundary_inflow << ", \"balance_error\": " << model.water_balance_error()
+            << "}";
     }
-    restart_at_breakpoint();
-    ++segment;
-    apply_saturation_rule(segment);
+    if (mode == WaterMode::full) {
+      stats << ",\n  \"air\": {\"initial\": " << model.initial_air << ", \"final\": " << model.total_air()
+            << ", \"boundary_inflow\": " << model.air_boundary_inflow << ", \"balance_error\": " << model.air_balance_error()
+            << "}";
+    }
+    if (use_cvode) {
+      const MechanicsEventCounts& e = system->event_counts();
+      stats << ",\n  \"cvode\": " << cvode_totals.to_json() << ",\n  \"cvode_events\": {\"contact_onsets\": "
+            << e.contact_onsets << ", \"contact_losses\": " << e.contact_losses << ", \"unloadings\": " << e.unloadings
+            << ", \"reloadings\": " << e.reloadings << ", \"slips\": " << e.slips << ", \"sticks\": " << e.sticks
+            << ", \"menisci_formed\": " << e.menisci_formed << ", \"menisci_ruptured\": " << e.menisci_ruptured
+            << ", \"neighbour_rebuilds\": " << e.neighbour_rebuilds << ", \"water_settlements\": " << e.water_settlements
+            << ", \"pore_changes\": " << e.pore_changes << ", \"pore_geometry_refreshes\": " << system->pore_refreshes()
+            << ", \"worst_event_water_change\": " << e.worst_event_water_change
+            << ", \"worst_event_air_change\": " << e.worst_event_air_change << "}"
+            << ",\n  \"saturation_rule\": {\"menisci_submerged\": " << menisci_submerged
+            << ", \"menisci_formed\": " << menisci_emerged << "}";
+    }
+    stats << "\n}\n";
+    io::write_file_atomically(out_dir + "/stats.json", stats.str());
+    io::write_file_atomically(out_dir + "/scene.ini", scene.resolved_ini());
+    // The final state, as a sample file other scenes can start from.
+    SampleFile final_sample;
+    final_sample.header.push_back("final state of wetgrain run " + scene_path + " at t = " + std::to_string(t) + " s");
+    final_sample.particles = model.particles;
+    final_sample.contacts = model.contacts;
+    io::write_file_atomically(out_dir + "/final.sample", format_sample(final_sample));
+    status.status = "complete";
+    status.exit_code = 0;
+    status.simulated_time = t;
+    status.steps = steps_taken();
+    status.segment = segment;
+    io::write_run_status(out_dir, status);
+    std::printf("wetgrain run: %s -> %s: %s, %ld steps, %.1f s wall, final porosity %.5f\n", scene_path.c_str(),
+                out_dir.c_str(), use_cvode ? "cvode" : "explicit", steps_taken(), wall, final_state.boundary.porosity);
+  } catch (const std::exception& e) {
+    status.status = "failed";
+    status.reason = e.what();
+    status.exit_code = dynamic_cast<const CliError*>(&e) ? 2 : 1;
+    try {
+      io::write_run_status(out_dir, status);
+    } catch (...) {
+    }
+    throw;
   }
-  if (!quiet) std::fprintf(stderr, "\n");
-  timeseries.finish();
-  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-  const SampleMeasures final_state = model.measure();
-  std::ostringstream stats;
-  stats.precision(10);
-  if (cvode) add_stats(cvode->stats());
-  const long rhs_evaluations = use_cvode ? cvode_totals.rhs_evaluations : scheme.force_evaluations();
-  stats << "{\n  \"integrator\": \"" << (use_cvode ? "cvode" : "explicit") << "\",\n  \"scene\": \""
-        << json_escape(scene_path) << "\",\n"
-        << "  \"wall_seconds\": " << wall << ",\n  \"steps\": " << steps_taken() << ",\n"
-        << "  \"rhs_evaluations\": " << rhs_evaluations << ",\n"
-        << "  \"time_step\": " << dt << ",\n  \"critical_time_step\": " << critical << ",\n"
-        << "  \"density_scaling\": " << explicit_options.density_scaling << ",\n  \"local_damping\": "
-        << explicit_options.local_damping << ",\n"
-        << "  \"simulated_time\": " << t << ",\n  \"neighbour_list_builds\": " << model.neighbours.builds() << ",\n"
-        << "  \"equilibrium_checks\": " << equilibrium_checks << ",\n"
-        << "  \"events\": {\"contacts_made\": " << model.events.contacts_made << ", \"contacts_lost\": "
-        << model.events.contacts_lost << ", \"menisci_formed\": " << model.events.menisci_formed
-        << ", \"menisci_ruptured\": " << model.events.menisci_ruptured << ", \"slips\": " << model.events.slips << "},\n"
-        << "  \"pores\": {\"rebuilds\": " << model.pore_events.rebuilds << ", \"floods\": " << model.pore_events.floods
-        << ", \"drains\": " << model.pore_events.drains << ", \"submerged_menisci\": " << model.pore_events.submerged
-        << "},\n"
-        << "  \"grains\": " << model.particles.size() << ",\n  \"final_porosity\": " << final_state.boundary.porosity
-        << ",\n  \"snapshots\": " << snapshot_index;
-  if (water_state) {
-    stats << ",\n  \"water\": {\"initial\": " << model.initial_water << ", \"final\": " << model.total_water()
-          << ", \"boundary_inflow\": " << model.boundary_inflow << ", \"balance_error\": " << model.water_balance_error()
-          << "}";
-  }
-  if (mode == WaterMode::full) {
-    stats << ",\n  \"air\": {\"initial\": " << model.initial_air << ", \"final\": " << model.total_air()
-          << ", \"boundary_inflow\": " << model.air_boundary_inflow << ", \"balance_error\": " << model.air_balance_error()
-          << "}";
-  }
-  if (use_cvode) {
-    const MechanicsEventCounts& e = system->event_counts();
-    stats << ",\n  \"cvode\": " << cvode_totals.to_json() << ",\n  \"cvode_events\": {\"contact_onsets\": "
-          << e.contact_onsets << ", \"contact_losses\": " << e.contact_losses << ", \"unloadings\": " << e.unloadings
-          << ", \"reloadings\": " << e.reloadings << ", \"slips\": " << e.slips << ", \"sticks\": " << e.sticks
-          << ", \"menisci_formed\": " << e.menisci_formed << ", \"menisci_ruptured\": " << e.menisci_ruptured
-          << ", \"neighbour_rebuilds\": " << e.neighbour_rebuilds << ", \"water_settlements\": " << e.water_settlements
-          << ", \"pore_changes\": " << e.pore_changes << ", \"pore_geometry_refreshes\": " << system->pore_refreshes()
-          << ", \"worst_event_water_change\": " << e.worst_event_water_change
-          << ", \"worst_event_air_change\": " << e.worst_event_air_change << "}"
-          << ",\n  \"saturation_rule\": {\"menisci_submerged\": " << menisci_submerged
-          << ", \"menisci_formed\": " << menisci_emerged << "}";
-  }
-  stats << "\n}\n";
-  io::write_file_atomically(out_dir + "/stats.json", stats.str());
-  io::write_file_atomically(out_dir + "/scene.ini", scene.resolved_ini());
-  // The final state, as a sample file other scenes can start from.
-  SampleFile final_sample;
-  final_sample.header.push_back("final state of wetgrain run " + scene_path + " at t = " + std::to_string(t) + " s");
-  final_sample.particles = model.particles;
-  final_sample.contacts = model.contacts;
-  io::write_file_atomically(out_dir + "/final.sample", format_sample(final_sample));
-  std::printf("wetgrain run: %s -> %s: %s, %ld steps, %.1f s wall, final porosity %.5f\n", scene_path.c_str(),
-              out_dir.c_str(), use_cvode ? "cvode" : "explicit", steps_taken(), wall, final_state.boundary.porosity);
   return 0;
 }
 

@@ -79,7 +79,8 @@ void ExplicitScheme::step(double t) {
           << ") m would move " << norm(move) << " m in one step (limit " << limit
           << " m); velocity (" << p.velocity[k].x << ", " << p.velocity[k].y << ") m/s, spin " << p.spin[k] << " rad/s, force ("
           << m.force[k].x << ", " << m.force[k].y << ") N. The step is probably above the critical one ("
-          << critical_time_step(p, m.contacts, m.settings.law, 1, scale) << " s).";
+          << (reported_critical_step > 0.0 ? reported_critical_step : critical_time_step(p, m.contacts, m.settings.law, 1, scale))
+          << " s" << (reported_critical_step > 0.0 ? ", the estimate given at the start" : "") << ").";
       throw BlowUp(msg.str());
     }
     p.position[k] += move;

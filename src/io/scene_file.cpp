@@ -15,6 +15,8 @@
 
 #include <boost/program_options.hpp>
 
+#include "wetgrain/io/bounded_read.hpp"
+
 namespace po = boost::program_options;
 
 namespace wetgrain {
@@ -131,11 +133,21 @@ std::string pad(const std::string& text, std::size_t width) {
 }  // namespace
 
 Scene Scene::load(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw SceneError(path + ": cannot open the scene file (" + std::strerror(errno) + ")");
-  std::ostringstream buffer;
-  buffer << file.rdbuf();
-  const std::string content = buffer.str();
+  std::string content;
+  try {
+    content = io::read_bounded_file(path, max_scene_bytes, "scene file");
+  } catch (const io::InputFileError& e) {
+    throw SceneError(e.what());
+  }
+  if (const std::size_t at = io::find_control_character(content); at != std::string::npos) {
+    const int line = 1 + static_cast<int>(std::count(content.begin(), content.begin() + static_cast<long>(at), '\n'));
+    const std::size_t line_start = content.rfind('\n', at) == std::string::npos ? 0 : content.rfind('\n', at) + 1;
+    const std::string before = content.substr(line_start, at - line_start);
+    const std::size_t equals = before.find('=');
+    const std::string key = equals == std::string::npos ? "" : trim_like_boost(before.substr(0, equals)) + ": ";
+    throw SceneError(path + ":" + std::to_string(line) + ": " + key + io::describe_byte(static_cast<unsigned char>(content[at])) +
+                     " in the text; expected plain text (tabs and line breaks only)");
+  }
 
   const std::vector<LocatedValue> located = prescan(content, path);
 
@@ -203,6 +215,11 @@ Scene Scene::load(const std::string& path, const std::vector<std::string>& overr
     const std::string value = trim_like_boost(override_text.substr(equals + 1));
     Entry* entry = entry_of(name);
     if (entry == nullptr) throw SceneError(value_message("--set", name, value, unknown_key_detail(name)));
+    if (const std::size_t at = io::find_control_character(override_text); at != std::string::npos) {
+      throw SceneError(value_message("--set", name, value,
+                                     io::describe_byte(static_cast<unsigned char>(override_text[at])) +
+                                         " in the value; expected plain text"));
+    }
     if (value.find_first_of("#\n\r") != std::string::npos) {
       throw SceneError(value_message("--set", name, value,
                                      "contains '#' or a line break, which a scene file cannot hold; "

@@ -10,7 +10,9 @@
 #include <stdexcept>
 
 #include "wetgrain/integrators/explicit_scheme.hpp"
+#include "wetgrain/io/bounded_read.hpp"
 #include "wetgrain/io/csv_writer.hpp"
+#include "wetgrain/physics/units.hpp"
 
 namespace wetgrain {
 
@@ -48,67 +50,129 @@ std::string format_sample(const SampleFile& s) {
   return out.str();
 }
 
+namespace {
+
+std::vector<std::string> split_fields(const std::string& line) {
+  std::vector<std::string> out;
+  std::istringstream in(line);
+  std::string word;
+  while (in >> word) out.push_back(word);
+  return out;
+}
+
+// A non-negative integer written as digits only ("3", not "3.0", "+3" or "3e0").
+bool parse_index(const std::string& text, long& value) {
+  if (text.empty() || text.size() > 12) return false;
+  for (char ch : text) {
+    if (ch < '0' || ch > '9') return false;
+  }
+  value = std::strtol(text.c_str(), nullptr, 10);
+  return true;
+}
+
+std::string line_of(const std::string& name, int line) { return name + ":" + std::to_string(line); }
+
+}  // namespace
+
 SampleFile parse_sample(const std::string& text, const std::string& name, double density) {
   SampleFile s;
+  if (const std::size_t at = io::find_control_character(text); at != std::string::npos) {
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+    throw std::runtime_error(line_of(name, line) + ": " + io::describe_byte(static_cast<unsigned char>(text[at])) +
+                             "; expected plain text");
+  }
   std::istringstream in(text);
   std::string line;
   int number = 0;
   enum { magic, grains_count, grains, contacts_count, contacts, done } stage = magic;
   long expected = 0, seen = 0;
+  std::vector<int> grain_line, contact_line;
+  static const char* const grain_columns[] = {"id", "x", "y", "radius", "angle", "vx", "vy", "spin"};
+  static const char* const contact_columns[] = {"i", "j", "tangential_displacement", "max_overlap", "has_meniscus"};
   while (std::getline(in, line)) {
     ++number;
-    if (line.empty()) continue;
-    if (line[0] == '#') {
-      if (stage == magic) s.header.push_back(line.size() > 2 ? line.substr(2) : "");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find_first_not_of(" \t") == std::string::npos) continue;
+    if (line[line.find_first_not_of(" \t")] == '#') {
+      if (stage == magic && line[0] == '#') s.header.push_back(line.size() > 2 ? line.substr(2) : "");
       continue;
     }
-    std::istringstream fields(line);
-    std::string word;
+    const std::vector<std::string> fields = split_fields(line);
     switch (stage) {
-      case magic: {
-        int version = 0;
-        if (!(fields >> word >> version) || word != "wetgrain-sample" || version != 1) {
+      case magic:
+        if (fields.size() != 2 || fields[0] != "wetgrain-sample" || fields[1] != "1") {
           malformed(name, number, "'wetgrain-sample 1' (is this a sample file?)");
         }
         stage = grains_count;
         break;
-      }
       case grains_count:
-        if (!(fields >> word >> expected) || word != "grains" || expected < 1) malformed(name, number, "'grains N' with N >= 1");
+        if (fields.size() != 2 || fields[0] != "grains" || !parse_index(fields[1], expected) || expected < 2) {
+          malformed(name, number, "'grains N' with an integer N >= 2 (a boundary needs at least two grains)");
+        }
         stage = grains;
         seen = 0;
         break;
       case grains: {
-        long id = 0;
-        double x, y, r, angle, vx, vy, spin;
-        if (!(fields >> id >> x >> y >> r >> angle >> vx >> vy >> spin) || id != seen) {
-          malformed(name, number, "grain " + std::to_string(seen) + ": 'id x y radius angle vx vy spin'");
+        const std::string what = "grain " + std::to_string(seen) + ": 'id x y radius angle vx vy spin'";
+        if (fields.size() != 8) {
+          malformed(name, number, what + " (8 columns), found " + std::to_string(fields.size()));
         }
-        if (!(r > 0.0) || !std::isfinite(x) || !std::isfinite(y)) malformed(name, number, "a positive radius and a finite centre");
-        const int k = s.particles.add({x, y}, r, density);
-        s.particles.angle[k] = angle;
-        s.particles.velocity[k] = {vx, vy};
-        s.particles.spin[k] = spin;
+        long id = -1;
+        if (!parse_index(fields[0], id) || id != seen) {
+          malformed(name, number, what + " with id the integer " + std::to_string(seen) + ", found '" + fields[0] + "'");
+        }
+        double v[8];
+        for (int k = 1; k < 8; ++k) {
+          if (!units::parse_decimal(fields[k], v[k])) {
+            malformed(name, number, what + ": " + grain_columns[k] + " a finite decimal number, found '" + fields[k] + "'");
+          }
+        }
+        const double r = v[3];
+        if (!(r >= min_sample_radius && r <= max_sample_radius)) {
+          malformed(name, number, "grain " + std::to_string(seen) + ": a positive radius in [1e-9, 0.1] m, found " + fields[3]);
+        }
+        const int k = s.particles.add({v[1], v[2]}, r, density);
+        s.particles.angle[k] = v[4];
+        s.particles.velocity[k] = {v[5], v[6]};
+        s.particles.spin[k] = v[7];
+        grain_line.push_back(number);
         if (++seen == expected) stage = contacts_count;
         break;
       }
       case contacts_count:
-        if (!(fields >> word >> expected) || word != "contacts" || expected < 0) malformed(name, number, "'contacts M'");
+        if (fields.size() != 2 || fields[0] != "contacts" || !parse_index(fields[1], expected)) {
+          malformed(name, number, "'contacts M' with an integer M >= 0");
+        }
         stage = expected ? contacts : done;
         seen = 0;
         break;
       case contacts: {
+        const std::string what = "'i j tangential_displacement max_overlap has_meniscus'";
+        if (fields.size() != 5) malformed(name, number, what + " (5 columns), found " + std::to_string(fields.size()));
+        long i = -1, j = -1, meniscus = -1;
+        if (!parse_index(fields[0], i) || !parse_index(fields[1], j) || !(i < j) || j >= s.particles.count()) {
+          malformed(name, number, what + " with integers 0 <= i < j < " + std::to_string(s.particles.count()) +
+                                      ", found '" + fields[0] + " " + fields[1] + "'");
+        }
         Contact c;
-        int meniscus = 0;
-        if (!(fields >> c.i >> c.j >> c.tangential_displacement >> c.max_overlap >> meniscus) ||
-            c.i < 0 || c.j <= c.i || c.j >= s.particles.count() || (meniscus != 0 && meniscus != 1)) {
-          malformed(name, number, "'i j tangential_displacement max_overlap has_meniscus' with 0 <= i < j < grains");
+        c.i = static_cast<int>(i);
+        c.j = static_cast<int>(j);
+        for (int k = 2; k < 4; ++k) {
+          double value = 0.0;
+          if (!units::parse_decimal(fields[k], value)) {
+            malformed(name, number, std::string(contact_columns[k]) + " a finite decimal number, found '" + fields[k] + "'");
+          }
+          (k == 2 ? c.tangential_displacement : c.max_overlap) = value;
+        }
+        if (!parse_index(fields[4], meniscus) || meniscus > 1) {
+          malformed(name, number, "has_meniscus 0 or 1, found '" + fields[4] + "'");
         }
         c.has_meniscus = meniscus == 1;
         if (!s.contacts.empty() && std::make_pair(s.contacts.back().i, s.contacts.back().j) >= std::make_pair(c.i, c.j)) {
           malformed(name, number, "contacts sorted by (i, j) without repeats");
         }
         s.contacts.push_back(c);
+        contact_line.push_back(number);
         if (++seen == expected) stage = done;
         break;
       }
@@ -117,15 +181,67 @@ SampleFile parse_sample(const std::string& text, const std::string& name, double
     }
   }
   if (stage != done) malformed(name, number, "more records (the file is truncated)");
+
+  // The grains as a state: no two may coincide or overlap by as much as the smaller radius (the
+  // contact law and the bridge geometry hold only for overlaps well below it). A sweep along x
+  // over the grains sorted by x finds every pair within reach in O(N log N).
+  const Particles& p = s.particles;
+  double largest = 0.0;
+  for (double r : p.radius) largest = std::max(largest, r);
+  std::vector<int> order(p.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  std::sort(order.begin(), order.end(), [&p](int a, int b) {
+    return p.position[a].x < p.position[b].x || (p.position[a].x == p.position[b].x && a < b);
+  });
+  for (std::size_t a = 0; a < order.size(); ++a) {
+    for (std::size_t b = a + 1; b < order.size(); ++b) {
+      const int i = std::min(order[a], order[b]), j = std::max(order[a], order[b]);
+      if (p.position[order[b]].x - p.position[order[a]].x > 2.0 * largest) break;
+      const double d = norm(p.position[j] - p.position[i]);
+      const double smaller = std::min(p.radius[i], p.radius[j]);
+      const double overlap = p.radius[i] + p.radius[j] - d;
+      if (!(overlap < smaller)) {
+        std::ostringstream msg;
+        msg.precision(6);
+        msg << line_of(name, grain_line[j]) << ": grains " << i << " (line " << grain_line[i] << ") and " << j
+            << (d == 0.0 ? " coincide (the same centre)" : " overlap by " + io::format_round_trip(overlap) + " m")
+            << "; expected an overlap below the smaller radius " << io::format_round_trip(smaller) << " m";
+        throw std::runtime_error(msg.str());
+      }
+    }
+  }
+  // Contact rows: a spring history (max_overlap > 0 or a tangential displacement) only where the
+  // solids touch (within one step's motion: the file is written after the positions' last update),
+  // a meniscus only within reach (a gap below the smaller radius), and admissible values.
+  for (std::size_t k = 0; k < s.contacts.size(); ++k) {
+    const Contact& c = s.contacts[k];
+    const double smaller = std::min(p.radius[c.i], p.radius[c.j]);
+    const double gap = norm(p.position[c.j] - p.position[c.i]) - p.radius[c.i] - p.radius[c.j];
+    const std::string where = line_of(name, contact_line[k]) + ": contact " + std::to_string(c.i) + "-" + std::to_string(c.j) + ": ";
+    if (!(c.max_overlap >= 0.0 && c.max_overlap < smaller)) {
+      throw std::runtime_error(where + "max_overlap = " + io::format_round_trip(c.max_overlap) +
+                               " m; expected a value in [0, smaller radius " + io::format_round_trip(smaller) + " m)");
+    }
+    if (!(std::fabs(c.tangential_displacement) < smaller)) {
+      throw std::runtime_error(where + "tangential_displacement = " + io::format_round_trip(c.tangential_displacement) +
+                               " m; expected a magnitude below the smaller radius " + io::format_round_trip(smaller) + " m");
+    }
+    const bool history = c.max_overlap > 0.0 || c.tangential_displacement != 0.0;
+    if ((history || !c.has_meniscus) && gap > 1e-3 * smaller) {
+      throw std::runtime_error(where + "the grains do not touch (gap " + io::format_round_trip(gap) + " m)" +
+                               (history ? " but the row carries a spring history" : " and the row has no meniscus") +
+                               "; expected touching grains (gap <= 1e-3 of the smaller radius)");
+    }
+    if (c.has_meniscus && !(gap < smaller)) {
+      throw std::runtime_error(where + "a meniscus across a gap of " + io::format_round_trip(gap) +
+                               " m; expected a gap below the smaller radius " + io::format_round_trip(smaller) + " m");
+    }
+  }
   return s;
 }
 
 SampleFile read_sample(const std::string& path, double density) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open sample file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_sample(text.str(), path, density);
+  return parse_sample(io::read_bounded_file(path, max_sample_bytes, "sample file"), path, density);
 }
 
 SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& law,

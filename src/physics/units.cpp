@@ -62,6 +62,37 @@ std::string trim(const std::string& s) {
 
 }  // namespace
 
+std::size_t decimal_prefix(const std::string& text) {
+  auto digit = [&text](std::size_t k) { return k < text.size() && text[k] >= '0' && text[k] <= '9'; };
+  std::size_t k = 0;
+  if (k < text.size() && (text[k] == '+' || text[k] == '-')) ++k;
+  std::size_t digits = 0;
+  while (digit(k)) ++k, ++digits;
+  if (k < text.size() && text[k] == '.') {
+    ++k;
+    while (digit(k)) ++k, ++digits;
+  }
+  if (digits == 0) return 0;
+  // "0x..." is a hex float to strtod: a leading 0 followed by x is not a decimal number at all.
+  if (k < text.size() && (text[k] == 'x' || text[k] == 'X')) return 0;
+  if (k < text.size() && (text[k] == 'e' || text[k] == 'E')) {
+    std::size_t e = k + 1;
+    if (e < text.size() && (text[e] == '+' || text[e] == '-')) ++e;
+    if (digit(e)) {
+      while (digit(e)) ++e;
+      k = e;
+    }
+  }
+  return k;
+}
+
+bool parse_decimal(const std::string& text, double& value) {
+  const std::size_t length = decimal_prefix(text);
+  if (length == 0 || length != text.size()) return false;
+  value = std::strtod(text.c_str(), nullptr);
+  return std::isfinite(value);
+}
+
 std::string dimension_name(Dimension d) {
   switch (d) {
     case Dimension::dimensionless: return "number";
@@ -96,12 +127,22 @@ double parse_quantity(const std::string& raw, Dimension dimension) {
                                     ? std::string(" (a plain number)")
                                     : " (a number, SI or with a unit: " + accepted_suffixes(dimension) + ")");
   if (text.empty()) throw UnitError("empty value; expected " + expected);
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  const double number = std::strtod(begin, &end);
-  if (end == begin) throw UnitError("'" + raw + "' is not a number; expected " + expected);
+  const std::size_t length = decimal_prefix(text);
+  if (length == 0) {
+    std::string lower;
+    for (char ch : text) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    const std::size_t sign = lower[0] == '+' || lower[0] == '-' ? 1 : 0;
+    if (lower.compare(sign, 3, "inf") == 0 || lower.compare(sign, 3, "nan") == 0) {
+      throw UnitError("'" + raw + "' is not finite; expected " + expected);
+    }
+    if (lower.compare(sign, 2, "0x") == 0) {
+      throw UnitError("'" + raw + "' is a hexadecimal number; expected a decimal number: " + expected);
+    }
+    throw UnitError("'" + raw + "' is not a number; expected " + expected);
+  }
+  const double number = std::strtod(text.substr(0, length).c_str(), nullptr);
   if (!std::isfinite(number)) throw UnitError("'" + raw + "' is not finite; expected " + expected);
-  const std::string unit = trim(std::string(end));
+  const std::string unit = trim(text.substr(length));
   if (unit.empty()) return number;
   for (const Suffix& s : suffixes(dimension)) {
     if (unit == s.name) return s.apply(number);

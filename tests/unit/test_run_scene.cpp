@@ -468,3 +468,50 @@ TEST_CASE("friction stepped to zero at a breakpoint: both integrators collapse a
   // a dynamic slide, sensitive to CVODE's step sequence); 1e-6, under 0.5 % of the collapse.
   CHECK(std::fabs(tb.back()[n] - ta.back()[n]) < 1e-6);
 }
+
+TEST_CASE("output directories: refused when empty or holding a run, --overwrite removes only run files, run.json",
+          "[scene][run][outdir]") {
+  const std::string dir = temp_dir();
+  const std::string quick = scene + " --set path.segment=\"ramp 2us p=3kPa\"";
+  Outcome o = run(quick + " --out ''");
+  CHECK(o.exit_code == 2);
+  CHECK(o.err.find("--out ''") != std::string::npos);
+  std::ofstream(dir + "/file") << "x";
+  o = run(quick + " --out " + dir + "/file");
+  CHECK(o.exit_code == 2);
+  CHECK(o.err.find("not a directory") != std::string::npos);
+
+  const std::string out = dir + "/o";
+  REQUIRE(run(quick + " --out " + out).exit_code == 0);
+  const std::string status = read(out + "/run.json");
+  CHECK(status.find("\"status\": \"complete\"") != std::string::npos);
+  CHECK(status.find("\"exit_code\": 0") != std::string::npos);
+  // A rerun into it is refused, and leaves the earlier run as it was.
+  const std::string before = read(out + "/timeseries.csv");
+  o = run(quick + " --out " + out);
+  CHECK(o.exit_code == 2);
+  CHECK(o.err.find("holds an earlier run") != std::string::npos);
+  CHECK(o.err.find("--overwrite") != std::string::npos);
+  CHECK(read(out + "/timeseries.csv") == before);
+  // --overwrite removes every file of the earlier run and nothing else: a shorter rerun (fewer
+  // snapshots) leaves none of the earlier run's numbered files behind.
+  std::ofstream(out + "/notes.txt") << "mine";
+  std::ofstream(out + "/forces_009.svg") << "an earlier run's picture";
+  REQUIRE(exists(out + "/forces_001.svg"));
+  REQUIRE(run(scene + " --set path.segment=\"hold 1us\" --out " + out + " --overwrite").exit_code == 0);
+  CHECK(read(out + "/notes.txt") == "mine");
+  CHECK_FALSE(exists(out + "/forces_009.svg"));
+  CHECK_FALSE(exists(out + "/forces_002.svg"));  // one segment: snapshots 000 and 001 only
+  CHECK(exists(out + "/forces_001.svg"));
+  CHECK(read(out + "/timeseries.csv") != before);
+}
+
+TEST_CASE("run.json says failed, with the reason, when a run diverges", "[scene][run][outdir]") {
+  const std::string dir = temp_dir();
+  const Outcome o = run(scene + " --set explicit.time_step=3e-7s --set explicit.allow_unstable=true --out " + dir);
+  REQUIRE(o.exit_code == 1);
+  const std::string status = read(dir + "/run.json");
+  CHECK(status.find("\"status\": \"failed\"") != std::string::npos);
+  CHECK(status.find("diverged") != std::string::npos);
+  CHECK(status.find("\"exit_code\": 1") != std::string::npos);
+}

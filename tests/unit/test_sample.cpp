@@ -66,3 +66,45 @@ TEST_CASE("sample files round-trip exactly and reject malformed text with file:l
   bad_radius.replace(bad_radius.find(" 1.5e-05 "), 9, " -1.5e-05 ");
   CHECK(error_of(bad_radius).find("positive radius") != std::string::npos);
 }
+
+TEST_CASE("sample files are checked as a state: ids, columns, coinciding grains, contacts, overlaps", "[sample]") {
+  // Three grains in a row, 0-1 touching (gap 0), 2 well apart; one history row 0-1.
+  const std::string head = "wetgrain-sample 1\ngrains 3\n";
+  const std::string g0 = "0 0 0 1e-05 0 0 0 0\n", g1 = "1 2e-05 0 1e-05 0 0 0 0\n", g2 = "2 1e-04 0 1e-05 0 0 0 0\n";
+  auto text = [&](const std::string& grains, const std::string& contacts) { return head + grains + contacts; };
+  const std::string good_contacts = "contacts 1\n0 1 0 1e-09 1\n";
+  auto error_of = [](const std::string& t) {
+    try {
+      parse_sample(t, "f.sample", 2650);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  REQUIRE(error_of(text(g0 + g1 + g2, good_contacts)).empty());
+  // An id of 1.0 or 1.5 is not the integer 1 (it used to shift the columns).
+  CHECK(error_of(text(g0 + "1.0 2e-05 0 1e-05 0 0 0 0\n" + g2, good_contacts)).find("f.sample:4: expected grain 1") == 0);
+  CHECK(error_of(text(g0 + "1.5 2e-05 0 1e-05 0 0 0 0\n" + g2, good_contacts)).find("id the integer 1") != std::string::npos);
+  // Exact column counts.
+  CHECK(error_of(text(g0 + "1 2e-05 0 1e-05 0 0 0 0 7\n" + g2, good_contacts)).find("8 columns), found 9") != std::string::npos);
+  CHECK(error_of(text(g0 + g1 + g2, "contacts 1\n0 1 0 1e-09 1 0\n")).find("5 columns), found 6") != std::string::npos);
+  // Hex floats and non-finite numbers.
+  CHECK(error_of(text(g0 + "1 0x1p-16 0 1e-05 0 0 0 0\n" + g2, good_contacts)).find("x a finite decimal number") != std::string::npos);
+  CHECK(error_of(text(g0 + "1 2e-05 nan 1e-05 0 0 0 0\n" + g2, good_contacts)).find("y a finite decimal number") != std::string::npos);
+  // Two grains at one position: file, line and both ids.
+  const std::string coincide = error_of(text(g0 + g1 + "2 0 0 1e-05 0 0 0 0\n", good_contacts));
+  CHECK(coincide.find("f.sample:5: grains 0 (line 3) and 2 coincide") == 0);
+  // A radius of 1000 m is refused where it is read, not deep inside the bridge geometry.
+  CHECK(error_of(text(g0 + g1 + "2 1e-04 0 1000 0 0 0 0\n", good_contacts)).find("f.sample:5: expected grain 2: a positive radius") == 0);
+  // Contacts: only between touching grains, with an admissible max_overlap.
+  CHECK(error_of(text(g0 + g1 + g2, "contacts 1\n1 2 0 1e-09 0\n")).find("f.sample:7: contact 1-2: the grains do not touch") == 0);
+  CHECK(error_of(text(g0 + g1 + g2, "contacts 1\n0 1 0 -1e-09 0\n")).find("max_overlap = -1e-09") != std::string::npos);
+  CHECK(error_of(text(g0 + g1 + g2, "contacts 1\n0 1 0 2e-05 0\n")).find("expected a value in [0, smaller radius") != std::string::npos);
+  // A meniscus may bridge a small gap, not one as wide as a grain.
+  CHECK(error_of(text(g0 + "1 2.1e-05 0 1e-05 0 0 0 0\n" + g2, "contacts 1\n0 1 0 0 1\n")).empty());
+  CHECK(error_of(text(g0 + g1 + g2, "contacts 1\n1 2 0 0 1\n")).find("a meniscus across a gap") != std::string::npos);
+  // One grain is not a sample (it ran to porosity 0).
+  CHECK(error_of("wetgrain-sample 1\ngrains 1\n0 0 0 1e-05 0 0 0 0\ncontacts 0\n").find("N >= 2") != std::string::npos);
+  // A NUL byte anywhere.
+  CHECK(error_of(text(g0 + g1 + g2, good_contacts) + std::string("#\0\n", 3)).find("NUL") != std::string::npos);
+}

@@ -32,4 +32,13 @@ TEST_CASE("unit errors say what was wrong and what was expected", "[units]") {
   CHECK(message("", Dimension::length).find("empty") != std::string::npos);
   CHECK(message("inf", Dimension::length).find("not finite") != std::string::npos);
   CHECK(message("3kPa", Dimension::length).find("um") != std::string::npos);  // lists accepted units
+  // strtod reads these; a user's number is decimal only.
+  CHECK(message("0x1p-1", Dimension::dimensionless).find("hexadecimal") != std::string::npos);
+  CHECK(message("0X10um", Dimension::length).find("hexadecimal") != std::string::npos);
+  CHECK(message("nan", Dimension::length).find("not finite") != std::string::npos);
+  CHECK(message("-infinity", Dimension::length).find("not finite") != std::string::npos);
+  CHECK(message("1e999", Dimension::length).find("not finite") != std::string::npos);
+  CHECK(message(".", Dimension::length).find("not a number") != std::string::npos);
+  CHECK(parse_quantity("0.5", Dimension::dimensionless) == 0.5);
+  CHECK(parse_quantity("-.5e-1um", Dimension::length) == -0.05 / 1e6);
 }

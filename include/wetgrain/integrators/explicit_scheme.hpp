@@ -56,6 +56,9 @@ class ExplicitScheme {
   const ExplicitOptions& options() const { return options_; }
   // Boundary topology is refreshed every this many steps (and at every neighbour rebuild).
   int boundary_refresh_interval = 50;
+  // The critical step a divergence message quotes; 0: estimated from the contacts at that moment.
+  // The runner sets the one it printed at the start, so that the two messages agree.
+  double reported_critical_step = 0.0;
 
  private:
   GranularModel& model_;

@@ -9,6 +9,7 @@
 //   models/x.ini:12: water.mode = 'wet': expected one of dry, uniform, liquid, full
 //
 // Values keep the text the user wrote; quantities are converted to SI when asked for.
+#include <cstddef>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -66,6 +67,9 @@ std::string scene_keys_help();
 
 class Scene {
  public:
+  // A scene file is a page of text; a larger one (or a device, a pipe) is refused unread.
+  static constexpr std::size_t max_scene_bytes = 1 << 20;
+
   // Reads the scene file at `path`, then applies `overrides` ("key=value", from --set) in order.
   // An override of a single-valued key replaces the file's value; the first override of a
   // repeatable key (path.segment) replaces all the file's values and later ones append, so a

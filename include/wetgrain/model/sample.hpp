@@ -2,6 +2,7 @@
 // Sample files: the grains of an equilibrated state (point A of every test, MODEL.md section 2)
 // with their contact histories, so that every scene starts from the same grains; and the
 // generator that makes them.
+#include <cstddef>
 #include <functional>
 #include <string>
 #include <vector>
@@ -24,8 +25,18 @@ struct SampleFile {
 //   contacts M
 //   i j tangential_displacement max_overlap has_meniscus   (M lines)
 // Masses come from `density` at load time.
+//
+// Reading checks the file as a state, not only as text: ids are the integers 0..N-1 in order,
+// every line has exactly its columns, numbers are finite decimals (no hex, inf or nan), N >= 2,
+// radii lie in [1e-9, 0.1] m, no two grains coincide or overlap by the smaller radius, and a
+// contact row carries a spring history only between touching grains, a meniscus only across a
+// gap below the smaller radius, max_overlap in [0, smaller radius). Files above max_sample_bytes,
+// devices and pipes are refused unread.
 std::string format_sample(const SampleFile& sample);
-// Throws std::runtime_error "FILE:LINE: what was expected" on any malformed line.
+constexpr double min_sample_radius = 1e-9, max_sample_radius = 0.1;  // [m]
+constexpr std::size_t max_sample_bytes = std::size_t{256} << 20;
+// Throws std::runtime_error "FILE:LINE: what was expected" on any malformed line (and
+// io::InputFileError, also a runtime_error, on a file that cannot be read).
 SampleFile read_sample(const std::string& path, double density);
 SampleFile parse_sample(const std::string& text, const std::string& name, double density);
 
