@@ -24,6 +24,7 @@
 #include "wetgrain/io/vtk_writer.hpp"
 #include "wetgrain/model/core_porosity.hpp"
 #include "wetgrain/model/sample.hpp"
+#include "wetgrain/model/state_checks.hpp"
 #include "wetgrain/system/mechanics_system.hpp"
 
 namespace po = boost::program_options;
@@ -40,6 +41,10 @@ constexpr double max_steps = 1e10;           // explicit steps (or CVODE steps f
 constexpr double max_output_rows = 1e7;      // rows of timeseries.csv
 constexpr double max_snapshots = 1e5;        // snapshots (5 files each)
 constexpr double max_simulated_time = 1e3;   // [s] of path
+// A run has diverged when its kinetic energy is above this many times what the start, the
+// boundary and the menisci could have supplied (EnergyAudit): 2 leaves room for the energy error
+// of a stable step (an elastic impact sits at 1), far below the 10^2.. 10^5 of stable runs' margin.
+constexpr double energy_factor = 2.0;
 
 
 Snapshot make_snapshot(const GranularModel& m, double t, const std::string& label, const Controls& c) {
@@ -509,9 +514,47 @@ int run_command(int argc, char** argv) {
     double next_output = output_interval, next_snapshot = snapshot_interval;
     int snapshot_index = 0;
     double last_row_time = -1.0;
+    // Divergence checks at every row, before it is written (a row with a NaN or a blown-up
+    // energy is never a result): every number of the state finite, and the kinetic energy within
+    // what the boundary and the menisci could have supplied (model/state_checks.hpp).
+    EnergyAudit audit(model);
+    const bool audit_trace = std::getenv("WETGRAIN_ENERGY_TRACE") != nullptr;
+    auto check_state = [&]() {
+      auto where = [&]() {
+        char text[200];
+        std::snprintf(text, sizeof text, "run diverged at t = %.9g s (step %ld, segment %d): ", t, steps_taken(), segment + 1);
+        return std::string(text);
+      };
+      const std::string non_finite = first_non_finite(model);
+      if (!non_finite.empty()) throw BlowUp(where() + non_finite);
+      audit.update(model);
+      if (audit_trace) {
+        std::fprintf(stderr, "energy t=%.6g K=%.6g available=%.6g ratio=%.3g W_b=%.3g W_cap=%.3g\n", t, audit.kinetic(),
+                     audit.available(), audit.kinetic() / audit.available(), audit.boundary_work(), audit.capillary_work());
+      }
+      if (audit.exceeded(energy_factor) && !std::getenv("WETGRAIN_ENERGY_NOTHROW")) {
+        const Particles& p = model.particles;
+        std::size_t worst = 0;
+        double worst_energy = -1.0;
+        for (std::size_t k = 0; k < p.size(); ++k) {
+          const double e = 0.5 * p.mass[k] * norm2(p.velocity[k]) + 0.5 * p.inertia[k] * p.spin[k] * p.spin[k];
+          if (e > worst_energy) worst_energy = e, worst = k;
+        }
+        char text[600];
+        std::snprintf(text, sizeof text,
+                      "the kinetic energy %.3g J is more than twice the %.3g J the run could have supplied (start %.3g J, "
+                      "boundary work %.3g J, capillary work %.3g J, capillary potential %.3g J); grain %zu carries the most, "
+                      "%.3g J, at (%.6g, %.6g) m.%s",
+                      audit.kinetic(), audit.available(), audit.initial(), audit.boundary_work(), audit.capillary_work(),
+                      audit.capillary_potential(), worst, worst_energy, p.position[worst].x, p.position[worst].y,
+                      explicit_run ? " The step is probably above the stable one (see the critical step at the start)." : "");
+        throw BlowUp(where() + text);
+      }
+    };
     auto write_row = [&](const SampleMeasures& s) {
       if (t == last_row_time) return;  // a segment's end can coincide with an output time
       last_row_time = t;
+      check_state();
       timeseries.write_row({t, controls.p, controls.phi_mob, controls.suction, controls.friction,
                             s.boundary.porosity, s.boundary.l11, s.boundary.l22, s.coordination,
                             s.kinetic_energy, s.negative_normal_fraction, s.negative_drawn_fraction, s.love_weber_p,

@@ -515,3 +515,17 @@ TEST_CASE("run.json says failed, with the reason, when a run diverges", "[scene]
   CHECK(status.find("diverged") != std::string::npos);
   CHECK(status.find("\"exit_code\": 1") != std::string::npos);
 }
+
+TEST_CASE("a blow-up the jump test misses is caught by the energy audit: exit 1, no result", "[scene][run][outdir]") {
+  // 20 ns is 10.5 times the critical step: the grains never jump 5 % of a radius in one step, but
+  // the kinetic energy climbs to 2 400 times the stable run's (the issue "Results you can trust").
+  const std::string dir = temp_dir();
+  const Outcome o = run(scene + " --set explicit.time_step=20ns --set explicit.allow_unstable=true --out " + dir);
+  CHECK(o.exit_code == 1);
+  CHECK(o.err.find("run diverged at t = ") != std::string::npos);
+  CHECK(o.err.find("kinetic energy") != std::string::npos);
+  CHECK(o.err.find("grain ") != std::string::npos);
+  CHECK_FALSE(exists(dir + "/timeseries.csv"));
+  CHECK_FALSE(exists(dir + "/stats.json"));
+  CHECK(read(dir + "/run.json").find("\"status\": \"failed\"") != std::string::npos);
+}
