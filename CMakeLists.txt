@@ -66,6 +66,13 @@ else()
   add_test(NAME wetgrain_tests COMMAND wetgrain_tests)
 endif()
 
+# The malformed-input corpus (tests/data/bad/manifest.tsv): every case refused with its exit code
+# and message, run by a script in four shards so that ctest -j spreads it.
+foreach(shard RANGE 3)
+  add_test(NAME corpus_bad_inputs_${shard}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/bad/run_corpus.sh $<TARGET_FILE:wetgrain> ${shard} 4)
+endforeach()
+
 file(GLOB WETGRAIN_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 foreach(src ${WETGRAIN_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)

@@ -23,9 +23,15 @@ void print_usage(std::ostream& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
-    print_usage(argc < 2 ? std::cerr : std::cout);
-    return argc < 2 ? 2 : 0;
+  if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    print_usage(std::cout);
+    return 0;
+  }
+  // Usage errors are one line (the commands are listed by --help).
+  static const char* const commands = "run, bridge, bridge-table, generate-sample, bench";
+  if (argc < 2) {
+    std::cerr << "wetgrain: give a command: one of " << commands << " ('wetgrain --help' describes them)\n";
+    return 2;
   }
   const std::string command = argv[1];
   try {
@@ -34,8 +40,8 @@ int main(int argc, char** argv) {
     if (command == "run") return wetgrain::app::run_command(argc - 1, argv + 1);
     if (command == "bench") return wetgrain::app::bench_command(argc - 1, argv + 1);
     if (command == "generate-sample") return wetgrain::app::generate_sample_command(argc - 1, argv + 1);
-    std::cerr << "wetgrain: unknown command '" << command << "'\n";
-    print_usage(std::cerr);
+    std::cerr << "wetgrain: unknown command '" << command << "'; expected one of " << commands
+              << " ('wetgrain --help' describes them)\n";
     return 2;
   } catch (const wetgrain::app::CliError& e) {
     std::cerr << "wetgrain " << command << ": " << e.what() << "\n";

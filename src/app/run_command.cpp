@@ -291,14 +291,14 @@ int run_command(int argc, char** argv) {
         throw CliError(scene.origin("explicit.time_step") + text);
       }
       refuse_count("explicit.time_step", dt, duration / dt, max_steps, "steps");
-    } else if (scene.quantity("cvode.max_step") > 0.0) {
-      const double h = scene.quantity("cvode.max_step");
+    }
+    if (const double h = scene.quantity("cvode.max_step"); h > 0.0) {
       if (!(h >= min_time_step)) {
         char text[200];
         std::snprintf(text, sizeof text, ": cvode.max_step = %.6g s; expected 0 (unlimited) or at least %.3g s", h, min_time_step);
         throw CliError(scene.origin("cvode.max_step") + text);
       }
-      refuse_count("cvode.max_step", h, duration / h, max_steps, "steps at least");
+      if (!explicit_run) refuse_count("cvode.max_step", h, duration / h, max_steps, "steps at least");
     }
     refuse_count("output.interval", scene.quantity("output.interval"), duration / scene.quantity("output.interval"),
                  max_output_rows, "rows");
