@@ -73,6 +73,10 @@ foreach(shard RANGE 3)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/bad/run_corpus.sh $<TARGET_FILE:wetgrain> ${shard} 4)
 endforeach()
 
+# SIGINT, SIGTERM and SIGKILL sent to a running `wetgrain run` from outside (tests/signals.sh).
+add_test(NAME signals_stop_runs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/signals.sh $<TARGET_FILE:wetgrain>
+         ${CMAKE_CURRENT_SOURCE_DIR})
+
 file(GLOB WETGRAIN_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 foreach(src ${WETGRAIN_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)

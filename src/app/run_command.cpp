@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -34,6 +35,21 @@ namespace wetgrain::app {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// SIGINT and SIGTERM ask the run to stop at the next step (the explicit scheme) or the next
+// return of CVODE (an output time or an event): the handler only records the signal.
+volatile std::sig_atomic_t stop_signal = 0;
+extern "C" void on_stop_signal(int signal_number) { stop_signal = signal_number; }
+
+// Thrown (not a std::exception, so nothing else catches it) where the run notices the signal.
+struct Interrupted {
+  int signal_number;
+  std::string where;  // "t = ... s (step ..., segment k of K)"
+};
+
+const char* signal_name(int signal_number) {
+  return signal_number == SIGINT ? "SIGINT" : signal_number == SIGTERM ? "SIGTERM" : "a signal";
+}
 
 // Floors and ceilings of a run (checked before it starts; docs/scene_keys.md, "Limits").
 constexpr double min_time_step = 1e-15;      // [s], explicit.time_step, explicit.flow_time_step, cvode.max_step
@@ -356,7 +372,15 @@ int run_command(int argc, char** argv) {
   status.pid = static_cast<long>(::getpid());
   status.started = io::utc_now();
   io::write_run_status(out_dir, status);
-  // From here on every way out sets run.json: complete (below), or failed with the reason.
+  {
+    struct sigaction action {};
+    action.sa_handler = on_stop_signal;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = 0;
+    sigaction(SIGINT, &action, nullptr);
+    sigaction(SIGTERM, &action, nullptr);
+  }
+  // From here on every way out sets run.json: complete (below), interrupted, or failed with the reason.
   try {
     const double output_interval = scene.quantity("output.interval");
     const double snapshot_interval = scene.quantity("output.snapshot_interval");
@@ -442,6 +466,15 @@ int run_command(int argc, char** argv) {
     auto steps_taken = [&]() { return use_cvode ? cvode_totals.steps + (cvode ? cvode->stats().steps : 0) : scheme.steps(); };
     // Advances the model to `target` within the current segment; the explicit scheme lands on its
     // step grid, CVODE exactly (a stop time).
+    auto interrupt = [&]() {
+      char text[200];
+      std::snprintf(text, sizeof text, "t = %.9g s (step %ld, segment %d of %d)", t, steps_taken(), segment + 1,
+                    path.segment_count());
+      status.simulated_time = t;
+      status.steps = steps_taken();
+      status.segment = segment;
+      throw Interrupted{static_cast<int>(stop_signal), text};
+    };
     auto advance = [&](double target) {
       if (!use_cvode) {
         while (t < target - 0.5 * dt) {
@@ -458,6 +491,7 @@ int run_command(int argc, char** argv) {
             model.water_flow_step(static_cast<double>(flow_every) * dt, boundary_suction);
             model.pore_water_step(static_cast<double>(flow_every) * dt, boundary_suction);
           }
+          if (stop_signal) interrupt();
         }
       } else {
         if (!cvode) {
@@ -466,6 +500,7 @@ int run_command(int argc, char** argv) {
         }
         cvode->advance_to(target);
         t = target;
+        if (stop_signal) interrupt();
         controls = path.at(t, segment);
         model.settings.suction = controls.suction;
         model.settings.friction = controls.friction;
@@ -701,6 +736,18 @@ int run_command(int argc, char** argv) {
     io::write_run_status(out_dir, status);
     std::printf("wetgrain run: %s -> %s: %s, %ld steps, %.1f s wall, final porosity %.5f\n", scene_path.c_str(),
                 out_dir.c_str(), use_cvode ? "cvode" : "explicit", steps_taken(), wall, final_state.boundary.porosity);
+  } catch (const Interrupted& stop) {
+    status.status = "interrupted";
+    status.reason = std::string(signal_name(stop.signal_number)) + " at " + stop.where;
+    status.exit_code = 128 + stop.signal_number;
+    try {
+      io::write_run_status(out_dir, status);
+    } catch (...) {
+    }
+    if (!vm.count("quiet")) std::fprintf(stderr, "\n");
+    std::fprintf(stderr, "wetgrain run: interrupted by %s at %s; %s holds no result (run.json: interrupted)\n",
+                 signal_name(stop.signal_number), stop.where.c_str(), out_dir.c_str());
+    return status.exit_code;
   } catch (const std::exception& e) {
     status.status = "failed";
     status.reason = e.what();

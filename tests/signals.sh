@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# Signals, checked from outside the process: starts `wetgrain run` on a long hold, sends it a
+# signal, and checks the exit code, the one line on stderr, run.json and that no result is left.
+#   tests/signals.sh BUILD/wetgrain SOURCE_DIR
+set -uo pipefail
+bin=$1
+scene=$2/tests/data/small_loading.ini
+work=$(mktemp -d /tmp/wetgrain-signals-XXXXXX)
+trap 'rm -rf "$work"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# start NAME ARGS...: a run of 100 ms of hold (minutes of work) in the background; waits until it
+# has written run.json and its first rows.
+start() {
+  local name=$1
+  shift
+  "$bin" run "$scene" --quiet --out "$work/$name" --set 'path.segment=hold 100ms min=100ms' "$@" \
+    >"$work/$name.out" 2>"$work/$name.err" &
+  pid=$!
+  for _ in $(seq 100); do
+    [[ -f "$work/$name/run.json" ]] && ls "$work/$name"/timeseries.csv.tmp-* >/dev/null 2>&1 && break
+    sleep 0.05
+  done
+  sleep 0.3
+}
+
+# check_stopped NAME SIGNAL CODE: sends SIGNAL, then checks what the run left.
+check_stopped() {
+  local name=$1 signal=$2 code=$3
+  local before=$(date +%s%N)
+  kill -"$signal" "$pid"
+  wait "$pid"
+  local got=$?
+  local ms=$(( ($(date +%s%N) - before) / 1000000 ))
+  [[ $got == "$code" ]] || fail "$name: exit $got after SIG$signal, expected $code"
+  (( ms < 2000 )) || fail "$name: took $ms ms to stop"
+  local last
+  last=$(tail -n 1 "$work/$name.err")
+  [[ "$last" == "wetgrain run: interrupted by SIG$signal at t = "*" s (step "*", segment 1 of 1); $work/$name holds no result (run.json: interrupted)" ]] ||
+    fail "$name: last stderr line is '$last'"
+  grep -q '"status": "interrupted"' "$work/$name/run.json" || fail "$name: run.json does not say interrupted"
+  grep -q "\"reason\": \"SIG$signal at t = " "$work/$name/run.json" || fail "$name: run.json gives no reason"
+  grep -q "\"exit_code\": $code" "$work/$name/run.json" || fail "$name: run.json lacks exit_code $code"
+  [[ -e "$work/$name/timeseries.csv" || -e "$work/$name/stats.json" || -e "$work/$name/final.sample" ]] &&
+    fail "$name: an interrupted run left a result"
+  echo "$name: SIG$signal -> exit $got in $ms ms; $last"
+}
+
+start term_explicit
+check_stopped term_explicit TERM 143
+start int_explicit
+check_stopped int_explicit INT 130
+start term_cvode --set integrator=cvode
+check_stopped term_cvode TERM 143
+start int_cvode --set integrator=cvode --set water.mode=liquid
+check_stopped int_cvode INT 130
+
+# SIGKILL cannot be caught: run.json stays "running" (the mark of an incomplete run), no result.
+start kill_explicit
+kill -KILL "$pid"
+wait "$pid"
+[[ $? == 137 ]] || fail "kill: exit code"
+grep -q '"status": "running"' "$work/kill_explicit/run.json" || fail "kill: run.json should still say running"
+[[ -e "$work/kill_explicit/timeseries.csv" ]] && fail "kill: left a timeseries.csv"
+
+# A rerun into a stopped run's directory is refused, and --overwrite leaves none of its files.
+"$bin" run "$scene" --quiet --out "$work/kill_explicit" --set 'path.segment=hold 1us' >/dev/null 2>"$work/rerun.err"
+[[ $? == 2 ]] && grep -q 'holds an earlier run' "$work/rerun.err" || fail "rerun into a killed run was not refused"
+"$bin" run "$scene" --quiet --out "$work/term_explicit" --set 'path.segment=hold 1us' --overwrite >/dev/null 2>&1 ||
+  fail "--overwrite rerun failed"
+grep -q '"status": "complete"' "$work/term_explicit/run.json" || fail "--overwrite rerun is not complete"
+ls "$work/term_explicit" | grep -q 'tmp-' && fail "--overwrite left the stopped run's temporary files"
+
+echo "signals: $failures failures"
+[[ $failures == 0 ]]
