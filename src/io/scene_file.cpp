@@ -139,6 +139,10 @@ Scene Scene::load(const std::string& path, const std::vector<std::string>& overr
   } catch (const io::InputFileError& e) {
     throw SceneError(e.what());
   }
+  return parse(content, path, overrides);
+}
+
+Scene Scene::parse(const std::string& content, const std::string& path, const std::vector<std::string>& overrides) {
   if (const std::size_t at = io::find_control_character(content); at != std::string::npos) {
     const int line = 1 + static_cast<int>(std::count(content.begin(), content.begin() + static_cast<long>(at), '\n'));
     const std::size_t line_start = content.rfind('\n', at) == std::string::npos ? 0 : content.rfind('\n', at) + 1;

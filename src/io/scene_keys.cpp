@@ -361,7 +361,21 @@ std::string scene_keys_help() {
       "way; the first `--set path.segment=...` replaces the file's path and later ones append.\n"
       "A default of `material` is taken from the material's row of Table III (MODEL.md 5), and\n"
       "`mean_diameter` is the sample's mean grain diameter; either word may also be written as the\n"
-      "value.\n";
+      "value.\n\n"
+      "Numbers are decimal only: hexadecimal floats (`0x1p-1`), `inf` and `nan` are refused, as are\n"
+      "control characters (a NUL, an escape) anywhere in the file or in a `--set` value. A scene file\n"
+      "is at most 1 MiB and a sample file at most 256 MiB; a device, a pipe or a directory is refused\n"
+      "unread.\n\n"
+      "**Limits, checked before a run starts** (exit 2): `explicit.time_step`, `explicit.flow_time_step`\n"
+      "and a non-zero `cvode.max_step` at least 1e-15 s; at most 1e10 explicit steps (or CVODE steps\n"
+      "forced by `cvode.max_step`) over the path, 1e7 rows (`output.interval`), 1e5 snapshots\n"
+      "(`output.snapshot_interval`) and 1e3 s of simulated time; `explicit.time_step` at most ten times\n"
+      "the estimated critical step unless `explicit.allow_unstable = true`.\n\n"
+      "**Sample files** (`sample`) are checked as a state: ids are the integers 0..N-1 in order, every\n"
+      "line has exactly its columns (8 for a grain, 5 for a contact), N >= 2, radii lie in\n"
+      "[1e-9, 0.1] m, no two grains coincide or overlap by as much as the smaller radius, a contact row\n"
+      "joins touching grains (a gap up to 1e-3 of the smaller radius) unless it only carries a\n"
+      "meniscus (then a gap below the smaller radius), and `max_overlap` lies in [0, smaller radius).\n";
   std::string current_section = "-";
   for (const SceneKey& key : scene_keys()) {
     const std::string key_section = section(key.name);

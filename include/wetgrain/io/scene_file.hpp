@@ -75,6 +75,10 @@ class Scene {
   // repeatable key (path.segment) replaces all the file's values and later ones append, so a
   // whole path can be given on the command line. Throws SceneError.
   static Scene load(const std::string& path, const std::vector<std::string>& overrides = {});
+  // The same from the file's text (`path` names it in messages and anchors a relative sample);
+  // what load() does after reading, and what the fuzz harness (tests/fuzz/) drives.
+  static Scene parse(const std::string& content, const std::string& path,
+                     const std::vector<std::string>& overrides = {});
 
   // The value of a quantity key in SI. A symbolic value ("material") has no number: asking for
   // it, or for a key that is not a quantity, is a bug in the caller (std::logic_error).
