@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
+#include <optional>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -18,6 +20,8 @@
 #include "wetgrain/integrators/cvode_integrator.hpp"
 #include "wetgrain/integrators/explicit_scheme.hpp"
 #include "wetgrain/io/atomic_file.hpp"
+#include "wetgrain/io/bounded_read.hpp"
+#include "wetgrain/io/checkpoint.hpp"
 #include "wetgrain/io/csv_writer.hpp"
 #include "wetgrain/io/run_directory.hpp"
 #include "wetgrain/io/scene_file.hpp"
@@ -46,6 +50,79 @@ struct Interrupted {
   int signal_number;
   std::string where;  // "t = ... s (step ..., segment k of K)"
 };
+
+void add_event_counts(MechanicsEventCounts& sum, const MechanicsEventCounts& e) {
+  sum.contact_onsets += e.contact_onsets;
+  sum.contact_losses += e.contact_losses;
+  sum.unloadings += e.unloadings;
+  sum.reloadings += e.reloadings;
+  sum.slips += e.slips;
+  sum.sticks += e.sticks;
+  sum.menisci_formed += e.menisci_formed;
+  sum.menisci_ruptured += e.menisci_ruptured;
+  sum.neighbour_rebuilds += e.neighbour_rebuilds;
+  sum.closest_approaches += e.closest_approaches;
+  sum.water_settlements += e.water_settlements;
+  sum.pore_changes += e.pore_changes;
+  sum.switches_without_restart += e.switches_without_restart;
+  sum.worst_event_water_change = std::max(sum.worst_event_water_change, e.worst_event_water_change);
+  sum.worst_event_air_change = std::max(sum.worst_event_air_change, e.worst_event_air_change);
+}
+
+std::vector<long long> event_count_ints(const MechanicsEventCounts& e) {
+  return {e.contact_onsets, e.contact_losses, e.unloadings, e.reloadings, e.slips, e.sticks, e.menisci_formed,
+          e.menisci_ruptured, e.neighbour_rebuilds, e.closest_approaches, e.water_settlements, e.pore_changes,
+          e.switches_without_restart};
+}
+
+void set_event_counts(MechanicsEventCounts& e, const std::vector<long long>& v) {
+  if (v.size() != 13) throw io::CheckpointError("checkpoint: cvode.carried_counts: expected 13 counts");
+  long* fields[] = {&e.contact_onsets, &e.contact_losses, &e.unloadings, &e.reloadings, &e.slips, &e.sticks,
+                    &e.menisci_formed, &e.menisci_ruptured, &e.neighbour_rebuilds, &e.closest_approaches,
+                    &e.water_settlements, &e.pore_changes, &e.switches_without_restart};
+  for (std::size_t k = 0; k < 13; ++k) *fields[k] = static_cast<long>(v[k]);
+}
+
+std::vector<long long> cvode_stats_ints(const CvodeStats& s) {
+  return {s.steps, s.rhs_evaluations, s.jacobian_evaluations, s.linear_setups, s.newton_iterations,
+          s.newton_convergence_failures, s.error_test_failures, s.root_function_evaluations, s.roots_found,
+          s.reinitialisations, s.reallocations, s.switches_without_restart, s.klu_analyses, s.klu_factorisations,
+          s.klu_full_factorisations, s.warnings};
+}
+
+void set_cvode_stats(CvodeStats& s, const std::vector<long long>& v) {
+  if (v.size() != 16) throw io::CheckpointError("checkpoint: cvode.totals: expected 16 counts");
+  long* fields[] = {&s.steps, &s.rhs_evaluations, &s.jacobian_evaluations, &s.linear_setups, &s.newton_iterations,
+                    &s.newton_convergence_failures, &s.error_test_failures, &s.root_function_evaluations,
+                    &s.roots_found, &s.reinitialisations, &s.reallocations, &s.switches_without_restart,
+                    &s.klu_analyses, &s.klu_factorisations, &s.klu_full_factorisations, &s.warnings};
+  for (std::size_t k = 0; k < 16; ++k) *fields[k] = static_cast<long>(v[k]);
+}
+
+// The checkpoint of the run in `dir` (checkpoint.wgc, or the previous one if the newest is
+// missing), refused by name when it is not a checkpoint or another version wrote it.
+io::CheckpointData read_checkpoint_of(const std::string& dir) {
+  if (dir.empty()) throw CliError("--resume '': an empty directory name; expected the directory of an interrupted run");
+  std::string path = dir + "/checkpoint.wgc";
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 && ::stat((dir + "/checkpoint.previous.wgc").c_str(), &st) == 0) {
+    path = dir + "/checkpoint.previous.wgc";
+  }
+  try {
+    io::CheckpointData data =
+        io::CheckpointData::parse(io::read_bounded_file(path, std::size_t{1} << 30, "checkpoint"), path);
+    const std::string program = data.text("run.program");
+    const std::string ours = std::string("wetgrain ") + WETGRAIN_VERSION;
+    if (program != ours) {
+      throw CliError(path + ": run.program = '" + program + "': written by another version; expected a checkpoint of " + ours);
+    }
+    return data;
+  } catch (const io::InputFileError& e) {
+    throw CliError(std::string(e.what()) + " (--resume " + dir + ")");
+  } catch (const io::CheckpointError& e) {
+    throw CliError(e.what());
+  }
+}
 
 const char* signal_name(int signal_number) {
   return signal_number == SIGINT ? "SIGINT" : signal_number == SIGTERM ? "SIGTERM" : "a signal";
@@ -188,6 +265,7 @@ int run_command(int argc, char** argv) {
       ("set", po::value<std::vector<std::string>>()->composing(), "override a key: --set key=value (repeatable)")
       ("out", po::value<std::string>(), "output directory (default: out/<scene name>); refused if it holds an earlier run")
       ("overwrite", "replace the earlier run in --out: its files (and nothing else) are removed first")
+      ("resume", po::value<std::string>(), "continue the interrupted run in DIR from its checkpoint (no scene, --set or --out)")
       ("help-keys", "print every scene key, its unit, default and meaning (Markdown)")
       ("print-layout", "print the implicit integrator's state layout (every entry, unit, tolerance) and stop")
       ("quiet", "no progress line")
@@ -200,10 +278,33 @@ int run_command(int argc, char** argv) {
     std::cout << scene_keys_help();
     return 0;
   }
-  if (!vm.count("scene")) throw CliError("give a scene file: wetgrain run SCENE.ini");
-  const std::string scene_path = vm["scene"].as<std::string>();
-  const std::vector<std::string> overrides =
-      vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
+  // --resume DIR: the scene, its overrides and the output directory are the checkpoint's.
+  std::optional<io::CheckpointData> checkpoint;
+  std::string resume_dir;
+  std::string scene_path;
+  std::vector<std::string> overrides;
+  if (vm.count("resume")) {
+    for (const char* other : {"scene", "set", "out", "overwrite", "print-layout"}) {
+      if (vm.count(other)) {
+        throw CliError(std::string("--resume: ") + (std::string(other) == "scene" ? "a scene file" : std::string("--") + other) +
+                       " given too; expected --resume DIR alone (the scene and its settings are the checkpoint's)");
+      }
+    }
+    resume_dir = vm["resume"].as<std::string>();
+    checkpoint = read_checkpoint_of(resume_dir);
+    scene_path = checkpoint->text("run.scene");
+    const std::string joined = checkpoint->text("run.overrides");
+    std::size_t start = 0;
+    while (start < joined.size()) {
+      const std::size_t end = std::min(joined.find('\n', start), joined.size());
+      overrides.push_back(joined.substr(start, end - start));
+      start = end + 1;
+    }
+  } else {
+    if (!vm.count("scene")) throw CliError("give a scene file: wetgrain run SCENE.ini");
+    scene_path = vm["scene"].as<std::string>();
+    if (vm.count("set")) overrides = vm["set"].as<std::vector<std::string>>();
+  }
 
   // --- everything that can be wrong with the input is checked before anything is written ---
   Scene scene;
@@ -242,8 +343,23 @@ int run_command(int argc, char** argv) {
   } catch (const std::runtime_error& e) {
     throw CliError(scene.origin("sample") + ": sample = '" + scene.text("sample") + "': " + e.what());
   }
+  // The scene hash of a checkpoint: every key with the value used, and the sample's bytes.
+  std::string scene_hash;
+  try {
+    scene_hash = io::fnv1a_hex(scene.resolved_ini() + "\n--sample--\n" +
+                               io::read_bounded_file(scene.sample_path(), max_sample_bytes, "sample file"));
+  } catch (const std::runtime_error& e) {
+    throw CliError(scene.origin("sample") + ": " + e.what());
+  }
+  if (checkpoint && checkpoint->text("run.scene_hash") != scene_hash) {
+    throw CliError(checkpoint->name() + ": written for another scene (scene hash " + checkpoint->text("run.scene_hash") +
+                   ", now " + scene_hash + "): " + scene_path + ", its --set values or its sample changed since; "
+                   "expected the checkpoint of this scene");
+  }
   std::string out_dir;
-  if (vm.count("out")) {
+  if (checkpoint) {
+    out_dir = resume_dir;
+  } else if (vm.count("out")) {
     out_dir = vm["out"].as<std::string>();
   } else {
     std::string base = scene_path.substr(scene_path.find_last_of('/') + 1);
@@ -274,12 +390,21 @@ int run_command(int argc, char** argv) {
     model.initialise_liquid(controls.suction);
     model.initialise_pores(controls.suction);  // pores, flooding; full mode: their gas
   }
+  if (checkpoint) {
+    // The whole state of the checkpoint replaces the one just made from the sample.
+    try {
+      io::restore_model(*checkpoint, model);
+    } catch (const io::CheckpointError& e) {
+      throw CliError(e.what());
+    }
+  }
 
   ExplicitOptions explicit_options;
   explicit_options.density_scaling = scene.quantity("explicit.density_scaling");
   explicit_options.local_damping = scene.quantity("explicit.local_damping");
-  const double critical =
-      critical_time_step(model.particles, model.contacts, law, 1, explicit_options.density_scaling);
+  // A resumed run quotes the critical step of the start, as the run it continues did.
+  const double critical = checkpoint ? checkpoint->real("run.critical")
+                                     : critical_time_step(model.particles, model.contacts, law, 1, explicit_options.density_scaling);
   const double dt = scene.quantity_or("explicit.time_step", law.paper_time_step);
   const bool explicit_run = scene.text("integrator") == "explicit";
   // Floors and ceilings, checked before anything is written: a step or an interval so small that
@@ -349,7 +474,11 @@ int run_command(int argc, char** argv) {
     return 0;
   }
   try {
-    io::prepare_output_directory(out_dir, vm.count("overwrite") > 0);
+    if (checkpoint) {
+      io::check_resumable_directory(out_dir);
+    } else {
+      io::prepare_output_directory(out_dir, vm.count("overwrite") > 0);
+    }
   } catch (const io::OutputDirectoryError& e) {
     throw CliError(e.what());
   }
@@ -412,6 +541,27 @@ int run_command(int argc, char** argv) {
                              {"wetgrain run " + scene_path, "SI units; see units.csv",
                               "title: " + scene.text("title")});
     io::VtkSeriesWriter vtk(out_dir, "snapshot");
+    if (checkpoint) {
+      // The rows the interrupted run wrote up to its checkpoint, from its temporary, then ours.
+      const std::string old_temporary = out_dir + "/" + checkpoint->text("run.timeseries_temporary");
+      const long long bytes = checkpoint->integer("run.timeseries_bytes");
+      std::string old;
+      try {
+        old = io::read_bounded_file(old_temporary, static_cast<std::size_t>(bytes) + (std::size_t{1} << 30), "time series");
+      } catch (const io::InputFileError& e) {
+        throw CliError(std::string(e.what()) + " (the interrupted run's rows up to its checkpoint)");
+      }
+      const std::string header = io::read_bounded_file(timeseries.temporary_path(), std::size_t{1} << 20, "time series");
+      if (static_cast<long long>(old.size()) < bytes || old.compare(0, header.size(), header) != 0) {
+        throw CliError(old_temporary + ": shorter than the checkpoint's " + std::to_string(bytes) +
+                       " bytes or with another header; expected the interrupted run's time series");
+      }
+      timeseries.append_rows_text(old.substr(header.size(), static_cast<std::size_t>(bytes) - header.size()),
+                                  static_cast<std::size_t>(checkpoint->integer("run.timeseries_rows")));
+      if (old_temporary != timeseries.temporary_path()) (void)std::remove(old_temporary.c_str());
+      std::vector<double> times = checkpoint->doubles("run.snapshot_times");
+      vtk.restore(times);
+    }
 
     // --- the integrator: the paper's explicit scheme or CVODE, behind one "advance to t" ---
     const long flow_every = std::max(1L, std::lround(scene.quantity("explicit.flow_time_step") / dt));
@@ -419,6 +569,7 @@ int run_command(int argc, char** argv) {
     int segment = 0;
     ExplicitScheme scheme(model, dt, explicit_options);
     scheme.reported_critical_step = critical;
+    if (checkpoint) scheme.restore_steps(static_cast<long>(checkpoint->integer("run.explicit_steps")));
     std::unique_ptr<MechanicsSystem> system;
     std::unique_ptr<CvodeIntegrator> cvode;
     CvodeStats cvode_totals;
@@ -431,7 +582,9 @@ int run_command(int argc, char** argv) {
       const std::string refine = scene.text("cvode.refine_solves");
       cvode_options.refine_solves = refine == "true" || (refine == "auto" && water_state);
     }
-    if (use_cvode) {
+    // The implicit system, made from the model: at the start, and again at every checkpoint (a
+    // re-initialisation), so that a run resumed from a checkpoint is the run that went on from it.
+    auto make_system = [&]() {
       system = std::make_unique<MechanicsSystem>(
           model, [&path, &segment](double time) { return path.at(time, segment); }, scene.quantity("cvode.atol_position"));
       if (scene.text("cvode.water_jacobian") == "volumes") system->set_water_jacobian(MechanicsSystem::WaterJacobian::volumes);
@@ -442,7 +595,12 @@ int run_command(int argc, char** argv) {
       if (scene.quantity("cvode.pore_refresh_distance") > 0.0) {
         system->set_pore_refresh_distance(scene.quantity("cvode.pore_refresh_distance"));
       }
-    }
+    };
+    if (use_cvode) make_system();
+    // The event counts of the systems a checkpoint replaced (stats.json reports the sum).
+    MechanicsEventCounts carried_counts;
+    long carried_refreshes = 0;
+    std::function<void()> write_checkpoint;
     double t = 0.0;
     auto add_stats = [&](const CvodeStats& s) {
       cvode_totals.steps += s.steps;
@@ -491,7 +649,10 @@ int run_command(int argc, char** argv) {
             model.water_flow_step(static_cast<double>(flow_every) * dt, boundary_suction);
             model.pore_water_step(static_cast<double>(flow_every) * dt, boundary_suction);
           }
-          if (stop_signal) interrupt();
+          if (stop_signal) {
+            write_checkpoint();
+            interrupt();
+          }
         }
       } else {
         if (!cvode) {
@@ -500,7 +661,6 @@ int run_command(int argc, char** argv) {
         }
         cvode->advance_to(target);
         t = target;
-        if (stop_signal) interrupt();
         controls = path.at(t, segment);
         model.settings.suction = controls.suction;
         model.settings.friction = controls.friction;
@@ -541,7 +701,7 @@ int run_command(int argc, char** argv) {
       }
       if (changed) model.update_boundary();  // the bonds (contacts or menisci) changed
     };
-    apply_saturation_rule(0);
+    if (!checkpoint) apply_saturation_rule(0);  // a resumed run has it in its state
 
     const auto start = Clock::now();
     auto last_progress = start;
@@ -621,9 +781,126 @@ int run_command(int argc, char** argv) {
       io::write_file_atomically(out_dir + name, menisci_table(model, t, label));
       ++snapshot_index;
     };
-    write_row(model.measure(threshold));
-    write_snapshot("start (point A)");
     long equilibrium_checks = 0;
+    const double checkpoint_interval = scene.quantity("output.checkpoint_interval");
+    double next_checkpoint = checkpoint_interval;
+    std::vector<long long> ended_holds;       // segments whose hold ended early at equilibrium
+    std::vector<double> ended_hold_times;     // and when
+    // The checkpoint: the whole state and the loop's cursor (io/checkpoint.hpp), written so that
+    // the previous one is kept until this one is complete. With CVODE it is a re-initialisation:
+    // the state goes back to the model, from which the system is made again afterwards.
+    write_checkpoint = [&]() {
+      if (use_cvode) {
+        if (cvode) {
+          add_stats(cvode->stats());
+          system->set_state(t, cvode->state());
+          cvode.reset();
+        }
+        add_event_counts(carried_counts, system->event_counts());
+        carried_refreshes += system->pore_refreshes();
+      }
+      io::CheckpointData d;
+      d.put_text("run.program", std::string("wetgrain ") + WETGRAIN_VERSION);
+      d.put_text("run.scene", scene_path);
+      std::string joined;
+      for (const std::string& o : overrides) joined += (joined.empty() ? "" : "\n") + o;
+      d.put_text("run.overrides", joined);
+      d.put_text("run.scene_hash", scene_hash);
+      d.put_double("run.critical", critical);
+      d.put_doubles("run.times", {t, next_output, next_snapshot, next_checkpoint, last_row_time});
+      d.put_ints("run.counters", {segment, snapshot_index, equilibrium_checks, menisci_submerged, menisci_emerged});
+      d.put_int("run.explicit_steps", scheme.steps());
+      d.put_ints("run.ended_holds", ended_holds);
+      d.put_doubles("run.ended_hold_times", ended_hold_times);
+      d.put_doubles("run.controls", {controls.p, controls.phi_mob, controls.suction, controls.friction});
+      const std::string temporary = timeseries.temporary_path();
+      d.put_text("run.timeseries_temporary", temporary.substr(temporary.find_last_of('/') + 1));
+      struct stat st {};
+      if (::stat(temporary.c_str(), &st) != 0) throw std::runtime_error("checkpoint: cannot stat " + temporary);
+      d.put_int("run.timeseries_bytes", static_cast<long long>(st.st_size));
+      d.put_int("run.timeseries_rows", static_cast<long long>(timeseries.rows_written()));
+      d.put_doubles("run.snapshot_times", vtk.times());
+      const EnergyAudit::Saved a = audit.save();
+      d.put_doubles("audit.sums", {a.initial, a.boundary_work, a.capillary_work});
+      std::vector<double> flat;
+      for (const Vec2& x : a.last_position) flat.insert(flat.end(), {x.x, x.y});
+      d.put_doubles("audit.last_position", flat);
+      flat.clear();
+      for (const Vec2& x : a.last_traction) flat.insert(flat.end(), {x.x, x.y});
+      d.put_doubles("audit.last_traction", flat);
+      d.put_ints("audit.keys", a.keys);
+      d.put_doubles("audit.gaps", a.gaps);
+      d.put_doubles("audit.forces", a.forces);
+      d.put_ints("cvode.totals", cvode_stats_ints(cvode_totals));
+      d.put_double("cvode.wall_seconds", cvode_totals.wall_seconds);
+      d.put_ints("cvode.carried_counts", event_count_ints(carried_counts));
+      d.put_doubles("cvode.carried_worst", {carried_counts.worst_event_water_change, carried_counts.worst_event_air_change});
+      d.put_int("cvode.carried_refreshes", carried_refreshes);
+      io::save_model(d, model);
+      {
+        io::AtomicFile file(out_dir + "/checkpoint.wgc");
+        file.write(d.serialise());
+        const std::string current = out_dir + "/checkpoint.wgc", previous = out_dir + "/checkpoint.previous.wgc";
+        struct stat existing {};
+        if (::stat(current.c_str(), &existing) == 0) (void)std::rename(current.c_str(), previous.c_str());
+        file.commit();
+      }
+      status.checkpoint = "checkpoint.wgc";
+      status.simulated_time = t;
+      status.steps = steps_taken();
+      status.segment = segment;
+      io::write_run_status(out_dir, status);
+      if (use_cvode) make_system();
+    };
+    if (checkpoint) {
+      const io::CheckpointData& c = *checkpoint;
+      try {
+        const std::vector<double> times = c.doubles("run.times", 5);
+        t = times[0];
+        next_output = times[1];
+        next_snapshot = times[2];
+        next_checkpoint = times[3];
+        last_row_time = times[4];
+        const std::vector<long long> counters = c.ints("run.counters", 5);
+        segment = static_cast<int>(counters[0]);
+        snapshot_index = static_cast<int>(counters[1]);
+        equilibrium_checks = counters[2];
+        menisci_submerged = counters[3];
+        menisci_emerged = counters[4];
+        ended_holds = c.ints("run.ended_holds");
+        ended_hold_times = c.doubles("run.ended_hold_times", static_cast<long>(ended_holds.size()));
+        for (std::size_t k = 0; k < ended_holds.size(); ++k) path.end_hold_at(static_cast<int>(ended_holds[k]), ended_hold_times[k]);
+        const std::vector<double> ctl = c.doubles("run.controls", 4);
+        controls.p = ctl[0];
+        controls.phi_mob = ctl[1];
+        controls.suction = ctl[2];
+        controls.friction = ctl[3];
+        EnergyAudit::Saved a;
+        const std::vector<double> sums = c.doubles("audit.sums", 3);
+        a.initial = sums[0];
+        a.boundary_work = sums[1];
+        a.capillary_work = sums[2];
+        const std::vector<double> lp = c.doubles("audit.last_position"), lt = c.doubles("audit.last_traction");
+        for (std::size_t k = 0; k + 1 < lp.size(); k += 2) a.last_position.push_back({lp[k], lp[k + 1]});
+        for (std::size_t k = 0; k + 1 < lt.size(); k += 2) a.last_traction.push_back({lt[k], lt[k + 1]});
+        a.keys = c.ints("audit.keys");
+        a.gaps = c.doubles("audit.gaps", static_cast<long>(a.keys.size()));
+        a.forces = c.doubles("audit.forces", static_cast<long>(a.keys.size()));
+        audit.restore(a);
+        set_cvode_stats(cvode_totals, c.ints("cvode.totals"));
+        cvode_totals.wall_seconds = c.real("cvode.wall_seconds");
+        set_event_counts(carried_counts, c.ints("cvode.carried_counts"));
+        const std::vector<double> worst = c.doubles("cvode.carried_worst", 2);
+        carried_counts.worst_event_water_change = worst[0];
+        carried_counts.worst_event_air_change = worst[1];
+        carried_refreshes = static_cast<long>(c.integer("cvode.carried_refreshes"));
+      } catch (const io::CheckpointError& e) {
+        throw CliError(e.what());
+      }
+    } else {
+      write_row(model.measure(threshold));
+      write_snapshot("start (point A)");
+    }
     while (segment < path.segment_count()) {
       const bool hold = path.is_hold(segment);
       while (t < path.end_time(segment) - 0.5 * dt) {
@@ -632,6 +909,7 @@ int run_command(int argc, char** argv) {
         if (snapshot_interval > 0.0) target = std::min(target, next_snapshot);
         advance(target);
         const bool output_due = t >= next_output - 0.5 * dt;
+        bool hold_ended = false;
         if (output_due) {
           write_row(model.measure(threshold));
           next_output += output_interval;
@@ -641,9 +919,22 @@ int run_command(int argc, char** argv) {
             const SampleMeasures s = model.measure();
             if (s.kinetic_energy < ke_threshold && model.unbalanced_force_ratio() < unbalanced_threshold) {
               path.end_hold_at(segment, t);
-              break;
+              ended_holds.push_back(segment);
+              ended_hold_times.push_back(t);
+              hold_ended = true;
             }
           }
+          // Checkpoints and (for CVODE) stops by a signal happen here, at output rows.
+          const bool checkpoint_due = checkpoint_interval > 0.0 && t >= next_checkpoint - 0.5 * dt;
+          if (checkpoint_due) {
+            while (next_checkpoint < t + 0.5 * dt) next_checkpoint += checkpoint_interval;
+            write_checkpoint();
+          }
+          if (stop_signal) {
+            if (!checkpoint_due) write_checkpoint();
+            interrupt();
+          }
+          if (hold_ended) break;
         }
         if (snapshot_interval > 0.0 && t >= next_snapshot - 0.5 * dt) {
           write_snapshot("t = " + std::to_string(t) + " s");
@@ -673,6 +964,10 @@ int run_command(int argc, char** argv) {
     }
     if (!quiet) std::fprintf(stderr, "\n");
     timeseries.finish();
+    if (use_cvode) {  // stats.json: the counts of every system this run made
+      add_event_counts(carried_counts, system->event_counts());
+      carried_refreshes += system->pore_refreshes();
+    }
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     const SampleMeasures final_state = model.measure();
     std::ostringstream stats;
@@ -707,13 +1002,13 @@ int run_command(int argc, char** argv) {
             << "}";
     }
     if (use_cvode) {
-      const MechanicsEventCounts& e = system->event_counts();
+      const MechanicsEventCounts& e = carried_counts;
       stats << ",\n  \"cvode\": " << cvode_totals.to_json() << ",\n  \"cvode_events\": {\"contact_onsets\": "
             << e.contact_onsets << ", \"contact_losses\": " << e.contact_losses << ", \"unloadings\": " << e.unloadings
             << ", \"reloadings\": " << e.reloadings << ", \"slips\": " << e.slips << ", \"sticks\": " << e.sticks
             << ", \"menisci_formed\": " << e.menisci_formed << ", \"menisci_ruptured\": " << e.menisci_ruptured
             << ", \"neighbour_rebuilds\": " << e.neighbour_rebuilds << ", \"water_settlements\": " << e.water_settlements
-            << ", \"pore_changes\": " << e.pore_changes << ", \"pore_geometry_refreshes\": " << system->pore_refreshes()
+            << ", \"pore_changes\": " << e.pore_changes << ", \"pore_geometry_refreshes\": " << carried_refreshes
             << ", \"worst_event_water_change\": " << e.worst_event_water_change
             << ", \"worst_event_air_change\": " << e.worst_event_air_change << "}"
             << ",\n  \"saturation_rule\": {\"menisci_submerged\": " << menisci_submerged
@@ -728,6 +1023,10 @@ int run_command(int argc, char** argv) {
     final_sample.particles = model.particles;
     final_sample.contacts = model.contacts;
     io::write_file_atomically(out_dir + "/final.sample", format_sample(final_sample));
+    // A complete run needs no checkpoint: it is not a result, and resuming it is refused anyway.
+    (void)std::remove((out_dir + "/checkpoint.wgc").c_str());
+    (void)std::remove((out_dir + "/checkpoint.previous.wgc").c_str());
+    status.checkpoint.clear();
     status.status = "complete";
     status.exit_code = 0;
     status.simulated_time = t;

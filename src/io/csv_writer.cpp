@@ -80,6 +80,12 @@ void CsvWriter::write_row(const std::vector<double>& values) {
   ++rows_written_;
 }
 
+void CsvWriter::append_rows_text(const std::string& text, std::size_t rows) {
+  file_.write(text);
+  file_.flush();
+  rows_written_ += rows;
+}
+
 void CsvWriter::finish() { file_.commit(); }
 
 void write_units_csv(const std::string& path,

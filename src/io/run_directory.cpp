@@ -115,6 +115,28 @@ void prepare_output_directory(const std::string& dir, bool overwrite) {
   }
 }
 
+void check_resumable_directory(const std::string& dir) {
+  const std::string where = "--resume '" + dir + "'";
+  std::ifstream in(dir + "/run.json");
+  if (!in) throw OutputDirectoryError(where + ": no run.json; expected the directory of an interrupted run");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string s = text.str();
+  auto says = [&s](const char* status) { return s.find(std::string("\"status\": \"") + status + "\"") != std::string::npos; };
+  if (says("interrupted")) return;
+  if (says("running")) {
+    const long pid = running_pid(dir);
+    if (pid > 0 && pid != static_cast<long>(::getpid()) && ::kill(static_cast<pid_t>(pid), 0) == 0) {
+      throw OutputDirectoryError(where + ": a run is in progress there (pid " + std::to_string(pid) +
+                                 "); expected an interrupted run");
+    }
+    return;  // killed: resumed from its last checkpoint
+  }
+  const char* found = says("complete") ? "complete" : says("failed") ? "failed" : "of unknown status";
+  throw OutputDirectoryError(where + ": run.json says the run is " + std::string(found) +
+                             "; expected an interrupted run (only those are resumed)");
+}
+
 std::string json_string(const std::string& text) {
   std::string out = "\"";
   for (unsigned char ch : text) {

@@ -158,6 +158,9 @@ std::vector<SceneKey> declare_keys() {
           "Time between rows of the time-series output."),
       Declare("output.snapshot_interval", Kind::quantity, Dimension::time).defaults("0").at_least("0").doc(
           "Time between full snapshots; 0: only at the path's breakpoints."),
+      Declare("output.checkpoint_interval", Kind::quantity, Dimension::time).defaults("0").at_least("0").doc(
+          "Simulated time between checkpoints (checkpoint.wgc, for wetgrain run --resume DIR), taken at output rows; "
+          "0: only when SIGINT or SIGTERM stops the run. With CVODE every checkpoint re-initialises the integrator."),
       Declare("output.force_threshold", Kind::quantity).defaults("0.15").at_least("0").below("1").doc(
           "Force-chain pictures leave out forces below this fraction of the largest (Figure 10)."),
 

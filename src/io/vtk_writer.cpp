@@ -198,6 +198,21 @@ std::string VtkSeriesWriter::pvd_path() const {
   return (std::filesystem::path(directory_) / (basename_ + ".pvd")).string();
 }
 
+std::vector<double> VtkSeriesWriter::times() const {
+  std::vector<double> out;
+  for (const Entry& e : entries_) out.push_back(e.time);
+  return out;
+}
+
+void VtkSeriesWriter::restore(const std::vector<double>& times) {
+  entries_.clear();
+  for (double time : times) {
+    char index[24];
+    std::snprintf(index, sizeof index, "%06zu", entries_.size());
+    entries_.push_back({time, basename_ + "_grains_" + index + ".vtp", basename_ + "_contacts_" + index + ".vtp"});
+  }
+}
+
 VtkSnapshotFiles VtkSeriesWriter::add(const Snapshot& snapshot) {
   char index[24];
   std::snprintf(index, sizeof index, "%06zu", entries_.size());

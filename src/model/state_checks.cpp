@@ -128,4 +128,29 @@ void EnergyAudit::update(const GranularModel& m) {
   available_ = initial_ + std::max(boundary_work_, 0.0) + std::max(capillary_work_, 0.0) + potential_;
 }
 
+EnergyAudit::Saved EnergyAudit::save() const {
+  Saved s;
+  s.initial = initial_;
+  s.boundary_work = boundary_work_;
+  s.capillary_work = capillary_work_;
+  s.last_position = last_position_;
+  s.last_traction = last_traction_;
+  for (const Meniscus& m : last_gap_) {
+    s.keys.push_back(m.key);
+    s.gaps.push_back(m.gap);
+    s.forces.push_back(m.force);
+  }
+  return s;
+}
+
+void EnergyAudit::restore(const Saved& s) {
+  initial_ = s.initial;
+  boundary_work_ = s.boundary_work;
+  capillary_work_ = s.capillary_work;
+  last_position_ = s.last_position;
+  last_traction_ = s.last_traction;
+  last_gap_.clear();
+  for (std::size_t k = 0; k < s.keys.size(); ++k) last_gap_.push_back({s.keys[k], s.gaps[k], s.forces[k]});
+}
+
 }  // namespace wetgrain

@@ -21,6 +21,16 @@ class NeighbourList {
   int builds() const { return builds_; }
   double reach() const { return reach_; }
   double skin() const { return skin_; }
+  // For checkpoints: the positions at the last build, and the whole list put back as it was.
+  const std::vector<Vec2>& reference() const { return reference_; }
+  void restore(std::vector<std::pair<int, int>> pairs, std::vector<Vec2> reference, double reach, double skin,
+               int builds) {
+    pairs_ = std::move(pairs);
+    reference_ = std::move(reference);
+    reach_ = reach;
+    skin_ = skin;
+    builds_ = builds;
+  }
 
  private:
   std::vector<std::pair<int, int>> pairs_;

@@ -52,6 +52,8 @@ class ExplicitScheme {
   void step(double t);
   double time_step() const { return dt_; }
   long steps() const { return steps_; }
+  // For a resumed run: the step count of the checkpoint (the time is steps x dt).
+  void restore_steps(long steps) { steps_ = steps; }
   long force_evaluations() const { return steps_; }
   const ExplicitOptions& options() const { return options_; }
   // Boundary topology is refreshed every this many steps (and at every neighbour rebuild).

@@ -34,6 +34,8 @@ class CsvWriter {
   // One row; values.size() must equal the number of columns (std::invalid_argument otherwise).
   // Every row reaches the kernel at once, so a run killed by a signal loses no finished row.
   void write_row(const std::vector<double>& values);
+  // Rows written by an earlier process, as text (whole lines), for a resumed run.
+  void append_rows_text(const std::string& text, std::size_t rows);
   // Renames the table onto its final path (fsync first). No row can be added afterwards.
   void finish();
 

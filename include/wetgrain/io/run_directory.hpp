@@ -30,6 +30,9 @@ std::vector<std::string> run_files_in(const std::string& dir);
 // (any run file) unless `overwrite`, in which case those files, and nothing else, are removed.
 // A directory whose run.json says another live process is running there is refused always.
 void prepare_output_directory(const std::string& dir, bool overwrite);
+// `dir` holds a run that may be resumed: its run.json says interrupted, or running with a process
+// that is gone (a SIGKILL); not complete, failed, in progress or missing.
+void check_resumable_directory(const std::string& dir);
 
 // The status record. Each write replaces run.json atomically.
 struct RunStatus {

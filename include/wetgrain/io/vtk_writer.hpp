@@ -43,6 +43,10 @@ class VtkSeriesWriter {
 
   std::string pvd_path() const;
   std::size_t size() const { return entries_.size(); }
+  // For checkpoints: the times of the snapshots so far, and a writer resumed with them (their
+  // files, named by index, are already in the directory).
+  std::vector<double> times() const;
+  void restore(const std::vector<double>& times);
 
  private:
   struct Entry {

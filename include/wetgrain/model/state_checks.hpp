@@ -42,6 +42,15 @@ class EnergyAudit {
   bool exceeded(double factor = 1.0, double floor = 1e-30) const {
     return kinetic_ > floor && kinetic_ > factor * available_;
   }
+  // For checkpoints: everything update() reads, out and back in.
+  struct Saved {
+    double initial = 0.0, boundary_work = 0.0, capillary_work = 0.0;
+    std::vector<Vec2> last_position, last_traction;
+    std::vector<long long> keys;
+    std::vector<double> gaps, forces;
+  };
+  Saved save() const;
+  void restore(const Saved& saved);
 
  private:
   std::vector<Vec2> tractions(const GranularModel& model) const;

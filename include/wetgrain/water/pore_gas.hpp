@@ -170,6 +170,8 @@ class PoreField {
   double volume_floor_fraction = 1e-3;
 
   bool built() const { return built_; }
+  // For checkpoints: a field whose members were put back as they were saved.
+  void mark_restored(bool built) { built_ = built; }
   // First build: closed pores hold the exterior gas when `gas` is given (else no gas at all).
   void initialise(const std::vector<Vec2>& centres, const std::vector<double>& radii,
                   const std::vector<std::pair<int, int>>& new_bonds, const std::vector<double>& meniscus_area,
