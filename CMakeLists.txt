@@ -77,6 +77,12 @@ endforeach()
 add_test(NAME signals_stop_runs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/signals.sh $<TARGET_FILE:wetgrain>
          ${CMAKE_CURRENT_SOURCE_DIR})
 
+# Checkpoint and resume from outside the process, every water mode, both integrators (tests/resume.sh).
+foreach(part explicit cvode other)
+  add_test(NAME resume_${part} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.sh $<TARGET_FILE:wetgrain>
+           ${CMAKE_CURRENT_SOURCE_DIR} ${part})
+endforeach()
+
 file(GLOB WETGRAIN_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 foreach(src ${WETGRAIN_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)

@@ -291,6 +291,11 @@ int run_command(int argc, char** argv) {
       }
     }
     resume_dir = vm["resume"].as<std::string>();
+    try {
+      io::check_resumable_directory(resume_dir);  // before the checkpoint: a complete run has none
+    } catch (const io::OutputDirectoryError& e) {
+      throw CliError(e.what());
+    }
     checkpoint = read_checkpoint_of(resume_dir);
     scene_path = checkpoint->text("run.scene");
     const std::string joined = checkpoint->text("run.overrides");
@@ -567,6 +572,18 @@ int run_command(int argc, char** argv) {
     const long flow_every = std::max(1L, std::lround(scene.quantity("explicit.flow_time_step") / dt));
     const bool use_cvode = scene.text("integrator") == "cvode";
     int segment = 0;
+    if (checkpoint) {
+      // The segment and the holds that ended early, before anything reads the path (the implicit
+      // system's controls do).
+      try {
+        segment = static_cast<int>(checkpoint->ints("run.counters", 5)[0]);
+        const std::vector<long long> held = checkpoint->ints("run.ended_holds");
+        const std::vector<double> held_until = checkpoint->doubles("run.ended_hold_times", static_cast<long>(held.size()));
+        for (std::size_t k = 0; k < held.size(); ++k) path.end_hold_at(static_cast<int>(held[k]), held_until[k]);
+      } catch (const io::CheckpointError& e) {
+        throw CliError(e.what());
+      }
+    }
     ExplicitScheme scheme(model, dt, explicit_options);
     scheme.reported_critical_step = critical;
     if (checkpoint) scheme.restore_steps(static_cast<long>(checkpoint->integer("run.explicit_steps")));
@@ -727,7 +744,7 @@ int run_command(int argc, char** argv) {
         std::fprintf(stderr, "energy t=%.6g K=%.6g available=%.6g ratio=%.3g W_b=%.3g W_cap=%.3g\n", t, audit.kinetic(),
                      audit.available(), audit.kinetic() / audit.available(), audit.boundary_work(), audit.capillary_work());
       }
-      if (audit.exceeded(energy_factor) && !std::getenv("WETGRAIN_ENERGY_NOTHROW")) {
+      if (audit.exceeded(energy_factor)) {
         const Particles& p = model.particles;
         std::size_t worst = 0;
         double worst_energy = -1.0;
@@ -869,7 +886,6 @@ int run_command(int argc, char** argv) {
         menisci_emerged = counters[4];
         ended_holds = c.ints("run.ended_holds");
         ended_hold_times = c.doubles("run.ended_hold_times", static_cast<long>(ended_holds.size()));
-        for (std::size_t k = 0; k < ended_holds.size(); ++k) path.end_hold_at(static_cast<int>(ended_holds[k]), ended_hold_times[k]);
         const std::vector<double> ctl = c.doubles("run.controls", 4);
         controls.p = ctl[0];
         controls.phi_mob = ctl[1];
@@ -1044,8 +1060,9 @@ int run_command(int argc, char** argv) {
     } catch (...) {
     }
     if (!vm.count("quiet")) std::fprintf(stderr, "\n");
-    std::fprintf(stderr, "wetgrain run: interrupted by %s at %s; %s holds no result (run.json: interrupted)\n",
-                 signal_name(stop.signal_number), stop.where.c_str(), out_dir.c_str());
+    std::fprintf(stderr, "wetgrain run: interrupted by %s at %s; no result yet, checkpoint %s/checkpoint.wgc: "
+                 "wetgrain run --resume %s\n", signal_name(stop.signal_number), stop.where.c_str(), out_dir.c_str(),
+                 out_dir.c_str());
     return status.exit_code;
   } catch (const std::exception& e) {
     status.status = "failed";

@@ -1,0 +1,130 @@
+#!/usr/bin/env bash
+# Checkpoint and resume, checked from outside the process, in every water mode with both
+# integrators: a run is stopped by SIGTERM (or SIGKILL after a periodic checkpoint), resumed with
+# `wetgrain run --resume DIR`, and every output file compared byte for byte (stats.json without its
+# wall times, run.json not at all) with a reference run:
+#   explicit: the same run uninterrupted, without checkpoints (so writing them changes nothing);
+#   CVODE:    the same run uninterrupted with a checkpoint, so a re-initialisation, at every row
+#             (a CVODE stop by signal is taken at an output row).
+# Then the refusals: a checkpoint of a changed scene, of another version, a complete run.
+#   tests/resume.sh BUILD/wetgrain SOURCE_DIR [explicit|cvode|other]   (default: all; CTest runs the three apart)
+set -uo pipefail
+bin=$1
+src=$2
+part=${3:-all}
+want() { [[ $part == all || $part == "$1" ]]; }
+work=$(mktemp -d /tmp/wetgrain-resume-XXXXXX)
+trap 'rm -rf "$work"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+small=$src/tests/data/small_loading.ini
+wet=$src/bench/wetting_40.ini
+short_wet=(--set 'path.segment=ramp 20us s=10kPa' --set 'path.segment=hold 100us min=100us')
+
+same_outputs() {  # same_outputs A B NAME
+  local f bad=0
+  [[ "$(ls "$1")" == "$(ls "$2")" ]] || { fail "$3: different files: $(diff <(ls "$1") <(ls "$2") | tr '\n' ' ')"; return; }
+  for f in $(ls "$1"); do
+    [[ $f == run.json ]] && continue
+    if [[ $f == stats.json ]]; then
+      cmp -s <(sed 's/"wall_seconds": [0-9.e+-]*//g' "$1/$f") <(sed 's/"wall_seconds": [0-9.e+-]*//g' "$2/$f") || { fail "$3: $f differs"; bad=1; }
+    else
+      cmp -s "$1/$f" "$2/$f" || { fail "$3: $f differs"; bad=1; }
+    fi
+  done
+  [[ $bad == 0 ]] && echo "$3: resumed run byte-identical to the reference ($(ls "$1" | wc -l) files)"
+}
+
+# stop NAME SIGNAL ROWS ARGS...: starts a run, sends SIGNAL once its time series has ROWS rows
+# (and, for KILL, once a checkpoint exists), waits for it.
+stop() {
+  local name=$1 signal=$2 rows=$3
+  shift 3
+  "$bin" run "$@" --quiet --out "$work/$name" >/dev/null 2>"$work/$name.err" &
+  local pid=$! n=0
+  for _ in $(seq 400); do
+    n=$(cat "$work/$name"/timeseries.csv.tmp-* 2>/dev/null | grep -vc '^#')
+    if (( n > rows )) && { [[ $signal != KILL ]] || [[ -f "$work/$name/checkpoint.wgc" ]]; }; then break; fi
+    kill -0 $pid 2>/dev/null || break
+    sleep 0.02
+  done
+  kill -"$signal" $pid 2>/dev/null
+  wait $pid
+  code=$?
+}
+
+# case NAME REFERENCE-EXTRA-SETS -- RUN-ARGS...
+check() {
+  local name=$1 reference_sets=$2 signal=$3 rows=$4
+  shift 4
+  "$bin" run "$@" $reference_sets --quiet --out "$work/$name.ref" >/dev/null 2>&1 || fail "$name: reference run failed"
+  stop "$name" "$signal" "$rows" "$@" $reference_sets
+  local want=143
+  [[ $signal == KILL ]] && want=137
+  [[ $code == "$want" ]] || { fail "$name: exit $code after SIG$signal (expected $want; did it finish first?)"; return; }
+  if [[ $signal == TERM ]]; then
+    grep -q '"status": "interrupted"' "$work/$name/run.json" || fail "$name: run.json not interrupted"
+  fi
+  [[ -f "$work/$name/checkpoint.wgc" ]] || { fail "$name: no checkpoint"; return; }
+  "$bin" run --resume "$work/$name" --quiet >/dev/null 2>"$work/$name.resume.err" || { fail "$name: resume failed: $(cat "$work/$name.resume.err")"; return; }
+  grep -q '"status": "complete"' "$work/$name/run.json" || fail "$name: resumed run.json not complete"
+  same_outputs "$work/$name.ref" "$work/$name" "$name"
+}
+
+ckpt_row='--set output.checkpoint_interval=1us'
+if want explicit; then
+check explicit_uniform "" TERM 30 "$small" --set output.checkpoint_interval=7us
+check explicit_dry "" TERM 30 "$small" --set water.mode=dry
+check explicit_liquid "" TERM 8 "$wet" --set integrator=explicit "${short_wet[@]}"
+check explicit_full "" TERM 8 "$wet" --set integrator=explicit --set water.mode=full "${short_wet[@]}" --set output.checkpoint_interval=25us
+check explicit_uniform_killed "" KILL 40 "$small" --set output.checkpoint_interval=5us
+fi
+if want cvode; then
+check cvode_uniform "$ckpt_row" TERM 20 "$small" --set integrator=cvode
+check cvode_dry "$ckpt_row" TERM 20 "$small" --set integrator=cvode --set water.mode=dry
+check cvode_liquid "--set output.checkpoint_interval=5us" TERM 8 "$wet" "${short_wet[@]}"
+check cvode_full "--set output.checkpoint_interval=5us" TERM 8 "$wet" --set water.mode=full "${short_wet[@]}"
+
+fi
+if want other; then
+# Interrupted twice: the resumed run is stopped again (once it has written more rows) and resumed again.
+long=("$small" --set 'path.segment=ramp 10us p=6kPa' --set 'path.segment=hold 150us min=150us')
+"$bin" run "${long[@]}" --quiet --out "$work/twice.ref" >/dev/null 2>&1
+stop twice TERM 20 "${long[@]}"
+first=$(cat "$work/twice"/timeseries.csv.tmp-* | grep -vc '^#')
+"$bin" run --resume "$work/twice" --quiet >/dev/null 2>/dev/null &
+pid=$!
+for _ in $(seq 400); do
+  n=$(cat "$work/twice"/timeseries.csv.tmp-* 2>/dev/null | grep -vc '^#')
+  (( n > first + 20 )) && break
+  sleep 0.02
+done
+kill -TERM $pid
+wait $pid
+code=$?
+[[ $code == 143 ]] || fail "twice: the resumed run was not stopped (exit $code)"
+"$bin" run --resume "$work/twice" --quiet >/dev/null 2>&1 || fail "twice: second resume failed"
+same_outputs "$work/twice.ref" "$work/twice" twice
+
+# Refusals, each by name with exit 2.
+cp "$small" "$work/scene.ini"
+cp "$src/tests/data/small_40.sample" "$work/small_40.sample"
+stop changed TERM 20 "$work/scene.ini"
+sed -i 's/^title = .*/title = changed after the checkpoint/' "$work/scene.ini"
+"$bin" run --resume "$work/changed" --quiet >/dev/null 2>"$work/changed.err"
+[[ $? == 2 ]] && grep -q 'written for another scene' "$work/changed.err" || fail "changed scene: $(cat "$work/changed.err")"
+cp "$small" "$work/scene.ini"
+ours=$(printf 'wetgrain ' | xxd -p)$(grep -o '"program": "wetgrain [^"]*"' "$work/changed/run.json" | sed 's/.*wetgrain //; s/"//' | tr -d '\n' | xxd -p)
+other=$(printf 'wetgrain 0.0.0-other' | xxd -p | tr -d '\n')
+sed -i "s/^run.program t .*/run.program t $other/" "$work/changed/checkpoint.wgc"
+"$bin" run --resume "$work/changed" --quiet >/dev/null 2>"$work/version.err"
+[[ $? == 2 ]] && grep -q "run.program = 'wetgrain 0.0.0-other': written by another version" "$work/version.err" || fail "version: $(cat "$work/version.err")"
+"$bin" run --resume "$work/twice" --quiet >/dev/null 2>"$work/complete.err"
+[[ $? == 2 ]] && grep -q 'the run is complete' "$work/complete.err" || fail "complete: $(cat "$work/complete.err")"
+"$bin" run --resume "$work/twice" "$small" --quiet >/dev/null 2>"$work/extra.err"
+[[ $? == 2 ]] && grep -q 'expected --resume DIR alone' "$work/extra.err" || fail "extra: $(cat "$work/extra.err")"
+
+fi
+
+echo "resume: $failures failures"
+[[ $failures == 0 ]]
