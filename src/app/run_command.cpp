@@ -291,14 +291,25 @@ int run_command(int argc, char** argv) {
       }
     }
     resume_dir = vm["resume"].as<std::string>();
+    if (resume_dir.empty()) throw CliError("--resume '': an empty directory name; expected the directory of an interrupted run");
     try {
       io::check_resumable_directory(resume_dir);  // before the checkpoint: a complete run has none
     } catch (const io::OutputDirectoryError& e) {
       throw CliError(e.what());
     }
     checkpoint = read_checkpoint_of(resume_dir);
-    scene_path = checkpoint->text("run.scene");
-    const std::string joined = checkpoint->text("run.overrides");
+    std::string joined;
+    try {
+      scene_path = checkpoint->text("run.scene");
+      joined = checkpoint->text("run.overrides");
+    } catch (const io::CheckpointError& e) {
+      throw CliError(e.what());
+    }
+    if (io::find_control_character(scene_path) != std::string::npos || scene_path.empty() ||
+        io::find_control_character(joined) != std::string::npos) {
+      throw CliError(checkpoint->name() + ": run.scene or run.overrides holds a control character or is empty; "
+                     "expected the scene path and --set values of the run");
+    }
     std::size_t start = 0;
     while (start < joined.size()) {
       const std::size_t end = std::min(joined.find('\n', start), joined.size());

@@ -5,7 +5,8 @@ Each manifest row is one case, tab-separated:  name, expected exit code, a fragm
 (stderr) must contain ('-': none), and the command line after `wetgrain` (bash words; run_corpus.sh expands
 {bad} = this directory, {data} = tests/data, {out} = a fresh output directory that must not
 exist, {tmp} = a scratch directory, {earlier} = a directory holding an earlier run, {big} = a
-2 MiB file of zeros, {huge} = a 300 MiB one (sparse), {fifo} = a named pipe). Rows with exit 0 are controls: the base scene and sample run,
+2 MiB file of zeros, {huge} = a 300 MiB one (sparse), {fifo} = a named pipe, {interrupted:NAME} = an interrupted run holding
+checkpoints/NAME.wgc). Rows with exit 0 are controls: the base scene and sample run,
 so that every mutation fails because of what it changes. Regenerate with
     python3 tests/data/bad/generate.py
 and commit what it writes (the corpus is data; CTest never runs this script).
@@ -87,7 +88,7 @@ def sample(name, code, fragment, text):
     case('sample_' + name, code, fragment, f'run {{bad}}/scenes/base.ini --quiet --out {{out}} --set sample={{bad}}/samples/{name}.sample')
 
 def main():
-    for d in ('scenes', 'samples'):
+    for d in ('scenes', 'samples', 'checkpoints'):
         shutil.rmtree(os.path.join(HERE, d), ignore_errors=True)
         os.makedirs(os.path.join(HERE, d))
 
@@ -308,6 +309,39 @@ def main():
     case('gen_stray', 2, "unexpected argument 'extra'", 'generate-sample extra --grains 3 --out {tmp}/x.sample')
     case('bench_unknown_study', 2, "unknown study 'nonsense'", 'bench nonsense')
     case('bench_no_scene', 2, '--scene is required', 'bench work-precision --out {out}')
+
+    # --- checkpoints (--resume): refused by name; {interrupted:NAME} is a directory whose run.json
+    # says interrupted and whose checkpoint.wgc is checkpoints/NAME.wgc
+    def hexs(text): return text.encode().hex()
+    ours = 'wetgrain-checkpoint 1\nrun.program t ' + hexs('wetgrain 0.1.0') + '\n'
+    checkpoints = {
+        'not_a_checkpoint': ('# a sample?\nwetgrain-sample 1\n', "expected 'wetgrain-checkpoint 1'"),
+        'empty': ('', 'empty file'),
+        'format_2': ('wetgrain-checkpoint 2\nend\n', 'written by another version of wetgrain'),
+        'other_version': ('wetgrain-checkpoint 1\nrun.program t ' + hexs('wetgrain 9.9.9') + '\nend\n',
+                          "run.program = 'wetgrain 9.9.9': written by another version"),
+        'truncated': (ours, "no 'end' line: the checkpoint is truncated"),
+        'bad_kind': (ours + 'run.scene x 1 2\nend\n', "expected 'key d|i|t ...'"),
+        'bad_count': (ours + 'run.times d 3 3ff0000000000000\nend\n', '1 values for a count of 3'),
+        'repeated_record': (ours + 'run.program t 00\nend\n', 'a record given twice'),
+        'after_end': (ours + 'end\nrun.scene t 00\n', "text after 'end'"),
+        'missing_scene': (ours + 'end\n', "no record 'run.scene'"),
+        'no_program': ('wetgrain-checkpoint 1\nend\n', "no record 'run.program'"),
+        'nul_scene': (ours + 'run.scene t 00\nrun.overrides t \nend\n', 'holds a control character'),
+    }
+    os.makedirs(os.path.join(HERE, 'checkpoints'), exist_ok=True)
+    for name, (text, fragment) in checkpoints.items():
+        with open(os.path.join(HERE, 'checkpoints', name + '.wgc'), 'w') as f:
+            f.write(text)
+        case('checkpoint_' + name, 2, fragment, f'run --resume {{interrupted:{name}}} --quiet')
+    case('resume_empty_dir_name', 2, "--resume '': an empty directory name", "run --resume '' --quiet")
+    case('resume_no_run_json', 2, 'no run.json', 'run --resume {tmp} --quiet')
+    case('resume_complete_run', 2, 'the run is complete', 'run --resume {earlier} --quiet')
+    case('resume_no_checkpoint', 2, 'cannot open the checkpoint', 'run --resume {interrupted:} --quiet')
+    case('resume_with_scene', 2, 'expected --resume DIR alone', 'run {bad}/scenes/base.ini --resume {tmp} --quiet')
+    case('resume_with_set', 2, 'expected --resume DIR alone', 'run --resume {tmp} --set water.mode=dry --quiet')
+    case('resume_with_out', 2, 'expected --resume DIR alone', 'run --resume {tmp} --out {out} --quiet')
+    case('resume_missing_value', 2, "'--resume'", 'run --resume')
 
     # --- divergence: numerical failures exit 1 and say where
     case('diverge_energy_20ns', 1, 'kinetic energy', "run {data}/small_loading.ini --quiet --out {out} --set explicit.time_step=20ns --set explicit.allow_unstable=true")

@@ -30,6 +30,13 @@ while IFS=$'\t' read -r name code fragment command; do
   echo "t" > "$case_dir/earlier/timeseries.csv"
   [[ "$fragment" == - ]] && fragment=""
   [[ "$command" == - ]] && command=""
+  # {interrupted:NAME}: a directory of an interrupted run holding checkpoints/NAME.wgc (none if NAME is empty)
+  if [[ "$command" =~ \{interrupted:([a-z_0-9]*)\} ]]; then
+    mkdir -p "$case_dir/interrupted"
+    printf '{\n  "status": "interrupted",\n  "pid": 1\n}\n' > "$case_dir/interrupted/run.json"
+    [[ -n "${BASH_REMATCH[1]}" ]] && cp "$here/checkpoints/${BASH_REMATCH[1]}.wgc" "$case_dir/interrupted/checkpoint.wgc"
+    command=${command//"${BASH_REMATCH[0]}"/$case_dir/interrupted}
+  fi
   line=${command//\{bad\}/$here}
   line=${line//\{data\}/$data}
   line=${line//\{out\}/$case_dir/out}
