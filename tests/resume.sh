@@ -19,7 +19,10 @@ failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 small=$src/tests/data/small_loading.ini
 wet=$src/bench/wetting_40.ini
-short_wet=(--set 'path.segment=ramp 20us s=10kPa' --set 'path.segment=hold 100us min=100us')
+short_wet=(--set 'path.segment=ramp 20us s=10kPa' --set 'path.segment=hold 60us min=60us')
+# small_loading's path shortened (a ramp, a hold that may end early at equilibrium, a ramp back):
+# 8 000 explicit steps, so that the test stays fast under the sanitizers too.
+short_small=(--set 'path.segment=ramp 10us p=6kPa' --set 'path.segment=hold 20us min=5us' --set 'path.segment=ramp 10us p=2kPa')
 
 same_outputs() {  # same_outputs A B NAME
   local f bad=0
@@ -73,22 +76,22 @@ check() {
 
 ckpt_row='--set output.checkpoint_interval=1us'
 if want explicit; then
-check explicit_uniform "" TERM 30 "$small" --set output.checkpoint_interval=7us
-check explicit_dry "" TERM 30 "$small" --set water.mode=dry
+check explicit_uniform "" TERM 15 "$small" "${short_small[@]}" --set output.checkpoint_interval=7us
+check explicit_dry "" TERM 15 "$small" "${short_small[@]}" --set water.mode=dry
 check explicit_liquid "" TERM 8 "$wet" --set integrator=explicit "${short_wet[@]}"
 check explicit_full "" TERM 8 "$wet" --set integrator=explicit --set water.mode=full "${short_wet[@]}" --set output.checkpoint_interval=25us
-check explicit_uniform_killed "" KILL 40 "$small" --set output.checkpoint_interval=5us
+check explicit_uniform_killed "" KILL 15 "$small" "${short_small[@]}" --set output.checkpoint_interval=5us
 fi
 if want cvode; then
-check cvode_uniform "$ckpt_row" TERM 20 "$small" --set integrator=cvode
-check cvode_dry "$ckpt_row" TERM 20 "$small" --set integrator=cvode --set water.mode=dry
+check cvode_uniform "$ckpt_row" TERM 15 "$small" "${short_small[@]}" --set integrator=cvode
+check cvode_dry "$ckpt_row" TERM 15 "$small" "${short_small[@]}" --set integrator=cvode --set water.mode=dry
 check cvode_liquid "--set output.checkpoint_interval=5us" TERM 8 "$wet" "${short_wet[@]}"
 check cvode_full "--set output.checkpoint_interval=5us" TERM 8 "$wet" --set water.mode=full "${short_wet[@]}"
 
 fi
 if want other; then
 # Interrupted twice: the resumed run is stopped again (once it has written more rows) and resumed again.
-long=("$small" --set 'path.segment=ramp 10us p=6kPa' --set 'path.segment=hold 150us min=150us')
+long=("$small" --set 'path.segment=ramp 10us p=6kPa' --set 'path.segment=hold 60us min=60us')
 "$bin" run "${long[@]}" --quiet --out "$work/twice.ref" >/dev/null 2>&1
 stop twice TERM 20 "${long[@]}"
 first=$(cat "$work/twice"/timeseries.csv.tmp-* | grep -vc '^#')
@@ -109,7 +112,7 @@ same_outputs "$work/twice.ref" "$work/twice" twice
 # Refusals, each by name with exit 2.
 cp "$small" "$work/scene.ini"
 cp "$src/tests/data/small_40.sample" "$work/small_40.sample"
-stop changed TERM 20 "$work/scene.ini"
+stop changed TERM 10 "$work/scene.ini"
 sed -i 's/^title = .*/title = changed after the checkpoint/' "$work/scene.ini"
 "$bin" run --resume "$work/changed" --quiet >/dev/null 2>"$work/changed.err"
 [[ $? == 2 ]] && grep -q 'written for another scene' "$work/changed.err" || fail "changed scene: $(cat "$work/changed.err")"

@@ -577,6 +577,7 @@ int run_command(int argc, char** argv) {
       if (old_temporary != timeseries.temporary_path()) (void)std::remove(old_temporary.c_str());
       std::vector<double> times = checkpoint->doubles("run.snapshot_times");
       vtk.restore(times);
+      io::remove_stale_temporaries(out_dir);  // what a killed process was writing when it died
     }
 
     // --- the integrator: the paper's explicit scheme or CVODE, behind one "advance to t" ---

@@ -137,6 +137,15 @@ void check_resumable_directory(const std::string& dir) {
                              "; expected an interrupted run (only those are resumed)");
 }
 
+void remove_stale_temporaries(const std::string& dir) {
+  static const std::regex temporary(R"(^.*\.tmp-([0-9]+)$)");
+  const std::string ours = std::to_string(static_cast<long>(::getpid()));
+  for (const std::string& name : run_files_in(dir)) {
+    std::smatch m;
+    if (std::regex_match(name, m, temporary) && m[1].str() != ours) (void)::unlink((dir + "/" + name).c_str());
+  }
+}
+
 std::string json_string(const std::string& text) {
   std::string out = "\"";
   for (unsigned char ch : text) {

@@ -33,6 +33,9 @@ void prepare_output_directory(const std::string& dir, bool overwrite);
 // `dir` holds a run that may be resumed: its run.json says interrupted, or running with a process
 // that is gone (a SIGKILL); not complete, failed, in progress or missing.
 void check_resumable_directory(const std::string& dir);
+// Removes the temporaries ("NAME.tmp-PID" of run files) that processes other than this one left
+// in `dir` (a SIGKILL in the middle of a write). For a resumed run, once it has read what it needs.
+void remove_stale_temporaries(const std::string& dir);
 
 // The status record. Each write replaces run.json atomically.
 struct RunStatus {
