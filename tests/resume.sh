@@ -117,8 +117,7 @@ sed -i 's/^title = .*/title = changed after the checkpoint/' "$work/scene.ini"
 "$bin" run --resume "$work/changed" --quiet >/dev/null 2>"$work/changed.err"
 [[ $? == 2 ]] && grep -q 'written for another scene' "$work/changed.err" || fail "changed scene: $(cat "$work/changed.err")"
 cp "$small" "$work/scene.ini"
-ours=$(printf 'wetgrain ' | xxd -p)$(grep -o '"program": "wetgrain [^"]*"' "$work/changed/run.json" | sed 's/.*wetgrain //; s/"//' | tr -d '\n' | xxd -p)
-other=$(printf 'wetgrain 0.0.0-other' | xxd -p | tr -d '\n')
+other=$(printf 'wetgrain 0.0.0-other' | od -An -tx1 | tr -d ' \n')  # the text record's hex (coreutils only)
 sed -i "s/^run.program t .*/run.program t $other/" "$work/changed/checkpoint.wgc"
 "$bin" run --resume "$work/changed" --quiet >/dev/null 2>"$work/version.err"
 [[ $? == 2 ]] && grep -q "run.program = 'wetgrain 0.0.0-other': written by another version" "$work/version.err" || fail "version: $(cat "$work/version.err")"
