@@ -25,9 +25,12 @@ while IFS=$'\t' read -r name code fragment command; do
   (( index % shards == shard )) || continue
   count=$((count + 1))
   case_dir="$scratch/$name"
-  mkdir -p "$case_dir/tmp" "$case_dir/earlier"
-  printf '{\n  "status": "complete",\n  "pid": 1\n}\n' > "$case_dir/earlier/run.json"
-  echo "t" > "$case_dir/earlier/timeseries.csv"
+  mkdir -p "$case_dir/tmp"
+  if [[ "$command" == *"{earlier}"* ]]; then
+    mkdir -p "$case_dir/earlier"
+    printf '{\n  "status": "complete",\n  "pid": 1\n}\n' > "$case_dir/earlier/run.json"
+    echo "t" > "$case_dir/earlier/timeseries.csv"
+  fi
   [[ "$fragment" == - ]] && fragment=""
   [[ "$command" == - ]] && command=""
   # {interrupted:NAME}: a directory of an interrupted run holding checkpoints/NAME.wgc (none if NAME is empty)
@@ -46,25 +49,27 @@ while IFS=$'\t' read -r name code fragment command; do
   line=${line//\{fifo\}/$scratch/fifo}
   line=${line//\{huge\}/$scratch/huge}
   fragment=${fragment//\{bad\}/$here}
-  start=$(date +%s%N)
-  (cd "$case_dir/tmp" && eval "timeout 20 \"$bin\" $line" >"$case_dir/stdout" 2>"$case_dir/stderr")
+  start=$SECONDS
+  cd "$case_dir/tmp"
+  eval "timeout 20 \"$bin\" $line" >"$case_dir/stdout" 2>"$case_dir/stderr"
   got=$?
-  ms=$(( ($(date +%s%N) - start) / 1000000 ))
+  cd "$scratch"
+  seconds=$((SECONDS - start))
+  err=$(<"$case_dir/stderr")
   problem=""
   if [[ "$got" != "$code" ]]; then
     problem="exit $got, expected $code"
-  elif [[ -n "$fragment" ]] && ! grep -qF -- "$fragment" "$case_dir/stderr"; then
+  elif [[ -n "$fragment" && "$err" != *"$fragment"* ]]; then
     problem="message lacks '$fragment'"
   elif [[ "$code" == 2 ]]; then
-    lines=$(grep -c '' "$case_dir/stderr")
-    [[ "$lines" == 1 ]] || problem="$lines lines on stderr, expected one"
+    [[ -n "$err" && "$err" != *$'\n'* ]] || problem="stderr is not one line"
     [[ -e "$case_dir/out" ]] && problem="refused, but wrote $case_dir/out"
   elif [[ "$code" == 1 ]]; then
     [[ -e "$case_dir/out/timeseries.csv" || -e "$case_dir/out/stats.json" ]] && problem="failed, but left a result"
   fi
   if [[ -n "$problem" ]]; then
     failures=$((failures + 1))
-    echo "FAIL $name ($ms ms): $problem"
+    echo "FAIL $name (${seconds} s): $problem"
     echo "     wetgrain $line"
     sed 's/^/     stderr: /' "$case_dir/stderr" | head -5
   fi
