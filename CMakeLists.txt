@@ -49,6 +49,7 @@ file(GLOB WETGRAIN_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src
 add_executable(wetgrain ${WETGRAIN_APP_SOURCES})
 target_compile_options(wetgrain PRIVATE ${WETGRAIN_WARNINGS})
 target_link_libraries(wetgrain PRIVATE wetgrain_core Boost::program_options)
+target_compile_definitions(wetgrain PRIVATE WETGRAIN_VERSION="${PROJECT_VERSION}")
 
 enable_testing()
 file(GLOB_RECURSE WETGRAIN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)
@@ -64,6 +65,23 @@ if(CATCH_CMAKE)
 else()
   add_test(NAME wetgrain_tests COMMAND wetgrain_tests)
 endif()
+
+# The malformed-input corpus (tests/data/bad/manifest.tsv): every case refused with its exit code
+# and message, run by a script in four shards so that ctest -j spreads it.
+foreach(shard RANGE 3)
+  add_test(NAME corpus_bad_inputs_${shard}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/bad/run_corpus.sh $<TARGET_FILE:wetgrain> ${shard} 4)
+endforeach()
+
+# SIGINT, SIGTERM and SIGKILL sent to a running `wetgrain run` from outside (tests/signals.sh).
+add_test(NAME signals_stop_runs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/signals.sh $<TARGET_FILE:wetgrain>
+         ${CMAKE_CURRENT_SOURCE_DIR})
+
+# Checkpoint and resume from outside the process, every water mode, both integrators (tests/resume.sh).
+foreach(part explicit cvode other)
+  add_test(NAME resume_${part} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.sh $<TARGET_FILE:wetgrain>
+           ${CMAKE_CURRENT_SOURCE_DIR} ${part})
+endforeach()
 
 file(GLOB WETGRAIN_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 foreach(src ${WETGRAIN_BENCH_SOURCES})

@@ -458,7 +458,8 @@ TEST_CASE("the meniscus table gives each capillary force's orientation, size and
 }
 
 TEST_CASE("friction stepped to zero at a breakpoint: both integrators collapse alike", "[scene][run][cvode]") {
-  // mu 0.5 -> 0 at 10 us: every contact slides, and the sample compacts by ~2e-3 in porosity.
+  // mu 0.5 -> 0 at 10 us: every contact slides, and the sample compacts by 2.4e-4 in porosity in
+  // 40 us (this dense 40-grain packing; a hold without the step moves it by less than 1e-8).
   // CVODE must switch its sticking contacts at the breakpoint (their stick -> slip root is already
   // at or below zero there, so it never crosses): before that fix it kept the sample as it was.
   const BothRuns both = run_both(scene + " --set path.segment=\"hold 10us min=10us\" --set path.segment=\"step mu=0\""
@@ -466,7 +467,7 @@ TEST_CASE("friction stepped to zero at a breakpoint: both integrators collapse a
   const auto& ta = both.explicit_rows;
   const auto& tb = both.cvode_rows;
   const std::size_t n = column(both.header, "porosity");
-  CHECK(ta.front()[n] - ta.back()[n] > 1e-3);  // the collapse (measured 2.1e-3)
+  CHECK(ta.front()[n] - ta.back()[n] > 1e-4);  // the collapse (measured 2.4e-4)
   // Measured 1.3e-10 to 1.3e-7 apart (with the output times as stop times or not: the collapse is
   // a dynamic slide, sensitive to CVODE's step sequence); 1e-6, under 0.5 % of the collapse.
   CHECK(std::fabs(tb.back()[n] - ta.back()[n]) < 1e-6);
@@ -519,4 +520,65 @@ TEST_CASE("a hold ends at equilibrium only when the porosity has stopped creepin
   REQUIRE(run(common + " --set equilibrium.porosity_rate=" + rate_text + " --out " + lax).exit_code == 0);
   const auto lax_rows = rows(read(lax + "/timeseries.csv"), header);
   CHECK(lax_rows.back()[t] == Approx(expected_end).epsilon(1e-9));
+}
+
+TEST_CASE("output directories: refused when empty or holding a run, --overwrite removes only run files, run.json",
+          "[scene][run][outdir]") {
+  const std::string dir = temp_dir();
+  const std::string quick = scene + " --set path.segment=\"ramp 2us p=3kPa\"";
+  Outcome o = run(quick + " --out ''");
+  CHECK(o.exit_code == 2);
+  CHECK(o.err.find("--out ''") != std::string::npos);
+  std::ofstream(dir + "/file") << "x";
+  o = run(quick + " --out " + dir + "/file");
+  CHECK(o.exit_code == 2);
+  CHECK(o.err.find("not a directory") != std::string::npos);
+
+  const std::string out = dir + "/o";
+  REQUIRE(run(quick + " --out " + out).exit_code == 0);
+  const std::string status = read(out + "/run.json");
+  CHECK(status.find("\"status\": \"complete\"") != std::string::npos);
+  CHECK(status.find("\"exit_code\": 0") != std::string::npos);
+  // A rerun into it is refused, and leaves the earlier run as it was.
+  const std::string before = read(out + "/timeseries.csv");
+  o = run(quick + " --out " + out);
+  CHECK(o.exit_code == 2);
+  CHECK(o.err.find("holds an earlier run") != std::string::npos);
+  CHECK(o.err.find("--overwrite") != std::string::npos);
+  CHECK(read(out + "/timeseries.csv") == before);
+  // --overwrite removes every file of the earlier run and nothing else: a shorter rerun (fewer
+  // snapshots) leaves none of the earlier run's numbered files behind.
+  std::ofstream(out + "/notes.txt") << "mine";
+  std::ofstream(out + "/forces_009.svg") << "an earlier run's picture";
+  REQUIRE(exists(out + "/forces_001.svg"));
+  REQUIRE(run(scene + " --set path.segment=\"hold 1us\" --out " + out + " --overwrite").exit_code == 0);
+  CHECK(read(out + "/notes.txt") == "mine");
+  CHECK_FALSE(exists(out + "/forces_009.svg"));
+  CHECK_FALSE(exists(out + "/forces_002.svg"));  // one segment: snapshots 000 and 001 only
+  CHECK(exists(out + "/forces_001.svg"));
+  CHECK(read(out + "/timeseries.csv") != before);
+}
+
+TEST_CASE("run.json says failed, with the reason, when a run diverges", "[scene][run][outdir]") {
+  const std::string dir = temp_dir();
+  const Outcome o = run(scene + " --set explicit.time_step=3e-7s --set explicit.allow_unstable=true --out " + dir);
+  REQUIRE(o.exit_code == 1);
+  const std::string status = read(dir + "/run.json");
+  CHECK(status.find("\"status\": \"failed\"") != std::string::npos);
+  CHECK(status.find("diverged") != std::string::npos);
+  CHECK(status.find("\"exit_code\": 1") != std::string::npos);
+}
+
+TEST_CASE("a blow-up the jump test misses is caught by the energy audit: exit 1, no result", "[scene][run][outdir]") {
+  // 20 ns is 10.5 times the critical step: the grains never jump 5 % of a radius in one step, but
+  // the kinetic energy climbs to 2 400 times the stable run's (the issue "Results you can trust").
+  const std::string dir = temp_dir();
+  const Outcome o = run(scene + " --set explicit.time_step=20ns --set explicit.allow_unstable=true --out " + dir);
+  CHECK(o.exit_code == 1);
+  CHECK(o.err.find("run diverged at t = ") != std::string::npos);
+  CHECK(o.err.find("kinetic energy") != std::string::npos);
+  CHECK(o.err.find("grain ") != std::string::npos);
+  CHECK_FALSE(exists(dir + "/timeseries.csv"));
+  CHECK_FALSE(exists(dir + "/stats.json"));
+  CHECK(read(dir + "/run.json").find("\"status\": \"failed\"") != std::string::npos);
 }

@@ -52,10 +52,15 @@ class ExplicitScheme {
   void step(double t);
   double time_step() const { return dt_; }
   long steps() const { return steps_; }
+  // For a resumed run: the step count of the checkpoint (the time is steps x dt).
+  void restore_steps(long steps) { steps_ = steps; }
   long force_evaluations() const { return steps_; }
   const ExplicitOptions& options() const { return options_; }
   // Boundary topology is refreshed every this many steps (and at every neighbour rebuild).
   int boundary_refresh_interval = 50;
+  // The critical step a divergence message quotes; 0: estimated from the contacts at that moment.
+  // The runner sets the one it printed at the start, so that the two messages agree.
+  double reported_critical_step = 0.0;
 
  private:
   GranularModel& model_;

@@ -9,6 +9,7 @@
 //   models/x.ini:12: water.mode = 'wet': expected one of dry, uniform, liquid, full
 //
 // Values keep the text the user wrote; quantities are converted to SI when asked for.
+#include <cstddef>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -66,11 +67,18 @@ std::string scene_keys_help();
 
 class Scene {
  public:
+  // A scene file is a page of text; a larger one (or a device, a pipe) is refused unread.
+  static constexpr std::size_t max_scene_bytes = 1 << 20;
+
   // Reads the scene file at `path`, then applies `overrides` ("key=value", from --set) in order.
   // An override of a single-valued key replaces the file's value; the first override of a
   // repeatable key (path.segment) replaces all the file's values and later ones append, so a
   // whole path can be given on the command line. Throws SceneError.
   static Scene load(const std::string& path, const std::vector<std::string>& overrides = {});
+  // The same from the file's text (`path` names it in messages and anchors a relative sample);
+  // what load() does after reading, and what the fuzz harness (tests/fuzz/) drives.
+  static Scene parse(const std::string& content, const std::string& path,
+                     const std::vector<std::string>& overrides = {});
 
   // The value of a quantity key in SI. A symbolic value ("material") has no number: asking for
   // it, or for a key that is not a quantity, is a bug in the caller (std::logic_error).
