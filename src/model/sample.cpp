@@ -403,9 +403,9 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
   double t = 0.0;
   long step = 0;
   std::vector<std::pair<double, double>> porosity_rows;
-  const double max_time = g.ramp_time + g.max_compaction_time + g.max_settle_time;
+  // At most max_compaction_time to one cluster (membrane), then at most max_settle_time at p.
   double settle_from = g.ramp_time;
-  for (; t < max_time; t += dt, ++step) {
+  for (; t < (membrane ? g.ramp_time + g.max_compaction_time : settle_from + g.max_settle_time); t += dt, ++step) {
     m.stress.p = g.p * std::min(1.0, t / g.ramp_time);
     if (membrane) {
       if (step % 500 == 0 && t >= g.ramp_time && grains_outside(m).empty()) {
