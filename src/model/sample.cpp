@@ -405,6 +405,7 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
   std::vector<std::pair<double, double>> porosity_rows;
   // At most max_compaction_time to one cluster (membrane), then at most max_settle_time at p.
   double settle_from = g.ramp_time;
+  bool at_rest = false;
   for (; t < (membrane ? g.ramp_time + g.max_compaction_time : settle_from + g.max_settle_time); t += dt, ++step) {
     m.stress.p = g.p * std::min(1.0, t / g.ramp_time);
     if (membrane) {
@@ -454,6 +455,7 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
         while (k > 0 && porosity_rows[k - 1].first > t - g.creep_window) --k;
         if (k > 0 && std::fabs(porosity_rows.back().second - porosity_rows[k - 1].second) <
                          g.porosity_rate * (t - porosity_rows[k - 1].first)) {
+          at_rest = true;
           break;
         }
       }
@@ -476,7 +478,8 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
                                 : "placed at random at solid fraction " + io::format_round_trip(g.placement_fraction)) +
                   ", pressed by a membrane on the convex hull until one bonded cluster (at t = " +
                   io::format_round_trip(t_membrane_released) + " s)")
-    << ", stress ramped 0 -> p in " << g.ramp_time << " s, at rest at t = " << t
+    << ", stress ramped 0 -> p in " << g.ramp_time << " s, "
+    << (at_rest ? "at rest at t = " : "held at p to the settling limit (not at rest) at t = ") << t
     << " s (dt = " << dt << " s), kinetic energy " << s.kinetic_energy << " J, unbalanced force ratio "
     << m.unbalanced_force_ratio();
   out.header.push_back("wetgrain sample: point A, normally consolidated (docs/theory/mechanics.md, \"Point A\")");
