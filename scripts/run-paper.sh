@@ -3,16 +3,18 @@
 #   usage: scripts/run-paper.sh [OUT]          (default OUT = out/paper)
 # Builds wetgrain if needed, runs each paper scene of models/ one after another (under nice) into
 # OUT/<scene>/, then draws the figures into OUT/figures/ (scripts/paper-figures.sh).
-# Expected wall time on the project's 2-core VM (shared with other jobs; one run, 2026-12-14):
-# 55 minutes -- 6.1 33 s and 6.2 118 s (explicit scheme), the eight CVODE scenes 16-865 s each,
-# 6.5 the longest (per scene: the "Run time" line of each models/*.ini, and OUT/run-paper.log).
+# Expected wall time on the project's 2-core VM (shared with other jobs; one run, 2026-12-17):
+# about 30 minutes -- 6.1 409 s, 6.2 478 s and its control 535 s, the soft scenes 23-170 s each,
+# all with the explicit scheme (per scene: the "Run time" line of each models/*.ini, and
+# OUT/run-paper.log).
 # WETGRAIN_SCENES="a b" runs only those scenes (names of models/*.ini, in that order);
 # WETGRAIN_REUSE=1 keeps a scene's finished output (its stats.json newer than its scene file).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/paper}
-scenes=${WETGRAIN_SCENES:-"isotropic_loading collapse wetting_drying_ACDG loading_wetting_AEF friction_loss
-  wetting_drying_ACHI suction_cycles deviatoric_wetting_10 deviatoric_wetting_20 deviatoric_wetting_30"}
+scenes=${WETGRAIN_SCENES:-"isotropic_loading collapse collapse_control wetting_drying_ACDG loading_wetting_AEF
+  friction_loss wetting_AC_liquid wetting_drying_ACHI suction_cycles deviatoric_wetting_10 deviatoric_wetting_20
+  deviatoric_wetting_30"}
 if [ ! -x build/wetgrain ]; then
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 fi
@@ -22,6 +24,13 @@ log="$out/run-paper.log"
 echo "# run-paper.sh $(date -u +%FT%TZ) on $(nproc) cores" >>"$log"
 for name in $scenes; do
   scene="models/$name.ini"
+  sets=()
+  if [ "$name" = collapse_control ]; then
+    # 6.2's control: the same loading, then s = 90 kPa held as long as the two wetting stages.
+    scene=models/collapse.ini
+    sets=(--set "path.segment=ramp 100us p=10kPa" --set "path.segment=hold 300us min=5us"
+          --set "path.segment=hold 2.04ms min=2.04ms" --set output.snapshot_interval=0)
+  fi
   [ -f "$scene" ] || { echo "run-paper.sh: no scene $scene" >&2; exit 2; }
   if [ "${WETGRAIN_REUSE:-0}" = 1 ] && [ "$out/$name/stats.json" -nt "$scene" ]; then
     echo "run-paper.sh: $name: kept (WETGRAIN_REUSE=1)"
@@ -29,7 +38,7 @@ for name in $scenes; do
   fi
   echo "run-paper.sh: $name ..."
   start=$(date +%s)
-  nice build/wetgrain run "$scene" --out "$out/$name" --quiet --overwrite
+  nice build/wetgrain run "$scene" "${sets[@]}" --out "$out/$name" --quiet --overwrite
   echo "$name $(( $(date +%s) - start )) s" >>"$log"
 done
 bash scripts/paper-figures.sh "$out"
