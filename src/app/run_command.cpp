@@ -723,8 +723,9 @@ int run_command(int argc, char** argv) {
       system->set_state(t, cvode->state());
       cvode.reset();
     };
-    // The saturation rule (MODEL.md 3) for CVODE in the uniform mode, applied where a segment
-    // begins (the explicit scheme applies it at every step, src/model/contacts.cpp): a segment whose
+    // The saturation rule (docs/theory/mechanics.md, "Menisci") for CVODE in the uniform mode,
+    // applied where a segment begins (the explicit scheme applies it at every step,
+    // src/model/contacts.cpp): a segment whose
     // suction stays at or below s_sat has no menisci (they are submerged: no capillary force), and
     // in one whose suction rises above s_sat every pair whose solids touch gets one. The path has a
     // breakpoint wherever it crosses s_sat (checked above), so the rule holds through each segment.
