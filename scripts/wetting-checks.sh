@@ -14,6 +14,7 @@ out=${2:-out/wetting-checks}
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"${WETGRAIN_JOBS:-2}" --target wetgrain >/dev/null
 mkdir -p "$out"
+abs=$(cd "$out" && pwd)
 w=build/wetgrain
 old=6e53088  # the last commit with the session-3 samples
 AC=(--set integrator=explicit --set "path.segment=hold 50us min=20us" --set "path.segment=ramp 500us s=1kPa"
@@ -31,21 +32,21 @@ if [ "$what" = dt ] || [ "$what" = all ]; then
   git show "$old:models/samples/point_a_soft.sample" >"$out/old_soft.sample"
   git show "$old:models/samples/point_a_stiff.sample" >"$out/old_stiff.sample"
   for dt in 1.25e-7 8e-8 5e-8 2.5e-8; do
-    run "$out/dt_soft_$dt" models/wetting_drying_ACDG.ini --set sample="$PWD/$out/old_soft.sample" --set integrator=explicit \
+    run "$out/dt_soft_$dt" models/wetting_drying_ACDG.ini --set sample="$abs/old_soft.sample" --set integrator=explicit \
       --set explicit.time_step="${dt}s" --set "path.segment=hold 200us min=200us"
     echo "soft dt $dt: porosity, unbalanced $(last "$out/dt_soft_$dt")"
   done
   for dt in 5e-9 3e-9 2e-9 1e-9; do
-    run "$out/dt_stiff_$dt" models/isotropic_loading.ini --set sample="$PWD/$out/old_stiff.sample" --set integrator=explicit \
+    run "$out/dt_stiff_$dt" models/isotropic_loading.ini --set sample="$abs/old_stiff.sample" --set integrator=explicit \
       --set explicit.time_step="${dt}s" --set "path.segment=hold 40us min=40us"
     echo "stiff dt $dt: porosity, unbalanced $(last "$out/dt_stiff_$dt")"
   done
 fi
 if [ "$what" = rolling ] || [ "$what" = all ]; then
   git show "$old:models/samples/point_a_soft.sample" >"$out/old_soft.sample"
-  run "$out/old_A" models/wetting_drying_ACDG.ini --set sample="$PWD/$out/old_soft.sample" --set integrator=explicit \
+  run "$out/old_A" models/wetting_drying_ACDG.ini --set sample="$abs/old_soft.sample" --set integrator=explicit \
     --set "path.segment=hold 5ms min=200us"
-  run "$out/old_AC" models/wetting_drying_ACDG.ini --set sample="$PWD/$out/old_A/final.sample" "${AC[@]}"
+  run "$out/old_AC" models/wetting_drying_ACDG.ini --set sample="$abs/old_A/final.sample" "${AC[@]}"
   echo "old point A, rolling free, AC: $(ac_summary "$out/old_AC")"
   run "$out/printed_AC" models/wetting_drying_ACDG.ini "${AC[@]}" --set contact.rotational_damping=printed
   echo "shipped point A, printed eta_Gtheta, AC: $(ac_summary "$out/printed_AC")"
@@ -56,7 +57,7 @@ if [ "$what" = seeds ] || [ "$what" = all ]; then
   for seed in 1 2 3; do
     "$w" generate-sample --grains 592 --seed "$seed" --material soft --out "$out/soft_seed$seed.sample" 2>/dev/null \
       | sed "s/^/seed $seed: /"
-    run "$out/AC_seed$seed" models/wetting_drying_ACDG.ini --set sample="$PWD/$out/soft_seed$seed.sample" "${AC[@]}"
+    run "$out/AC_seed$seed" models/wetting_drying_ACDG.ini --set sample="$abs/soft_seed$seed.sample" "${AC[@]}"
     echo "seed $seed AC: $(ac_summary "$out/AC_seed$seed")"
   done
 fi
