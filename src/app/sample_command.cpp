@@ -1,4 +1,4 @@
-// `wetgrain generate-sample`: makes a point-A sample file (MODEL.md section 2).
+// `wetgrain generate-sample`: makes a point-A sample file (docs/theory/mechanics.md, "Point A").
 #include <chrono>
 #include <cstdio>
 #include <iostream>

@@ -55,7 +55,7 @@ Thickness capped_thickness(const char* law, double suction, double particle_radi
   require_positive(law, "particle_radius", particle_radius);
   check_kovacs_parameters(law, parameters);
   const double cap = film_cap(law, particle_radius, parameters);
-  if (suction <= 0.0) return {cap, 0.0};  // MODEL.md: s -> 0 (and a saturated s <= 0) -> cap
+  if (suction <= 0.0) return {cap, 0.0};  // s -> 0 (and a saturated s <= 0) -> the cap (docs/theory/water_laws.md section 4)
   const double kovacs = kovacs_unchecked(suction, particle_radius, parameters);
   if (kovacs >= cap) return {cap, 0.0};
   return {kovacs, -kovacs / (6.0 * suction)};  // delta ~ s^(-1/6)
@@ -104,7 +104,7 @@ double film_cap_suction(double particle_radius, const WaterTransferParameters& p
 FilmGeometry film_geometry(double particle_radius, double angle_between_menisci,
                            double filling_angle_i, double filling_angle_j,
                            double minimum_free_length) {
-  constexpr const char* law = "film_geometry (eq 13, MODEL.md decision)";
+  constexpr const char* law = "film_geometry (eq 13, docs/theory/water_laws.md section 4)";
   constexpr double half_pi = 0.5 * constants::pi;
   require_positive(law, "particle_radius", particle_radius);
   if (!(angle_between_menisci >= 0.0 && angle_between_menisci <= constants::pi)) {

@@ -1,5 +1,4 @@
-// Exact axisymmetric Young-Laplace liquid bridge between two spheres (MODEL.md section 3, eqs 1
-// and 18). Theory and verification: docs/theory/young_laplace.md.
+// Exact axisymmetric Young-Laplace liquid bridge between two spheres (paper eqs 1 and 18). Theory and verification: docs/theory/young_laplace.md.
 //
 // Method, in brief (each step is explained where it is coded):
 //  1. Lengths are scaled by L = min(r1, r2) so that every tolerance below is relative.
@@ -327,8 +326,8 @@ double cap_volume(double r, double cos_psi, double sin_psi) {
   return cap_volume_h(r, r * omc);
 }
 
-// Liquid volume (MODEL.md section 3: revolution solid under the meridian between the contact
-// lines, minus both caps, plus the overlap lens), from a shot made with D = placed.D:
+// Liquid volume (docs/theory/young_laplace.md, "Volume": revolution solid under the meridian
+// between the contact lines, minus both caps, plus the overlap lens), from a shot made with D = placed.D:
 //   V = w_1 + w_2 + C,
 // where w_i measures the liquid against sphere i continued up to the neck plane x0 (State) and C
 // corrects that continuation for the solid actually present between x0 and the poles (or the

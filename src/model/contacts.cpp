@@ -114,7 +114,7 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
       c.tangential_force = spring_t + (c.sliding ? 0.0 : law.tangential_damping * v_t);
     } else {
       if (was_touching) ++events.contacts_lost;
-      // Separated solids: no spring memory survives (MODEL.md leaves it open; decided here).
+      // Separated solids: no spring memory survives (the paper leaves it open; docs/theory/mechanics.md).
       c.max_overlap = 0.0;
       c.tangential_displacement = 0.0;
     }

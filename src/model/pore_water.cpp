@@ -1,6 +1,6 @@
 // The pores of the water modes: the network rebuilt with its contents carried over, flooding at
 // s_sat and draining (liquid and full modes), and the gas exchanges of the full mode
-// (MODEL.md sections 3 and 4; docs/theory/water_laws.md section 9; water/pore_gas.hpp).
+// (docs/theory/water_laws.md sections 9 and 10; water/pore_gas.hpp).
 #include <algorithm>
 #include <cmath>
 
@@ -176,7 +176,7 @@ void GranularModel::pore_water_step(double dt, double boundary_suction) {
   const PoreNetwork& net = pore_field.network;
   std::vector<water::PoreContent>& content = pore_field.content;
 
-  // 2. Flooding (MODEL.md section 3, Saturation decision; water_laws.md section 10).
+  // 2. Flooding (docs/theory/water_laws.md section 10).
   const double s_sat = settings.saturation_suction;
   for (const Pore& pore : net.pores) {
     if (pore.open || content[pore.id].flooded) continue;
