@@ -132,6 +132,16 @@ void add_boundary_tractions(const Boundary& b, const std::vector<Vec2>& position
   }
 }
 
+bool walk_contains(const Boundary& b, const std::vector<Vec2>& position, Vec2 q) {
+  const std::size_t m = b.walk.size();
+  bool inside = false;
+  for (std::size_t k = 0, l = m - 1; m >= 3 && k < m; l = k++) {
+    const Vec2 a = position[b.walk[k]], c = position[b.walk[l]];
+    if ((a.y > q.y) != (c.y > q.y) && q.x < (c.x - a.x) * (q.y - a.y) / (c.y - a.y) + a.x) inside = !inside;
+  }
+  return inside;
+}
+
 BoundaryMeasures measure_boundary(const Boundary& b, const std::vector<Vec2>& position,
                                   const std::vector<double>& radius,
                                   const std::vector<std::pair<int, int>>& pairs) {
@@ -175,13 +185,7 @@ BoundaryMeasures measure_boundary(const Boundary& b, const std::vector<Vec2>& po
   // Every other grain whose centre lies inside the polygon (even-odd rule) counts whole.
   for (std::size_t g = 0; g < position.size(); ++g) {
     if (on_walk[g]) continue;
-    const Vec2 q = position[g];
-    bool inside = false;
-    for (std::size_t k = 0, l = m - 1; k < m; l = k++) {
-      const Vec2 a = position[b.walk[k]], c = position[b.walk[l]];
-      if ((a.y > q.y) != (c.y > q.y) && q.x < (c.x - a.x) * (q.y - a.y) / (c.y - a.y) + a.x) inside = !inside;
-    }
-    if (inside) {
+    if (walk_contains(b, position, position[g])) {
       counted[g] = 1;
       out.solid_area += constants::pi * radius[g] * radius[g];
     }

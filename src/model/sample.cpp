@@ -35,16 +35,8 @@ std::vector<int> grains_outside(const GranularModel& m) {
   std::vector<int> out;
   std::vector<char> in(m.particles.size(), 0);
   for (int g : b.component) in[g] = 1;
-  const std::size_t n = b.walk.size();
   for (std::size_t g = 0; g < m.particles.size(); ++g) {
-    if (in[g]) continue;
-    const Vec2 q = m.particles.position[g];
-    bool inside = false;
-    for (std::size_t k = 0, l = n - 1; n >= 3 && k < n; l = k++) {
-      const Vec2 a = m.particles.position[b.walk[k]], c = m.particles.position[b.walk[l]];
-      if ((a.y > q.y) != (c.y > q.y) && q.x < (c.x - a.x) * (q.y - a.y) / (c.y - a.y) + a.x) inside = !inside;
-    }
-    if (!inside) out.push_back(static_cast<int>(g));
+    if (!in[g] && !walk_contains(b, m.particles.position, m.particles.position[g])) out.push_back(static_cast<int>(g));
   }
   return out;
 }
@@ -345,18 +337,17 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
   std::shuffle(radii.begin(), radii.end(), rng);
   GranularModel m;
   int one_support = 0;
-  if (g.protocol == GeneratorSettings::Protocol::deposition) {
+  const bool deposition = g.protocol == GeneratorSettings::Protocol::deposition;
+  if (deposition || g.dilation > 0.0) {
     // Geometry only: the grains, in random order and from random directions, fall towards the
     // centre and roll on the cluster to a place where two grains hold them (deposition.hpp). No
-    // force acts, so no contact is loaded: every contact starts at zero overlap.
+    // force acts, so no contact is loaded: every contact starts at zero overlap. The membrane
+    // protocol moves them apart from the centre by the factor `dilation`, a loose placement in
+    // which every grain has neighbours at gaps of a few per cent of a diameter.
     const DepositionResult placed = deposit_towards_centre(radii, rng);
     one_support = placed.unstable;
-    for (std::size_t k = 0; k < radii.size(); ++k) m.particles.add(placed.centres[k], radii[k], law.density);
-  } else if (g.dilation > 0.0) {
-    // A loose placement: the deposited grains (below) moved apart from the centre by the factor
-    // `dilation`, so that every grain has neighbours at gaps of a few per cent of a diameter.
-    const DepositionResult placed = deposit_towards_centre(radii, rng);
-    for (std::size_t k = 0; k < radii.size(); ++k) m.particles.add(g.dilation * placed.centres[k], radii[k], law.density);
+    const double scale = deposition ? 1.0 : g.dilation;
+    for (std::size_t k = 0; k < radii.size(); ++k) m.particles.add(scale * placed.centres[k], radii[k], law.density);
   } else {
     // A loose random placement: uniform in a circle, rejected on overlap (random sequential
     // addition at the solid fraction placement_fraction, gaps of at least 2 % of a radius).
@@ -409,7 +400,8 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
   for (; t < (membrane ? g.ramp_time + g.max_compaction_time : settle_from + g.max_settle_time); t += dt, ++step) {
     m.stress.p = g.p * std::min(1.0, t / g.ramp_time);
     if (membrane) {
-      if (step % 500 == 0 && t >= g.ramp_time && grains_outside(m).empty()) {
+      if (step % 500 == 0) stragglers = grains_outside(m);
+      if (step % 500 == 0 && t >= g.ramp_time && stragglers.empty()) {
         membrane = false;  // one cluster: from now on its outer face carries the stress
         m.external_force.clear();
         m.apply_boundary_stress = true;
@@ -418,7 +410,6 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
         settle_from = t;
         porosity_rows.clear();
       } else if (step % 10 == 0) {
-        if (step % 500 == 0) stragglers = grains_outside(m);
         Boundary hull;
         hull.walk = convex_hull(m.particles.position);
         m.external_force.assign(m.particles.size(), Vec2{});
@@ -438,10 +429,6 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
           if (d > 0.0) m.external_force[k] += (pull / d) * in;
         }
       }
-      if (membrane && t > g.ramp_time + g.max_compaction_time) {
-        throw std::runtime_error("generate_sample: the grains did not form one bonded cluster within " +
-                                 std::to_string(g.max_compaction_time) + " s at p; raise max_compaction_time");
-      }
     }
     scheme.step(t);
     if (step % 200 == 0) {
@@ -460,6 +447,10 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
         }
       }
     }
+  }
+  if (membrane) {
+    throw std::runtime_error("generate_sample: the grains did not form one bonded cluster within " +
+                             std::to_string(g.max_compaction_time) + " s at p; raise max_compaction_time");
   }
   m.stress.p = g.p;
   SampleFile out;

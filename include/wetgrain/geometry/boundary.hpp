@@ -45,6 +45,9 @@ struct BoundaryMeasures {
   int boundary_grains = 0;   // distinct grains on the walk
 };
 
+// Whether q lies inside the walk's polygon (even-odd rule; false for an invalid walk).
+bool walk_contains(const Boundary& b, const std::vector<Vec2>& position, Vec2 q);
+
 // Porosity n = 1 - A_solid/A, A_solid the union of the grains' cross-sections inside the polygon
 // (docs/theory/mechanics.md, "Measures"): boundary grains contribute the sector of their disc
 // inside the polygon (its interior angle), every other grain whose centre lies inside counts
