@@ -77,7 +77,8 @@ check() {
 ckpt_row='--set output.checkpoint_interval=1us'
 if want explicit; then
 check explicit_uniform "" TERM 15 "$small" "${short_small[@]}" --set output.checkpoint_interval=7us
-check explicit_dry "" TERM 15 "$small" "${short_small[@]}" --set water.mode=dry
+# (Dry steps are the cheapest: a longer final hold keeps the run going past the poll that signals it.)
+check explicit_dry "" TERM 15 "$small" "${short_small[@]}" --set 'path.segment=hold 100us min=100us' --set water.mode=dry
 check explicit_liquid "" TERM 8 "$wet" --set integrator=explicit "${short_wet[@]}"
 check explicit_full "" TERM 8 "$wet" --set integrator=explicit --set water.mode=full "${short_wet[@]}" --set output.checkpoint_interval=25us
 check explicit_uniform_killed "" KILL 15 "$small" "${short_small[@]}" --set output.checkpoint_interval=5us

@@ -975,13 +975,15 @@ int run_command(int argc, char** argv) {
         const bool output_due = t >= next_output - 0.5 * dt;
         bool hold_ended = false;
         if (output_due) {
-          write_row(model.measure(threshold));
+          // The row's measures also serve the equilibrium test (porosity and kinetic energy do not
+          // depend on the force threshold).
+          const SampleMeasures s = model.measure(threshold);
+          write_row(s);
           next_output += output_interval;
           // A hold ends early at equilibrium (after its minimum duration), checked at output rows.
-          if (hold) hold_porosity.emplace_back(t, model.measure().boundary.porosity);
+          if (hold) hold_porosity.emplace_back(t, s.boundary.porosity);
           if (hold && t - path.start_time(segment) >= path.hold_min_duration(segment) && t < segment_end - 0.5 * dt) {
             ++equilibrium_checks;
-            const SampleMeasures s = model.measure();
             if (s.kinetic_energy < ke_threshold && model.unbalanced_force_ratio() < unbalanced_threshold &&
                 creeping_slower_than(hold_porosity, t, creep_window, creep_rate)) {
               path.end_hold_at(segment, t);
