@@ -14,6 +14,15 @@ GeneratorSettings small_settings(unsigned seed) {
   g.max_settle_time = 4e-5;
   return g;
 }
+// The message parse_sample throws for `text` read as f.sample, or "" when it is accepted.
+std::string error_of(const std::string& text) {
+  try {
+    parse_sample(text, "f.sample", 2650);
+  } catch (const std::runtime_error& e) {
+    return std::string(e.what());
+  }
+  return std::string();
+}
 }  // namespace
 
 TEST_CASE("the generator is deterministic for a seed and differs between seeds", "[sample]") {
@@ -69,14 +78,6 @@ TEST_CASE("sample files round-trip exactly and reject malformed text with file:l
   CHECK(format_sample(back) == text);
   CHECK(back.particles.velocity[1].x == s.particles.velocity[1].x);
   CHECK(back.contacts[0].tangential_displacement == c.tangential_displacement);
-  auto error_of = [](const std::string& t) {
-    try {
-      parse_sample(t, "f.sample", 2650);
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
   CHECK(error_of("hello\n").find("f.sample:1") != std::string::npos);
   const std::string truncated = text.substr(0, text.find("contacts"));
   CHECK(error_of(truncated).find("truncated") != std::string::npos);
@@ -91,14 +92,6 @@ TEST_CASE("sample files are checked as a state: ids, columns, coinciding grains,
   const std::string g0 = "0 0 0 1e-05 0 0 0 0\n", g1 = "1 2e-05 0 1e-05 0 0 0 0\n", g2 = "2 1e-04 0 1e-05 0 0 0 0\n";
   auto text = [&](const std::string& grains, const std::string& contacts) { return head + grains + contacts; };
   const std::string good_contacts = "contacts 1\n0 1 0 1e-09 1\n";
-  auto error_of = [](const std::string& t) {
-    try {
-      parse_sample(t, "f.sample", 2650);
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
   REQUIRE(error_of(text(g0 + g1 + g2, good_contacts)).empty());
   // An id of 1.0 or 1.5 is not the integer 1 (it used to shift the columns).
   CHECK(error_of(text(g0 + "1.0 2e-05 0 1e-05 0 0 0 0\n" + g2, good_contacts)).find("f.sample:4: expected grain 1") == 0);
