@@ -10,11 +10,10 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
-set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
 option(WETGRAIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(WETGRAIN_WERROR "Treat warnings as errors" ON)
+option(WETGRAIN_WERROR "Treat warnings as errors (scripts/test.sh and .ci/run turn it on)" OFF)
 
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunmatrixsparse sunlinsolklu)
 find_package(KLU REQUIRED)
@@ -42,7 +41,9 @@ list(FILTER WETGRAIN_CORE_SOURCES EXCLUDE REGEX "/src/app/")
 add_library(wetgrain_core STATIC ${WETGRAIN_CORE_SOURCES})
 target_include_directories(wetgrain_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(wetgrain_core PRIVATE ${WETGRAIN_WARNINGS})
-target_link_libraries(wetgrain_core PUBLIC Eigen3::Eigen Boost::program_options
+# The solver libraries are the core's own business: no public header includes them, so they are
+# PRIVATE (a program linking wetgrain_core gets them on its link line, not on its include path).
+target_link_libraries(wetgrain_core PRIVATE Boost::program_options
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu KLU::KLU)
 
 file(GLOB WETGRAIN_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/app/*.cpp)
@@ -55,7 +56,8 @@ enable_testing()
 file(GLOB_RECURSE WETGRAIN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)
 add_executable(wetgrain_tests ${WETGRAIN_TEST_SOURCES})
 target_compile_options(wetgrain_tests PRIVATE ${WETGRAIN_WARNINGS})
-target_link_libraries(wetgrain_tests PRIVATE wetgrain_core Catch2::Catch2)
+# Eigen is used by one test only (dense reference solutions for the CVODE driver's tests).
+target_link_libraries(wetgrain_tests PRIVATE wetgrain_core Catch2::Catch2 Eigen3::Eigen)
 target_compile_definitions(wetgrain_tests PRIVATE
   WETGRAIN_BINARY="$<TARGET_FILE:wetgrain>" WETGRAIN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_dependencies(wetgrain_tests wetgrain)
@@ -89,5 +91,8 @@ foreach(src ${WETGRAIN_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_compile_options(${name} PRIVATE ${WETGRAIN_WARNINGS})
   target_link_libraries(${name} PRIVATE wetgrain_core)
+  if(name STREQUAL "bench_newton_matrix")
+    target_link_libraries(${name} PRIVATE KLU::KLU)  # it factorises Newton matrices with KLU itself
+  endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 endforeach()
