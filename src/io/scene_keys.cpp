@@ -1,4 +1,4 @@
-// The one place where scene-file keys are declared (ARCHITECTURE.md principle 7): kind, unit,
+// The one place where scene-file keys are declared (docs/develop/architecture.md, rule 7): kind, unit,
 // default, range and doc of each, the check every value passes, the nearest-key suggestion for
 // typos, and the Markdown of docs/scene_keys.md. Adding a key here documents it everywhere.
 #include <algorithm>
@@ -76,11 +76,11 @@ std::vector<SceneKey> declare_keys() {
 
       Declare("water.mode", Kind::choice).defaults("uniform").choices({"dry", "uniform", "liquid", "full"}).doc(
           "dry: no water; uniform: menisci held at the path's suction, no water state; "
-          "liquid: film transfer only; full: vapour, air and liquid transfer (MODEL.md 7)."),
+          "liquid: film transfer only; full: vapour, air and liquid transfer (docs/theory/model.md §3)."),
       Declare("water.contact_angle", Kind::quantity, Dimension::angle).defaults("0").at_least("0").below("90deg").doc(
-          "Contact angle of water on the grains, theta_c of every meniscus (MODEL.md 3)."),
+          "Contact angle of water on the grains, theta_c of every meniscus (docs/theory/capillary_bridge.md, Geometry)."),
       Declare("water.saturation_suction", Kind::quantity, Dimension::pressure).defaults("1kPa").at_least("0").doc(
-          "s_sat: a pore floods when the suction of its menisci falls to this value (MODEL.md 3, Saturation)."),
+          "s_sat: a pore floods when the suction of its menisci falls to this value (docs/theory/water_laws.md §10)."),
 
       Declare("contact.friction", Kind::quantity).defaults_to_symbol("material").at_least("0").doc(
           "Coulomb coefficient mu, T <= mu N (eq 15); the initial value of the path's control mu."),
@@ -105,10 +105,10 @@ std::vector<SceneKey> declare_keys() {
           "as printed (9.40e-12 soft, 2.35e-10 stiff), which damps spin 7 500 times faster and freezes rolling "
           "(docs/develop/decisions.md)."),
       Declare("contact.density", Kind::quantity, Dimension::density).defaults("2650kg/m3").above("0").doc(
-          "Solid density of the grains (quartz; MODEL.md 2)."),
+          "Solid density of the grains (quartz; docs/theory/mechanics.md, Grains)."),
 
       Declare("boundary.thickness", Kind::quantity, Dimension::length).defaults_to_symbol("mean_diameter").above("0").doc(
-          "Out-of-plane thickness t turning boundary stresses into forces, F = sigma n L t (MODEL.md 5)."),
+          "Out-of-plane thickness t turning boundary stresses into forces, F = sigma n L t (docs/theory/mechanics.md, The boundary and the applied stress)."),
 
       Declare("explicit.time_step", Kind::quantity, Dimension::time).defaults_to_symbol("material").above("0").doc(
           "Mechanical step of the explicit scheme; material: the step measured stable and converged with rolling free, "
@@ -376,9 +376,9 @@ std::string scene_keys_help() {
       "keys are errors; the message names the file, line, key, value and what was expected.\n"
       "`wetgrain run SCENE --set key=value` overrides a key after the file is read, checked the same\n"
       "way; the first `--set path.segment=...` replaces the file's path and later ones append.\n"
-      "A default of `material` is taken from the material's row of Table III (MODEL.md 5), and\n"
-      "`mean_diameter` is the sample's mean grain diameter; either word may also be written as the\n"
-      "value.\n\n"
+      "A default of `material` is taken from the material's row of Table III\n"
+      "(docs/theory/mechanics.md, Table III), and `mean_diameter` is the sample's mean grain\n"
+      "diameter; either word may also be written as the value.\n\n"
       "Numbers are decimal only: hexadecimal floats (`0x1p-1`), `inf` and `nan` are refused, as are\n"
       "control characters (a NUL, an escape) anywhere in the file or in a `--set` value. A scene file\n"
       "is at most 1 MiB and a sample file at most 256 MiB; a device, a pipe or a directory is refused\n"
