@@ -8,7 +8,7 @@
 # titles  one word per file for the key (default: the file names)
 # out     PNG to write (default pore_sizes.png)
 # bin     class width in mm (default 0.005 mm = 5 um; the paper's sizes span 0.025-0.12 mm)
-# area    'free' (default: MODEL.md's pore size, from A_free) or 'polygon' (sqrt(4 A_polygon / pi),
+# area    'free' (default: docs/theory/pores.md's pore size, from A_free) or 'polygon' (sqrt(4 A_polygon / pi),
 #         the polygon through the grain centres, column 4: a comparison with the paper's range)
 if (!exists("files")) { print "pore_sizes.gp: set files='a.csv b.csv ...'"; exit }
 if (!exists("titles")) titles = files

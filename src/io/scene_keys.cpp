@@ -1,6 +1,6 @@
-// The one place where scene-file keys are declared (docs/develop/architecture.md, rule 7): kind, unit,
-// default, range and doc of each, the check every value passes, the nearest-key suggestion for
-// typos, and the Markdown of docs/scene_keys.md. Adding a key here documents it everywhere.
+// The one place where scene-file keys are declared (docs/develop/architecture.md, rule 7): kind,
+// unit, default, range and doc of each, the check every value passes, the nearest-key suggestion
+// for typos, and the Markdown of docs/scene_keys.md. Adding a key here documents it everywhere.
 #include <algorithm>
 #include <cstddef>
 #include <cstdlib>

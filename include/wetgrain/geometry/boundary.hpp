@@ -1,7 +1,8 @@
 #pragma once
-// The sample's boundary (MODEL.md section 5, Decision (stress)): the polygon through the centres of
-// the grains on the outer face of the bond graph (bonds: solid contacts and menisci), the tractions
-// sigma . n L t it carries, and the measures read off it (area, porosity, extents).
+// The sample's boundary (docs/theory/mechanics.md, "The boundary and the applied stress"): the
+// polygon through the centres of the grains on the outer face of the bond graph (bonds: solid
+// contacts and menisci), the tractions sigma . n L t it carries, and the measures read off it
+// (area, porosity, extents).
 #include <utility>
 #include <vector>
 

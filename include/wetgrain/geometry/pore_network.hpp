@@ -1,5 +1,5 @@
 #pragma once
-// The pore network (MODEL.md section 1, Decision (pores); docs/theory/pores.md): the voids of the
+// The pore network (docs/theory/pores.md, "Decision: faces of the bond graph"): the voids of the
 // 2D arrangement as the faces of the planar bond graph (bonds: solid contacts and menisci), with
 // their areas, centroids and sizes, and the paper's three connectivity matrices (particle ->
 // menisci, pore -> menisci, meniscus -> 2 particles + 2 pores) as compressed sparse rows.

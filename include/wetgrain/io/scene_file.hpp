@@ -1,6 +1,6 @@
 #pragma once
-// Scene files: the experiments (ARCHITECTURE.md principle 7). A scene is an INI file read with
-// Boost.Program_options' config-file parser; `[water]` followed by `mode = dry` sets the key
+// Scene files: the experiments (docs/develop/architecture.md, rule 7). A scene is an INI file read
+// with Boost.Program_options' config-file parser; `[water]` followed by `mode = dry` sets the key
 // `water.mode`. Every key is declared once, in the table of src/io/scene_keys.cpp, with its kind,
 // unit, default, range and a one-line doc; docs/scene_keys.md is generated from that table.
 // Unknown keys, bad units, out-of-range values, bad choices, duplicates and missing required keys

@@ -1,5 +1,5 @@
 #pragma once
-// Sample-scale measures (MODEL.md section 5, Decision (measures)).
+// Sample-scale measures (docs/theory/mechanics.md, "Measures").
 #include <vector>
 
 #include "wetgrain/geometry/boundary.hpp"

@@ -1,6 +1,6 @@
 #pragma once
 // The grains: spheres whose centres move in the x-y plane and which rotate about z
-// (MODEL.md section 1). Structure of arrays; index = grain id.
+// (docs/theory/model.md §1). Structure of arrays; index = grain id.
 #include <cstddef>
 #include <vector>
 

@@ -1,7 +1,7 @@
 #pragma once
-// Sample files: the grains of an equilibrated state (point A of every test, MODEL.md section 2)
-// with their contact histories, so that every scene starts from the same grains; and the
-// generator that makes them.
+// Sample files: the grains of an equilibrated state (point A of every test,
+// docs/theory/model.md §2) with their contact histories, so that every scene starts from the same
+// grains; and the generator that makes them.
 #include <cstddef>
 #include <functional>
 #include <string>

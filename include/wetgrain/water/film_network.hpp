@@ -1,6 +1,6 @@
 #pragma once
 // Liquid film flow between the menisci of a granular network: the paper's explicit relaxation
-// "point" scheme (MODEL.md section 4 item 3 and its boundary condition; Gili & Alonso 2002,
+// "point" scheme (docs/theory/water_laws.md §4, eq 13 and the boundary films; Gili & Alonso 2002,
 // section "computation of flows": "exponential flow formulation and immediate water mass
 // updating").
 //
@@ -48,7 +48,8 @@ struct FilmMeniscus {
 struct FilmGrain {
   Vec2 centre;
   double radius = 0.0;  // [m]
-  // A boundary grain's exposed surface is a film at the imposed boundary suction (MODEL.md).
+  // A boundary grain's exposed surface is a film at the imposed boundary suction
+  // (docs/theory/water_laws.md §4, "The boundary condition").
   bool on_boundary = false;
   Vec2 outward;  // outward unit direction of the exposed surface (normalised internally)
 };
