@@ -61,10 +61,13 @@ struct GeneratorSettings {
   double time_step = 0.0;              // 0: the material's explicit step (ContactParameters)
 };
 
-// Point A, normally consolidated: the grains are deposited towards the centre in random order
-// (deterministic for the seed; model/deposition.hpp), geometry alone, so that no contact is loaded;
-// then the menisci at s form at every contact and the boundary tractions rise from 0 to p, and
-// the sample is held at (p, s) until at rest. No stage loads the grains beyond (p, s).
+// Point A, normally consolidated (docs/theory/mechanics.md, "Point A"): the grains are deposited
+// towards the centre in random order (deterministic for the seed; model/deposition.hpp), geometry
+// alone, so that no contact is loaded; the membrane protocol (the default) then moves them apart by
+// `dilation` and presses them with tractions rising from 0 to p on the convex hull of the centres
+// until they form one bonded cluster, then on its outer face (the deposition protocol uses the
+// outer face from the start); the menisci at s form wherever grains touch, and the sample is held
+// at (p, s) until at rest. No stage loads the grains beyond (p, s).
 // `progress(t, phase, value)` is called now and then with the kinetic energy [J].
 SampleFile generate_sample(const GeneratorSettings& settings, const ContactParameters& law,
                            const std::function<void(double, const char*, double)>& progress = {});
