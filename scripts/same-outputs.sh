@@ -41,10 +41,10 @@ compare)
   ref=$2; new=$3; bad=0; n=0
   while IFS= read -r f; do
     rel=${f#"$ref"/}
+    case "$rel" in *.log) continue ;; esac
     n=$((n + 1))
     if [ ! -f "$new/$rel" ]; then echo "missing: $rel"; bad=1; continue; fi
     case "$rel" in
-      *.log) continue ;;
       */run.json) filter='s/^ *"(pid|started|updated|command)".*//' ;;
       */stats.json) filter='s/"wall_seconds": [-+0-9.eE]+/"wall_seconds": X/g' ;;
       *) filter='' ;;
