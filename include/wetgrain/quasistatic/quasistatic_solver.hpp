@@ -1,0 +1,132 @@
+#pragma once
+// The quasi-static integrator's mechanics core (issue 14, item 1 and 3): the loading path followed
+// as a sequence of equilibria. Each increment of path time solves force and moment balance of
+// every grain, F(du) = 0 with du = (dx, dy, dtheta) per grain from the last committed state, by
+// KINSOL and KLU (NewtonSolver) with the exact Jacobian (dual numbers per pair, the boundary
+// tractions' dependence on the walk's positions included). The contact history advances by
+// return mapping inside the iteration (quasistatic/pair_law.hpp) and is committed only at
+// accepted increments. Water modes: dry, and uniform (menisci at the path's suction s(t)).
+//
+// Floppy modes (rattlers, grains with one contact, free spins) make dF/du singular. They are
+// handled by a proximal (pseudo-transient continuation) term: each round solves
+//   F(du) - C (du - du_prev) = 0,   C = diag(alpha K_N, alpha K_N, alpha K_N R_i^2),
+// with du_prev the previous round's answer and alpha shrinking by `proximal_shrink` per round down
+// to `proximal_min`; the rounds stop when the true residual F(du) meets the tolerance, so the
+// answer is an equilibrium of F itself and a floppy grain stays where it was. `Floppy::fixed`
+// keeps one round of the term with alpha = proximal_min (a stiffness-proportional regularisation,
+// not iterated): the answer is then off equilibrium by C du, measured in the tests.
+//
+// Not yet: the water as state (IDA), the hand-over to the dynamic integrators at a limit point
+// (reported as `equilibrium_lost` with its reason), the wiring into `wetgrain run`.
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "wetgrain/integrators/newton_solver.hpp"
+#include "wetgrain/model/granular_model.hpp"
+#include "wetgrain/model/loading_path.hpp"
+
+namespace wetgrain::quasistatic {
+
+struct QuasiStaticOptions {
+  // Equilibrium: max over grains of |F| / force_scale and |M| / (force_scale R_i) below this.
+  double residual_tolerance = 1e-9;
+  // Force scale [N]; 0: p t dbar at the start (the traction on one mean segment), or the mean
+  // contact normal force if larger.
+  double force_scale = 0.0;
+  // Path-time increments [s]: the first, the smallest (below it equilibrium is lost), the largest.
+  double initial_increment = 1e-7;
+  double min_increment = 1e-12;
+  double max_increment = 1e-3;
+  double growth = 2.0;            // after a solve of at most easy_iterations Newton iterations
+  long easy_iterations = 6;
+  // A grain moving more than this in one increment [m] rejects it (a path tolerance); 0: a quarter
+  // of the neighbour list's skin.
+  double max_displacement = 0.0;
+  enum class Floppy { proximal, fixed };
+  Floppy floppy = Floppy::proximal;
+  double proximal_initial = 1e-2;  // alpha of the first round
+  double proximal_shrink = 0.1;
+  double proximal_min = 1e-8;
+  int max_rounds = 40;
+  // Predict each increment's du from the last accepted one (secant in path time).
+  bool predictor = true;
+  // Hill's stability test at each accepted increment: the symmetric part of the tangent stiffness
+  // K = -dF/du plus proximal_min's C must be positive definite (dense Cholesky, done while the
+  // unknowns are at most this many; 0: never).
+  int definiteness_max_unknowns = 1500;
+  long newton_max_iterations = 30;
+  // Unknowns held at zero increment (3 g + 0, 1, 2 for grain g's x, y, theta): supports in tests,
+  // walls later. Their rows are du = 0.
+  std::vector<int> fixed_unknowns;
+  // External forces as functions of path time, added to the model's constant external_force
+  // (tests' loads, walls later): load(t, force) adds into force (one entry per grain).
+  std::function<void(double, std::vector<Vec2>&)> external_load;
+  // A loss of Hill's condition ends advance() (true) or is only counted (false).
+  bool definiteness_ends_advance = true;
+};
+
+struct QuasiStaticStats {
+  long increments = 0;           // accepted
+  long rejected = 0;             // rejected increments (Newton failure, displacement cap, list expiry)
+  long newton_solves = 0;        // KINSOL solves (proximal rounds)
+  long newton_iterations = 0;
+  long newton_failures = 0;      // solves that did not converge
+  long linear_setups = 0;        // Jacobian evaluations = KLU factorisations
+  long residual_evaluations = 0;
+  long pattern_changes = 0;      // neighbour-list rebuilds (KLU analyses again)
+  long definiteness_checks = 0;
+  long slips = 0, contacts_made = 0, contacts_lost = 0, menisci_formed = 0, menisci_ruptured = 0;
+  double smallest_increment = 0.0, largest_increment = 0.0;
+  double wall_seconds = 0.0;
+  std::vector<std::string> reasons;  // why increments were rejected or equilibrium lost (first 50)
+  std::string to_json() const;
+};
+
+struct AdvanceResult {
+  enum class Status { reached, equilibrium_lost };
+  Status status = Status::reached;
+  double t = 0.0;      // the last committed path time
+  std::string reason;  // equilibrium_lost: why (the hand-over to the dynamics would start here)
+};
+
+class QuasiStaticSolver {
+ public:
+  // Takes the model's grains, contacts (histories), neighbour list and settings as the committed
+  // state at path time t0. The model must outlive the solver.
+  QuasiStaticSolver(GranularModel& model, const QuasiStaticOptions& options = {}, double t0 = 0.0);
+  ~QuasiStaticSolver();
+  QuasiStaticSolver(const QuasiStaticSolver&) = delete;
+  QuasiStaticSolver& operator=(const QuasiStaticSolver&) = delete;
+
+  // Follows the path to t_target as equilibria, committing each accepted increment into the model
+  // (positions, angles, contact histories and forces, boundary walk, settings and stress at the
+  // path's controls); zero velocities. Stops early with equilibrium_lost at a limit point.
+  AdvanceResult advance(double t_target, const std::function<Controls(double)>& controls);
+  // Equilibrium at fixed controls from the committed state (the first solve of a run, or after
+  // the model was changed from outside): as one increment of zero length.
+  AdvanceResult equilibrate(const Controls& controls);
+
+  double time() const;
+  const QuasiStaticStats& stats() const;
+  const QuasiStaticOptions& options() const;
+  double force_scale() const;
+  // The largest |F| / force_scale over the grains at the committed state (moments / R).
+  double residual_norm() const;
+  // The increments of the last accepted increment (3 per grain), for tests.
+  const std::vector<double>& last_increment() const;
+  // The system's Jacobian at increments `du` (3 per grain) and controls against central finite
+  // differences of the residual with steps `relative_step` times each unknown's scale: the largest
+  // |J - J_fd| over max |J| of its row (tests; the contact set and branches must not change within
+  // the steps).
+  double jacobian_error(const std::vector<double>& du, const Controls& controls, double relative_step = 1e-6);
+  // The residual F(du) at the given controls, without the proximal term (3 per grain: fx, fy, M).
+  std::vector<double> residual(const std::vector<double>& du, const Controls& controls);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace wetgrain::quasistatic

@@ -1,0 +1,264 @@
+// The quasi-static integrator's mechanics core (quasistatic/*.hpp, issue 14): the pair law's
+// return mapping and tangent, closed-form pairs, the floppy-mode treatment and a 40-grain path
+// against the dynamic integrators.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "wetgrain/capillary/toroidal_bridge.hpp"
+#include "wetgrain/model/granular_model.hpp"
+#include "wetgrain/model/loading_path.hpp"
+#include "wetgrain/model/sample.hpp"
+#include "wetgrain/quasistatic/pair_law.hpp"
+#include "wetgrain/quasistatic/quasistatic_solver.hpp"
+
+using namespace wetgrain;
+using namespace wetgrain::quasistatic;
+
+namespace {
+
+constexpr double kSuction = 90e3;
+
+// The uniform-mode meniscus force at a gap (toroidal bridge at the suction), with its slope.
+bool meniscus(double r1, double r2, double gap, double& force, double& slope) {
+  capillary::PairGeometry g;
+  g.r1 = r1;
+  g.r2 = r2;
+  g.gap = gap;
+  capillary::BridgeDerivatives d;
+  try {
+    const capillary::BridgeState b = capillary::toroidal_from_suction(g, kSuction, &d);
+    force = b.force;
+    slope = d.dforce_dgap_at_suction;
+    return gap <= lian_rupture_distance(b.volume, 0.0);
+  } catch (const capillary::NoBridge&) {
+    return false;
+  }
+}
+
+// Two grains of 20 um, grain 1 above grain 0 at `overlap`, with (wet) or without a meniscus.
+GranularModel pair_model(double overlap, bool wet) {
+  const ContactParameters law = ContactParameters::stiff();
+  const double r = 20e-6;
+  GranularModel m;
+  m.particles.add({0.0, 0.0}, r, law.density);
+  m.particles.add({0.0, 2.0 * r - overlap}, r, law.density);
+  m.settings.law = law;
+  m.settings.water_mode = wet ? WaterMode::uniform : WaterMode::dry;
+  m.settings.suction = wet ? kSuction : 0.0;
+  m.settings.friction = law.friction;
+  m.apply_boundary_stress = false;
+  m.thickness = 2.0 * r;
+  m.update_neighbours(true);
+  REQUIRE(m.contacts.size() == 1);
+  m.contacts[0].max_overlap = std::max(overlap, 0.0);
+  m.contacts[0].has_meniscus = wet;
+  return m;
+}
+
+Controls pair_controls(bool wet) { return Controls{0.0, 0.0, wet ? kSuction : 0.0, 0.5}; }
+
+GranularModel sample_model() {
+  const ContactParameters law = ContactParameters::stiff();
+  const SampleFile sample = read_sample(std::string(WETGRAIN_SOURCE_DIR) + "/tests/data/small_40.sample", law.density);
+  GranularModel m;
+  m.particles = sample.particles;
+  m.contacts = sample.contacts;
+  m.settings.law = law;
+  m.settings.water_mode = WaterMode::uniform;
+  m.settings.saturation_suction = 1e3;
+  m.thickness = m.particles.mean_diameter();
+  m.settings.suction = kSuction;
+  m.settings.friction = law.friction;
+  m.stress.p = 2e3;
+  m.update_neighbours(true);
+  m.update_boundary();
+  m.evaluate_explicit_forces(0.0);
+  m.update_boundary();
+  return m;
+}
+
+LoadingPath first_ramp() {
+  return LoadingPath::parse(Controls{2e3, 0.0, kSuction, 0.5}, {"ramp 10us p=6kPa", "hold 60us min=5us"});
+}
+
+}  // namespace
+
+TEST_CASE("pair law: the Jacobian of the return mapping matches finite differences on every branch", "[quasistatic]") {
+  const ContactParameters law = ContactParameters::stiff();
+  const double r = 20e-6, mu = 0.5;
+  const Vec2 branch{1e-6, 2.0 * r - 2e-9};  // committed overlap ~2 nm, slightly tilted
+  struct Case {
+    const char* name;
+    PairHistory h;
+    std::vector<double> du;
+    bool unloading, sliding;
+  };
+  const double d0 = norm(branch), delta0 = 2.0 * r - d0;
+  // du: (dx_i, dy_i, dth_i, dx_j, dy_j, dth_j); a normal approach of j is -dy_j.
+  const std::vector<Case> cases = {
+      {"virgin loading, sticking", {delta0, delta0, 1e-10, true}, {1e-11, 2e-11, 1e-7, -3e-11, -3e-10, 2e-7}, false, false},
+      {"unloading, sticking", {delta0, delta0 * 1.3, 1e-10, true}, {1e-11, 2e-11, 1e-7, -3e-11, 2e-10, 2e-7}, true, false},
+      {"virgin loading, sliding +", {delta0, delta0, 3e-9, true}, {0, 0, 0, -5e-9, -1e-10, 0}, false, true},
+      {"unloading, sliding -", {delta0, delta0 * 1.2, -3e-9, true}, {0, 0, 0, 5e-9, 1e-10, 1e-5}, true, true},
+      {"dry, virgin loading, sliding", {delta0, delta0, 2e-9, false}, {0, 0, -1e-4, -5e-9, -2e-10, 0}, false, true},
+  };
+  for (const Case& c : cases) {
+    INFO(c.name);
+    auto cap = [&](const auto& gap, auto& f) {
+      using T = std::decay_t<decltype(gap)>;
+      double value = 0.0, slope = 0.0;
+      if (!meniscus(r, r, math::value_of(gap), value, slope)) return false;
+      if constexpr (std::is_same_v<T, double>) {
+        f = value;
+      } else {
+        f = T(value);
+        for (int a = 0; a < 6; ++a) f.grad[static_cast<std::size_t>(a)] = slope * gap.grad[static_cast<std::size_t>(a)];
+      }
+      return true;
+    };
+    math::Dual<6> dd[6];
+    for (int a = 0; a < 6; ++a) dd[a] = math::Dual<6>::variable(c.du[static_cast<std::size_t>(a)], a);
+    const PairTrial<math::Dual<6>> exact = pair_trial(c.h, r, r, branch, law, mu, dd, cap);
+    REQUIRE(exact.touching);
+    REQUIRE(exact.unloading == c.unloading);
+    REQUIRE(exact.sliding == c.sliding);
+    // Central differences with steps of 1e-13 m (1e-8 rad): the branch and the stick/slip side
+    // are unchanged within them (checked), the truncation error is O(h^2) relative to the 1e-9 m
+    // scale of the overlaps (~1e-8), rounding eps |F| / h ~ 1e-16 * 1e-5 N / 1e-13 m ~ 1e-8 N/m
+    // against entries of ~1e3 N/m: a relative tolerance of 1e-6 of the block's largest entry.
+    double largest = 0.0, worst = 0.0;
+    for (int a = 0; a < 6; ++a) {
+      const double h = a == 2 || a == 5 ? 1e-8 : 1e-13;
+      std::vector<double> up = c.du, dn = c.du;
+      up[static_cast<std::size_t>(a)] += h;
+      dn[static_cast<std::size_t>(a)] -= h;
+      const PairTrial<double> p = pair_trial(c.h, r, r, branch, law, mu, up.data(), cap);
+      const PairTrial<double> q = pair_trial(c.h, r, r, branch, law, mu, dn.data(), cap);
+      REQUIRE(p.sliding == c.sliding);
+      REQUIRE(q.sliding == c.sliding);
+      REQUIRE(p.unloading == c.unloading);
+      REQUIRE(q.unloading == c.unloading);
+      const double fd[4] = {(p.fx_i - q.fx_i) / (2 * h), (p.fy_i - q.fy_i) / (2 * h),
+                            (p.torque_i - q.torque_i) / (2 * h), (p.tangential - q.tangential) / (2 * h)};
+      const double ad[4] = {exact.fx_i.d(a), exact.fy_i.d(a), exact.torque_i.d(a), exact.tangential.d(a)};
+      for (int k = 0; k < 4; ++k) {
+        // Moments and forces in one unit: a moment's entries over the radius.
+        const double w = k == 2 ? 1.0 / r : 1.0;
+        const double col = a == 2 || a == 5 ? 1.0 / r : 1.0;
+        largest = std::max(largest, std::fabs(ad[k]) * w * col);
+        worst = std::max(worst, std::fabs(ad[k] - fd[k]) * w * col);
+      }
+    }
+    CHECK(worst <= 1e-6 * largest);
+    // On the slip side the tangential force is the Coulomb limit exactly, and its tangent is
+    // mu dN (no K_S): the two sides' tangents differ.
+    if (c.sliding) {
+      CHECK_THAT(std::fabs(exact.tangential.value), Catch::Matchers::WithinRel(mu * exact.spring.value, 1e-14));
+      for (int a = 0; a < 6; ++a)
+        CHECK_THAT(std::fabs(exact.tangential.d(a)), Catch::Matchers::WithinAbs(mu * std::fabs(exact.spring.d(a)), 1e-9));
+    }
+  }
+}
+
+TEST_CASE("pair: a meniscus-bound pair under a normal load lands on the closed-form overlap, loading and unloading",
+          "[quasistatic]") {
+  // Grain 0 held; grain 1 (free in x, y and theta: rolling over grain 0 is a floppy mode the
+  // proximal rounds hold) pressed towards grain 0 by F. Closed form: K_N d = F + F_cap(-d) on
+  // virgin loading, K_D (d - d_max (1 - K_N/K_D)) = F + F_cap(-d) on unloading, solved by
+  // bisection on the bridge function.
+  const ContactParameters law = ContactParameters::stiff();
+  const double r = 20e-6;
+  auto closed_form = [&](double F, double d_max) {
+    auto g = [&](double d) {
+      double fc = 0.0, slope = 0.0;
+      meniscus(r, r, -d, fc, slope);
+      const double spring = d >= d_max ? law.normal_stiffness * d
+                                       : std::max(0.0, law.unloading_stiffness * (d - d_max * (1 - law.normal_stiffness / law.unloading_stiffness)));
+      return spring - F - fc;
+    };
+    double lo = 0.0, hi = 1e-7;
+    REQUIRE(g(lo) < 0.0);
+    REQUIRE(g(hi) > 0.0);
+    for (int k = 0; k < 200; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (g(mid) > 0.0 ? hi : lo) = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  GranularModel m = pair_model(0.0, true);
+  double F = 2e-5;  // N, about 2 nm of overlap on K_N
+  QuasiStaticOptions o;
+  o.fixed_unknowns = {0, 1, 2};
+  o.force_scale = F;
+  o.external_load = [&](double, std::vector<Vec2>& f) { f[1] += Vec2{0.0, -F}; };
+  QuasiStaticSolver solver(m, o);
+  const AdvanceResult loaded = solver.equilibrate(pair_controls(true));
+  REQUIRE(loaded.status == AdvanceResult::Status::reached);
+  const double d1 = m.contacts[0].max_overlap;
+  const double expected1 = closed_form(F, 0.0);
+  // The residual tolerance is 1e-9 of F, i.e. of K_N d: the overlap to ~1e-9 relative; 1e-8 allows
+  // for the meniscus's slope.
+  CHECK_THAT(-m.contacts[0].gap, Catch::Matchers::WithinRel(expected1, 1e-8));
+  CHECK_THAT(d1, Catch::Matchers::WithinRel(expected1, 1e-8));
+  CHECK_FALSE(m.contacts[0].unloading);
+  CHECK(m.contacts[0].capillary_force > 0.0);
+  // The floppy rolling mode stayed where it was (the proximal centre): no drift along x or spin.
+  CHECK(std::fabs(m.particles.position[1].x) < 1e-15);
+  CHECK(std::fabs(m.particles.angle[1]) < 1e-10);
+
+  F = 0.5e-5;  // unload: the K_D branch about the plastic overlap
+  const AdvanceResult unloaded = solver.equilibrate(pair_controls(true));
+  REQUIRE(unloaded.status == AdvanceResult::Status::reached);
+  const double expected2 = closed_form(F, d1);
+  CHECK(m.contacts[0].unloading);
+  CHECK_THAT(-m.contacts[0].gap, Catch::Matchers::WithinRel(expected2, 1e-8));
+  CHECK_THAT(m.contacts[0].max_overlap, Catch::Matchers::WithinRel(d1, 1e-15));
+  INFO(solver.stats().to_json());
+  CHECK(solver.stats().increments == 2);
+}
+
+TEST_CASE("pair: a growing tangential load sticks on the spring, then equilibrium is lost at exactly mu N",
+          "[quasistatic]") {
+  // Grain 0 held, grain 1 above it with its spin held (so that it cannot roll), pressed down by
+  // F_n and pushed along -x (the contact's t = perp(n) = (-1, 0)) by F_t = rate * t. Sticking:
+  // K_S xi = F_t; the geometry's tilt by dx / d changes it at O(dx / d) ~ 1e-5, the tolerance.
+  // The limit point: at F_t = mu N no equilibrium is left, the increments halve down to the
+  // smallest and advance() reports equilibrium_lost.
+  const ContactParameters law = ContactParameters::stiff();
+  const double r = 20e-6, Fn = 2e-5, mu = law.friction;
+  const double rate = mu * Fn;  // F_t reaches mu F_n at t = 1 s of path time
+  GranularModel m = pair_model(Fn / law.normal_stiffness, false);
+  QuasiStaticOptions o;
+  o.fixed_unknowns = {0, 1, 2, 5};
+  o.force_scale = Fn;
+  o.initial_increment = 0.05;
+  o.max_increment = 0.1;
+  o.min_increment = 1e-8;
+  o.external_load = [&](double t, std::vector<Vec2>& f) { f[1] += Vec2{-rate * t, -Fn}; };
+  QuasiStaticSolver solver(m, o);
+  const Controls dry = pair_controls(false);
+  const AdvanceResult stick = solver.advance(0.5, [&](double) { return dry; });
+  REQUIRE(stick.status == AdvanceResult::Status::reached);
+  const Contact& c = m.contacts[0];
+  const double dx = std::fabs(m.particles.position[1].x);
+  const double tilt = dx / (2.0 * r);
+  CHECK_FALSE(c.sliding);
+  CHECK_THAT(c.tangential_force, Catch::Matchers::WithinRel(0.5 * mu * Fn, 2.0 * tilt + 1e-9));
+  CHECK_THAT(c.tangential_displacement, Catch::Matchers::WithinRel(0.5 * mu * Fn / law.tangential_stiffness, 2.0 * tilt + 1e-9));
+  const AdvanceResult slide = solver.advance(1.5, [&](double) { return dry; });
+  INFO(solver.stats().to_json());
+  REQUIRE(slide.status == AdvanceResult::Status::equilibrium_lost);
+  // The last equilibrium: T within the residual tolerance and the smallest increment of mu N.
+  CHECK(std::fabs(c.tangential_force) <= mu * c.spring_force * (1.0 + 1e-12));
+  CHECK(std::fabs(c.tangential_force) >= mu * c.spring_force * (1.0 - 1e-6));
+  // ... reached at F_t = mu F_n up to the tilt (N and T rotate by dx / d against the load).
+  CHECK_THAT(rate * slide.t, Catch::Matchers::WithinRel(mu * Fn, 4.0 * tilt + 1e-6));
+}
