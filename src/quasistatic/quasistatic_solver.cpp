@@ -5,8 +5,11 @@
 #include "wetgrain/quasistatic/quasistatic_solver.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -67,6 +70,7 @@ std::string QuasiStaticStats::to_json() const {
     << ", \"slips\": " << slips << ", \"contacts_made\": " << contacts_made << ", \"contacts_lost\": " << contacts_lost
     << ", \"menisci_formed\": " << menisci_formed << ", \"menisci_ruptured\": " << menisci_ruptured
     << ", \"smallest_increment\": " << smallest_increment << ", \"largest_increment\": " << largest_increment
+    << ", \"largest_balancing_moment\": " << largest_balancing_moment
     << ", \"wall_seconds\": " << wall_seconds << ", \"reasons\": [";
   for (std::size_t k = 0; k < reasons.size(); ++k) o << (k ? ", " : "") << '"' << json_escape(reasons[k]) << '"';
   o << "]}";
@@ -201,8 +205,68 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     }
   }
 
+  // A free sample (no fixed unknowns, no external load): its three rigid-body modes carry no
+  // stiffness, and the contact law's torques R_i T and R_j T (not the lever arms to the contact
+  // point, R - delta/2) leave a net moment of sum delta T over the contacts, so no exact
+  // equilibrium exists (the dynamic integrators turn the sample slowly against the global
+  // damping). The residual takes off a balancing load of rigid-body shape, w_k = S r_k (S the
+  // residual over the solution scales), with lambda such that the rest does no work on any rigid
+  // mode r_k: equilibrium up to rigid motion. Its Jacobian term (rank 3, d lambda / du, of the
+  // order of delta K_S / K_N against K) is left out of the Newton matrix.
+  bool free_sample = false;
+  std::vector<std::array<double, 3>> rigid_r;  // per unknown: the three modes (x, y, rotation)
+  double largest_balance = 0.0;                // largest |lambda_rot| moment removed [N m]
+
+  void build_rigid() {
+    free_sample = opt.fixed_unknowns.empty() && !opt.external_load && m.external_force.empty();
+    rigid_r.assign(static_cast<std::size_t>(3 * grains), {0.0, 0.0, 0.0});
+    Vec2 centre;
+    for (const Vec2& x : m.particles.position) centre += x;
+    centre *= 1.0 / static_cast<double>(grains);
+    for (int g = 0; g < grains; ++g) {
+      const Vec2 x = m.particles.position[static_cast<std::size_t>(g)] - centre;
+      const std::size_t q = static_cast<std::size_t>(3 * g);
+      rigid_r[q] = {1.0, 0.0, -x.y};
+      rigid_r[q + 1] = {0.0, 1.0, x.x};
+      rigid_r[q + 2] = {0.0, 0.0, 1.0};
+    }
+  }
+
+  void balance(double* f, double* moment = nullptr) const {
+    if (!free_sample) return;
+    double a[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, b[3] = {0, 0, 0};
+    const std::size_t n = static_cast<std::size_t>(3 * grains);
+    for (std::size_t r = 0; r < n; ++r) {
+      const double w = scale_f[r] / scale_u[r];
+      for (int j = 0; j < 3; ++j) {
+        b[j] += rigid_r[r][static_cast<std::size_t>(j)] * f[r];
+        for (int k = 0; k < 3; ++k) a[j][k] += rigid_r[r][static_cast<std::size_t>(j)] * w * rigid_r[r][static_cast<std::size_t>(k)];
+      }
+    }
+    // 3 x 3 solve by Cramer's rule (the matrix is the rigid modes' Gram matrix: positive definite).
+    auto det3 = [](const double m3[3][3]) {
+      return m3[0][0] * (m3[1][1] * m3[2][2] - m3[1][2] * m3[2][1]) - m3[0][1] * (m3[1][0] * m3[2][2] - m3[1][2] * m3[2][0]) +
+             m3[0][2] * (m3[1][0] * m3[2][1] - m3[1][1] * m3[2][0]);
+    };
+    const double det = det3(a);
+    if (!(std::fabs(det) > 0.0)) return;
+    double lambda[3];
+    for (int k = 0; k < 3; ++k) {
+      double c[3][3];
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) c[i][j] = j == k ? b[i] : a[i][j];
+      lambda[k] = det3(c) / det;
+    }
+    for (std::size_t r = 0; r < n; ++r) {
+      const double w = scale_f[r] / scale_u[r];
+      for (int k = 0; k < 3; ++k) f[r] -= lambda[k] * w * rigid_r[r][static_cast<std::size_t>(k)];
+    }
+    if (moment != nullptr) *moment = b[2];
+  }
+
   int residual(const double* u, double* f) override {
     forces(u, f);
+    balance(f);
     const int n = size();
     for (int r = 0; r < n; ++r) {
       if (fixed[static_cast<std::size_t>(r)]) {
@@ -314,6 +378,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       h.meniscus = c.has_meniscus;
     }
     walk = m.boundary.walk;
+    build_rigid();
   }
 
   void setup() {
@@ -382,6 +447,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
   double true_residual(const std::vector<double>& du) const {
     std::vector<double> f(du.size());
     forces(du.data(), f.data());
+    balance(f.data());
     double norm_max = 0.0;
     for (std::size_t r = 0; r < f.size(); ++r)
       if (!fixed[r]) norm_max = std::max(norm_max, std::fabs(f[r]) / scale_f[r]);
@@ -414,6 +480,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       set_proximal(alpha);
       const NewtonResult r = newton->solve(du);
       last_iterations_ = std::max(last_iterations_, r.iterations);
+      if (std::getenv("QS_DEBUG")) std::fprintf(stderr, "round %d alpha %g status %d it %ld res %g true %g\n", round, alpha, int(r.status), r.iterations, r.residual_norm, true_residual(du));
       if (r.status != NewtonStatus::converged) {
         reason = "Newton: " + r.message;
         break;
@@ -475,6 +542,12 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
   void commit(const std::vector<double>& du, const Controls& controls) {
     std::vector<double> f(du.size());
     forces(du.data(), f.data());
+    if (free_sample) {
+      std::vector<double> balanced = f;
+      double moment = 0.0;
+      balance(balanced.data(), &moment);
+      stats.largest_balancing_moment = std::max(stats.largest_balancing_moment, std::fabs(moment));
+    }
     for (std::size_t k = 0; k < m.contacts.size(); ++k) {
       Contact& c = m.contacts[k];
       const double d[6] = {du[3 * c.i], du[3 * c.i + 1], du[3 * c.i + 2], du[3 * c.j], du[3 * c.j + 1], du[3 * c.j + 2]};
@@ -642,12 +715,31 @@ std::vector<double> QuasiStaticSolver::residual(const std::vector<double>& du, c
   return f;
 }
 
+std::vector<double> QuasiStaticSolver::dense_jacobian(const std::vector<double>& du, const Controls& controls) {
+  Impl& s = *impl_;
+  const int n = s.size();
+  if (static_cast<int>(du.size()) != n) throw std::invalid_argument("QuasiStaticSolver::dense_jacobian: wrong size");
+  s.set_load(controls, s.t);
+  s.prox_on = false;
+  std::vector<double> values(static_cast<std::size_t>(s.pat.nonzeros()));
+  s.jacobian(du.data(), values.data());
+  std::vector<double> dense(static_cast<std::size_t>(n) * static_cast<std::size_t>(n), 0.0);
+  for (int r = 0; r < n; ++r)
+    for (std::int64_t e = s.pat.row_start[static_cast<std::size_t>(r)]; e < s.pat.row_start[static_cast<std::size_t>(r) + 1]; ++e)
+      dense[static_cast<std::size_t>(r) * static_cast<std::size_t>(n) + static_cast<std::size_t>(s.pat.columns[static_cast<std::size_t>(e)])] =
+          values[static_cast<std::size_t>(e)];
+  return dense;
+}
+
 double QuasiStaticSolver::jacobian_error(const std::vector<double>& du, const Controls& controls, double relative_step) {
   Impl& s = *impl_;
   const int n = s.size();
   if (static_cast<int>(du.size()) != n) throw std::invalid_argument("QuasiStaticSolver::jacobian_error: wrong size");
   s.set_load(controls, s.t);
   s.prox_on = false;
+  // The Jacobian is that of F itself: the free sample's rigid-mode balance is left out of it.
+  const bool free_sample = s.free_sample;
+  s.free_sample = false;
   std::vector<double> values(static_cast<std::size_t>(s.pat.nonzeros()));
   s.jacobian(du.data(), values.data());
   std::vector<double> fd(values.size(), 0.0), up = du, fp(du.size()), fm(du.size());
@@ -662,9 +754,13 @@ double QuasiStaticSolver::jacobian_error(const std::vector<double>& du, const Co
       const double v = (fp[static_cast<std::size_t>(r)] - fm[static_cast<std::size_t>(r)]) / (2.0 * h);
       const std::int64_t at = s.pat.find(r, c);
       if (at >= 0) fd[static_cast<std::size_t>(at)] = v;
-      else if (v != 0.0) return std::numeric_limits<double>::infinity();  // a coupling outside the pattern
+      else if (v != 0.0) {
+        s.free_sample = free_sample;
+        return std::numeric_limits<double>::infinity();  // a coupling outside the pattern
+      }
     }
   }
+  s.free_sample = free_sample;
   double worst = 0.0;
   for (int r = 0; r < n; ++r) {
     double row_max = 0.0, err = 0.0;

@@ -94,7 +94,7 @@ LoadingPath first_ramp() {
 TEST_CASE("pair law: the Jacobian of the return mapping matches finite differences on every branch", "[quasistatic]") {
   const ContactParameters law = ContactParameters::stiff();
   const double r = 20e-6, mu = 0.5;
-  const Vec2 branch{1e-6, 2.0 * r - 2e-9};  // committed overlap ~2 nm, slightly tilted
+  const Vec2 branch{1e-7, 2.0 * r - 2e-9};  // committed overlap ~2 nm, slightly tilted
   struct Case {
     const char* name;
     PairHistory h;
@@ -170,8 +170,9 @@ TEST_CASE("pair law: the Jacobian of the return mapping matches finite differenc
 
 TEST_CASE("pair: a meniscus-bound pair under a normal load lands on the closed-form overlap, loading and unloading",
           "[quasistatic]") {
-  // Grain 0 held; grain 1 (free in x, y and theta: rolling over grain 0 is a floppy mode the
-  // proximal rounds hold) pressed towards grain 0 by F. Closed form: K_N d = F + F_cap(-d) on
+  // Grain 0 held; grain 1 pressed towards grain 0 by a dead load F, free in x and y, its spin
+  // held (rolling over the top of grain 0 under a dead load is an inverted pendulum: Hill's
+  // test reports it, and rightly). Closed form: K_N d = F + F_cap(-d) on
   // virgin loading, K_D (d - d_max (1 - K_N/K_D)) = F + F_cap(-d) on unloading, solved by
   // bisection on the bridge function.
   const ContactParameters law = ContactParameters::stiff();
@@ -196,11 +197,12 @@ TEST_CASE("pair: a meniscus-bound pair under a normal load lands on the closed-f
   GranularModel m = pair_model(0.0, true);
   double F = 2e-5;  // N, about 2 nm of overlap on K_N
   QuasiStaticOptions o;
-  o.fixed_unknowns = {0, 1, 2};
+  o.fixed_unknowns = {0, 1, 2, 5};
   o.force_scale = F;
   o.external_load = [&](double, std::vector<Vec2>& f) { f[1] += Vec2{0.0, -F}; };
   QuasiStaticSolver solver(m, o);
   const AdvanceResult loaded = solver.equilibrate(pair_controls(true));
+  INFO(loaded.reason);
   REQUIRE(loaded.status == AdvanceResult::Status::reached);
   const double d1 = m.contacts[0].max_overlap;
   const double expected1 = closed_form(F, 0.0);
@@ -210,9 +212,7 @@ TEST_CASE("pair: a meniscus-bound pair under a normal load lands on the closed-f
   CHECK_THAT(d1, Catch::Matchers::WithinRel(expected1, 1e-8));
   CHECK_FALSE(m.contacts[0].unloading);
   CHECK(m.contacts[0].capillary_force > 0.0);
-  // The floppy rolling mode stayed where it was (the proximal centre): no drift along x or spin.
-  CHECK(std::fabs(m.particles.position[1].x) < 1e-15);
-  CHECK(std::fabs(m.particles.angle[1]) < 1e-10);
+  CHECK(std::fabs(m.particles.position[1].x) < 1e-18);  // no tangential load, no tangential motion
 
   F = 0.5e-5;  // unload: the K_D branch about the plastic overlap
   const AdvanceResult unloaded = solver.equilibrate(pair_controls(true));
@@ -228,10 +228,11 @@ TEST_CASE("pair: a meniscus-bound pair under a normal load lands on the closed-f
 TEST_CASE("pair: a growing tangential load sticks on the spring, then equilibrium is lost at exactly mu N",
           "[quasistatic]") {
   // Grain 0 held, grain 1 above it with its spin held (so that it cannot roll), pressed down by
-  // F_n and pushed along -x (the contact's t = perp(n) = (-1, 0)) by F_t = rate * t. Sticking:
-  // K_S xi = F_t; the geometry's tilt by dx / d changes it at O(dx / d) ~ 1e-5, the tolerance.
-  // The limit point: at F_t = mu N no equilibrium is left, the increments halve down to the
-  // smallest and advance() reports equilibrium_lost.
+  // F_n and pushed along -x (the contact's t = perp(n) = (-1, 0)) by F_t = rate * t. Closed form
+  // at the equilibrium geometry (the normal tilts by dx / d ~ 5e-5): T = -F.t and N = -F.n
+  // (grain 1's balance, F the load), sticking K_S xi = T; the residual tolerance (1e-9 of F_n)
+  // bounds the error. The limit point: at -F.t = mu (-F.n) no equilibrium is left, the increments
+  // halve down to the smallest (1e-8 of the path) and advance() reports equilibrium_lost.
   const ContactParameters law = ContactParameters::stiff();
   const double r = 20e-6, Fn = 2e-5, mu = law.friction;
   const double rate = mu * Fn;  // F_t reaches mu F_n at t = 1 s of path time
@@ -248,17 +249,124 @@ TEST_CASE("pair: a growing tangential load sticks on the spring, then equilibriu
   const AdvanceResult stick = solver.advance(0.5, [&](double) { return dry; });
   REQUIRE(stick.status == AdvanceResult::Status::reached);
   const Contact& c = m.contacts[0];
-  const double dx = std::fabs(m.particles.position[1].x);
-  const double tilt = dx / (2.0 * r);
+  auto load_t = [&](double t) { return dot(Vec2{-rate * t, -Fn}, perp(c.normal)); };
+  auto load_n = [&](double t) { return -dot(Vec2{-rate * t, -Fn}, c.normal); };
   CHECK_FALSE(c.sliding);
-  CHECK_THAT(c.tangential_force, Catch::Matchers::WithinRel(0.5 * mu * Fn, 2.0 * tilt + 1e-9));
-  CHECK_THAT(c.tangential_displacement, Catch::Matchers::WithinRel(0.5 * mu * Fn / law.tangential_stiffness, 2.0 * tilt + 1e-9));
+  CHECK(std::fabs(m.particles.position[1].x) > 1e-9);  // it moved: the tilt is in the check
+  CHECK_THAT(c.tangential_force, Catch::Matchers::WithinAbs(load_t(0.5), 1e-9 * Fn));
+  CHECK_THAT(c.spring_force, Catch::Matchers::WithinAbs(load_n(0.5), 1e-9 * Fn));
+  CHECK_THAT(c.tangential_displacement * law.tangential_stiffness, Catch::Matchers::WithinRel(c.tangential_force, 1e-14));
+  CHECK_THAT(c.tangential_force, Catch::Matchers::WithinRel(0.5 * mu * Fn, 1e-3));  // the nominal value, tilt aside
+  (void)r;
   const AdvanceResult slide = solver.advance(1.5, [&](double) { return dry; });
   INFO(solver.stats().to_json());
   REQUIRE(slide.status == AdvanceResult::Status::equilibrium_lost);
   // The last equilibrium: T within the residual tolerance and the smallest increment of mu N.
   CHECK(std::fabs(c.tangential_force) <= mu * c.spring_force * (1.0 + 1e-12));
   CHECK(std::fabs(c.tangential_force) >= mu * c.spring_force * (1.0 - 1e-6));
-  // ... reached at F_t = mu F_n up to the tilt (N and T rotate by dx / d against the load).
-  CHECK_THAT(rate * slide.t, Catch::Matchers::WithinRel(mu * Fn, 4.0 * tilt + 1e-6));
+  // ... where the load's own ratio is mu, to the residual tolerance and the smallest increment.
+  CHECK_THAT(load_t(slide.t) / load_n(slide.t), Catch::Matchers::WithinRel(mu, 1e-6));
+  CHECK(solver.stats().rejected > 0);
+}
+
+TEST_CASE("40 grains: the system's Jacobian (contacts, menisci, boundary tractions) matches finite differences",
+          "[quasistatic]") {
+  GranularModel m = sample_model();
+  // Away from the kinks of the law: at the sample's state every contact sits on delta = delta_max
+  // (virgin), where central differences straddle K_N and K_D. Histories moved off them: half the
+  // contacts unloading (delta_max 1.5 delta), half loading (delta_max 0.5 delta), xi at a third of
+  // the Coulomb limit.
+  for (std::size_t k = 0; k < m.contacts.size(); ++k) {
+    Contact& c = m.contacts[k];
+    if (!c.touching()) continue;
+    c.max_overlap = (k % 2 ? 1.5 : 0.5) * (-c.gap);
+    c.tangential_displacement = (k % 3 == 0 ? -1.0 : 1.0) * m.settings.law.friction * c.spring_force / (3.0 * m.settings.law.tangential_stiffness);
+  }
+  QuasiStaticSolver solver(m);
+  const Controls c{4e3, 0.2, kSuction, 0.5};
+  std::vector<double> du(3 * m.particles.size(), 0.0);
+  // Central differences with steps of 1e-6 of the unknowns' scales (a typical overlap / 1e6): no
+  // contact changes branch within them; the truncation error is O(1e-12), rounding ~1e-10
+  // relative: a tolerance of 1e-6 relative to each row's largest entry.
+  CHECK(solver.jacobian_error(du, c) <= 1e-6);
+  // Away from the committed state: a deterministic pattern of increments of 1e-11 m.
+  for (std::size_t k = 0; k < du.size(); ++k) du[k] = (k % 3 == 2 ? 1e-7 : 1e-11) * std::sin(1.0 + static_cast<double>(k));
+  CHECK(solver.jacobian_error(du, c) <= 1e-6);
+}
+
+namespace {
+
+struct RunState {
+  SampleFile sample;
+  double porosity = 0.0;
+};
+
+// `wetgrain run` on the first ramp of tests/data/small_loading.ini with an integrator.
+RunState dynamic_run(const std::string& integrator, const std::string& dir, const std::string& ramp) {
+  std::filesystem::create_directories(dir);
+  const std::string scene = dir + "/ramp.ini";
+  {
+    std::ofstream s(scene);
+    s << "sample = " << WETGRAIN_SOURCE_DIR << "/tests/data/small_40.sample\nmaterial = stiff\n[water]\nmode = uniform\n"
+      << "[path]\ninitial_p = 2kPa\ninitial_suction = 90kPa\nsegment = ramp " << ramp
+      << " p=6kPa\nsegment = hold 60us min=5us\n[output]\ninterval = 1us\n[equilibrium]\nkinetic_energy = 1e-19\n"
+      << "unbalanced_force = 1e-3\n";
+  }
+  const std::string out = dir + "/" + integrator;
+  const std::string command = std::string(WETGRAIN_BINARY) + " run " + scene + " --set integrator=" + integrator +
+                              " --out " + out + " --overwrite --quiet >/dev/null 2>" + dir + "/err.txt";
+  REQUIRE(std::system(command.c_str()) == 0);
+  RunState r;
+  r.sample = read_sample(out + "/final.sample", ContactParameters::stiff().density);
+  GranularModel m;
+  m.particles = r.sample.particles;
+  m.contacts = r.sample.contacts;
+  m.settings.law = ContactParameters::stiff();
+  m.settings.suction = kSuction;
+  m.thickness = m.particles.mean_diameter();
+  m.update_neighbours(true);
+  m.evaluate_explicit_forces(0.0);
+  m.update_boundary();
+  r.porosity = m.measure().boundary.porosity;
+  return r;
+}
+
+double largest_distance(const Particles& a, const Particles& b) {
+  double d = 0.0;
+  for (std::size_t g = 0; g < a.size(); ++g) d = std::max(d, norm(a.position[g] - b.position[g]));
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("40 grains: the first ramp of small_loading (p 2 -> 6 kPa, hold) against the explicit scheme and CVODE",
+          "[quasistatic]") {
+  GranularModel m = sample_model();
+  const Particles start = m.particles;
+  LoadingPath path = first_ramp();
+  QuasiStaticOptions o;
+  QuasiStaticSolver solver(m, o);
+  auto controls = [&](double t) { return path.at(t); };
+  const AdvanceResult at0 = solver.equilibrate(path.at(0.0));
+  INFO(at0.reason);
+  REQUIRE(at0.status == AdvanceResult::Status::reached);
+  const Particles at_a = m.particles;
+  REQUIRE(solver.advance(10e-6, controls).status == AdvanceResult::Status::reached);
+  REQUIRE(solver.advance(70e-6, controls).status == AdvanceResult::Status::reached);
+  const double qs_porosity = m.measure().boundary.porosity;
+  const QuasiStaticStats& s = solver.stats();
+  WARN("quasi-static: " << s.to_json());
+  WARN("point A re-equilibrated: largest move " << largest_distance(at_a, start) << " m");
+
+  const std::string dir = (std::filesystem::temp_directory_path() / "wetgrain_qs_ramp").string();
+  const RunState ex = dynamic_run("explicit", dir, "10us");
+  const RunState cv = dynamic_run("cvode", dir, "10us");
+  const double spread = largest_distance(ex.sample.particles, cv.sample.particles);
+  const double moved = largest_distance(ex.sample.particles, start);
+  const double qs_ex = largest_distance(m.particles, ex.sample.particles);
+  const double qs_cv = largest_distance(m.particles, cv.sample.particles);
+  WARN("largest displacement over the ramp " << moved << " m; explicit vs CVODE " << spread << " m; quasi-static vs explicit "
+       << qs_ex << " m, vs CVODE " << qs_cv << " m; porosity qs " << qs_porosity << " explicit " << ex.porosity << " cvode "
+       << cv.porosity);
+  CHECK(qs_ex < 0.1 * moved);
 }

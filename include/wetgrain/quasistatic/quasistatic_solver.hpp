@@ -79,6 +79,9 @@ struct QuasiStaticStats {
   long definiteness_checks = 0;
   long slips = 0, contacts_made = 0, contacts_lost = 0, menisci_formed = 0, menisci_ruptured = 0;
   double smallest_increment = 0.0, largest_increment = 0.0;
+  // A free sample: the largest net moment of the residual [N m] taken off by the rigid-mode
+  // balance (the contact law's torques R T leave sum delta T; quasistatic_solver.cpp).
+  double largest_balancing_moment = 0.0;
   double wall_seconds = 0.0;
   std::vector<std::string> reasons;  // why increments were rejected or equilibrium lost (first 50)
   std::string to_json() const;
@@ -121,6 +124,8 @@ class QuasiStaticSolver {
   // |J - J_fd| over max |J| of its row (tests; the contact set and branches must not change within
   // the steps).
   double jacobian_error(const std::vector<double>& du, const Controls& controls, double relative_step = 1e-6);
+  // dF/du at `du` as a dense row-major matrix (3 per grain squared; tests and diagnostics).
+  std::vector<double> dense_jacobian(const std::vector<double>& du, const Controls& controls);
   // The residual F(du) at the given controls, without the proximal term (3 per grain: fx, fy, M).
   std::vector<double> residual(const std::vector<double>& du, const Controls& controls);
 
