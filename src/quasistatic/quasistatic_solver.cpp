@@ -220,10 +220,15 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
   void build_rigid() {
     free_sample = opt.fixed_unknowns.empty() && !opt.external_load && m.external_force.empty();
     rigid_r.assign(static_cast<std::size_t>(3 * grains), {0.0, 0.0, 0.0});
+    // The modes of the bonded cluster the walk encloses (all grains without a walk): a rattler
+    // outside it has its own null space, held by the proximal term alone.
+    std::vector<int> members = m.boundary.valid() ? m.boundary.component : std::vector<int>{};
+    if (members.empty())
+      for (int g = 0; g < grains; ++g) members.push_back(g);
     Vec2 centre;
-    for (const Vec2& x : m.particles.position) centre += x;
-    centre *= 1.0 / static_cast<double>(grains);
-    for (int g = 0; g < grains; ++g) {
+    for (int g : members) centre += m.particles.position[static_cast<std::size_t>(g)];
+    centre *= 1.0 / static_cast<double>(members.size());
+    for (int g : members) {
       const Vec2 x = m.particles.position[static_cast<std::size_t>(g)] - centre;
       const std::size_t q = static_cast<std::size_t>(3 * g);
       rigid_r[q] = {1.0, 0.0, -x.y};
@@ -470,10 +475,10 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
   std::string solve_increment(std::vector<double>& du) {
     const NewtonStats before = newton->stats();
     std::string reason;
-    const bool fixed_mode = opt.floppy == QuasiStaticOptions::Floppy::fixed;
+    const bool fixed_mode = opt.floppy != QuasiStaticOptions::Floppy::proximal;
     double alpha = fixed_mode ? opt.proximal_min : opt.proximal_initial;
     prox_centre.assign(du.size(), 0.0);  // round 0: about the committed state (floppy grains stay)
-    prox_on = true;
+    prox_on = opt.floppy != QuasiStaticOptions::Floppy::none;
     bool done = false;
     last_iterations_ = 0;
     for (int round = 0; round < (fixed_mode ? 1 : opt.max_rounds); ++round) {

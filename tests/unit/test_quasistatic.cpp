@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <string>
 #include <vector>
 
@@ -337,6 +338,33 @@ double largest_distance(const Particles& a, const Particles& b) {
   return d;
 }
 
+// The same after the best-fitting (least-squares, small) rigid motion of b onto a is taken off:
+// a free sample's rigid motion is not decided by equilibrium (the dynamic runs turn slowly under
+// the law's net moment; docs in quasistatic_solver.cpp), only its shape is.
+double shape_distance(const Particles& a, const Particles& b) {
+  const std::size_t n = a.size();
+  Vec2 centre, mean;
+  for (std::size_t g = 0; g < n; ++g) {
+    centre += a.position[g];
+    mean += b.position[g] - a.position[g];
+  }
+  centre *= 1.0 / static_cast<double>(n);
+  mean *= 1.0 / static_cast<double>(n);
+  double rot = 0.0, rr = 0.0;
+  for (std::size_t g = 0; g < n; ++g) {
+    const Vec2 x = a.position[g] - centre;
+    rot += cross(x, b.position[g] - a.position[g] - mean);
+    rr += norm2(x);
+  }
+  const double omega = rot / rr;
+  double d = 0.0;
+  for (std::size_t g = 0; g < n; ++g) {
+    const Vec2 x = a.position[g] - centre;
+    d = std::max(d, norm(b.position[g] - a.position[g] - mean - omega * perp(x)));
+  }
+  return d;
+}
+
 }  // namespace
 
 TEST_CASE("40 grains: the first ramp of small_loading (p 2 -> 6 kPa, hold) against the explicit scheme and CVODE",
@@ -356,6 +384,8 @@ TEST_CASE("40 grains: the first ramp of small_loading (p 2 -> 6 kPa, hold) again
   const double qs_porosity = m.measure().boundary.porosity;
   const QuasiStaticStats& s = solver.stats();
   WARN("quasi-static: " << s.to_json());
+  CHECK(s.increments <= 20);  // measured 11 (4 on the ramp, 7 on the hold)
+  CHECK(s.rejected == 0);
   WARN("point A re-equilibrated: largest move " << largest_distance(at_a, start) << " m");
 
   const std::string dir = (std::filesystem::temp_directory_path() / "wetgrain_qs_ramp").string();
@@ -365,8 +395,106 @@ TEST_CASE("40 grains: the first ramp of small_loading (p 2 -> 6 kPa, hold) again
   const double moved = largest_distance(ex.sample.particles, start);
   const double qs_ex = largest_distance(m.particles, ex.sample.particles);
   const double qs_cv = largest_distance(m.particles, cv.sample.particles);
-  WARN("largest displacement over the ramp " << moved << " m; explicit vs CVODE " << spread << " m; quasi-static vs explicit "
-       << qs_ex << " m, vs CVODE " << qs_cv << " m; porosity qs " << qs_porosity << " explicit " << ex.porosity << " cvode "
-       << cv.porosity);
+  WARN("largest displacement over the ramp " << moved << " m; explicit vs CVODE " << spread << " m (shape "
+       << shape_distance(ex.sample.particles, cv.sample.particles) << "); quasi-static vs explicit " << qs_ex << " m (shape "
+       << shape_distance(m.particles, ex.sample.particles) << "), vs CVODE " << qs_cv << " m (shape "
+       << shape_distance(m.particles, cv.sample.particles) << "); porosity qs " << std::setprecision(12) << qs_porosity
+       << " explicit " << ex.porosity << " cvode " << cv.porosity);
+  // The dynamic runs' final state depends on the ramp's rate (inertia, the dashpots' delay, the
+  // unloading of overshooting contacts: CVODE counts 87 unloadings on the 10 us ramp): the
+  // quasi-static path is their slow limit. CVODE on slower ramps (cheap: its steps hardly grow).
+  const RunState cv100 = dynamic_run("cvode", dir + "/100", "100us");
+  const RunState cv1000 = dynamic_run("cvode", dir + "/1000", "1ms");
+  const double qs_100 = shape_distance(m.particles, cv100.sample.particles);
+  const double qs_1000 = shape_distance(m.particles, cv1000.sample.particles);
+  const double rate_effect = shape_distance(cv.sample.particles, cv100.sample.particles);
+  WARN("CVODE, ramp 10 us vs 100 us: " << rate_effect << " m; quasi-static vs CVODE ramp 100 us: " << qs_100
+       << " m, ramp 1 ms: " << qs_1000 << " m; porosity CVODE 100 us " << std::setprecision(12) << cv100.porosity
+       << ", 1 ms " << cv1000.porosity);
   CHECK(qs_ex < 0.1 * moved);
+  // Measured (2026-12-17): explicit vs CVODE at 10 us 7.8e-13 m; quasi-static vs CVODE 1.0e-11 m
+  // (10 us), 7.6e-13 m (100 us), 4.9e-14 m (1 ms). The quasi-static state is the limit the
+  // dynamic runs approach as the ramp slows, and on the 1 ms ramp it agrees within the dynamic
+  // integrators' own spread (their 10 us difference; tolerance 2.5e-13 m, five times the measure).
+  CHECK(qs_100 < qs_cv);
+  CHECK(qs_1000 < qs_100);
+  CHECK(qs_1000 <= 2.5e-13);
+  CHECK(qs_1000 <= spread);
+  CHECK(std::fabs(qs_porosity - cv1000.porosity) <= std::fabs(ex.porosity - cv.porosity) + 1e-10);
+}
+
+TEST_CASE("floppy modes: none is singular, the proximal rounds hold a rattler and reach the true equilibrium, "
+          "a fixed regularisation biases the answer by alpha",
+          "[quasistatic]") {
+  LoadingPath path = first_ramp();
+  auto controls = [&](double t) { return path.at(t); };
+  // A rattler: grain 40, far from the sample (no contact, no meniscus, not on the walk).
+  const Vec2 far{1e-3, 1e-3};
+  auto rattler_model = [&] {
+    GranularModel m = sample_model();
+    m.particles.add(far, 20e-6, m.settings.law.density);
+    m.update_neighbours(true);
+    m.update_boundary();
+    return m;
+  };
+  {
+    // No treatment: the rattler's rows are exactly zero, KLU finds the matrix singular.
+    GranularModel m = rattler_model();
+    QuasiStaticOptions o;
+    o.floppy = QuasiStaticOptions::Floppy::none;
+    QuasiStaticSolver solver(m, o);
+    const AdvanceResult r = solver.advance(1e-6, controls);
+    INFO(r.reason);
+    CHECK(r.status == AdvanceResult::Status::equilibrium_lost);
+  }
+  GranularModel with_rattler = rattler_model();
+  QuasiStaticSolver rattler_solver(with_rattler);
+  const AdvanceResult rattled = rattler_solver.advance(10e-6, controls);
+  INFO(rattled.reason);
+  REQUIRE(rattled.status == AdvanceResult::Status::reached);
+  CHECK(with_rattler.particles.position[40].x == far.x);  // held exactly by the proximal centre
+  CHECK(with_rattler.particles.position[40].y == far.y);
+  CHECK(with_rattler.particles.angle[40] == 0.0);
+
+  auto run = [&](QuasiStaticOptions::Floppy floppy, double alpha, QuasiStaticStats* stats) {
+    GranularModel m = sample_model();
+    QuasiStaticOptions o;
+    o.floppy = floppy;
+    o.proximal_min = alpha;
+    o.proximal_initial = std::max(alpha, o.proximal_initial);
+    QuasiStaticSolver solver(m, o);
+    REQUIRE(solver.advance(10e-6, controls).status == AdvanceResult::Status::reached);
+    if (stats != nullptr) *stats = solver.stats();
+    // The true residual (with the rigid balance) at the committed state, over the force scale.
+    return std::make_pair(m.particles, solver.residual_norm());
+  };
+  QuasiStaticStats proximal_stats, fixed_stats;
+  const auto [proximal, proximal_residual] = run(QuasiStaticOptions::Floppy::proximal, 1e-8, &proximal_stats);
+  const auto [fixed_tiny, fixed_tiny_residual] = run(QuasiStaticOptions::Floppy::fixed, 1e-8, &fixed_stats);
+  const auto [fixed_big, fixed_big_residual] = run(QuasiStaticOptions::Floppy::fixed, 1e-3, nullptr);
+  const Particles start = sample_model().particles;
+  const double moved = largest_distance(proximal, start);
+  // The rattler's own answer does not disturb the others': the centroid of the rigid modes moved
+  // (a 41st grain), which changes the balance at rounding level.
+  CHECK(largest_distance(proximal, [&] {
+          Particles p = with_rattler.particles;
+          p.radius.pop_back(), p.position.pop_back();
+          return p;
+        }()) <= 1e-6 * moved);
+  const double d_tiny = shape_distance(proximal, fixed_tiny), d_big = shape_distance(proximal, fixed_big);
+  WARN("ramp 2 -> 6 kPa: largest displacement " << moved << " m; proximal residual " << proximal_residual << " ("
+       << proximal_stats.newton_iterations << " iterations, " << proximal_stats.newton_solves << " solves); fixed alpha 1e-8: "
+       << d_tiny << " m from it, residual " << fixed_tiny_residual << " (" << fixed_stats.newton_iterations
+       << " iterations); fixed alpha 1e-3: " << d_big << " m, residual " << fixed_big_residual);
+  CHECK(proximal_residual <= 1e-9);
+  // A fixed term alpha K_N du pulls each increment back towards the committed state: a mode of
+  // stiffness k by alpha K_N / k. The softest modes of this sample (eigenvalues of the scaled
+  // tangent 0.06-0.2 K_N besides the three rigid ones) amplify alpha about tenfold: measured
+  // 8.4e-3 of the displacement at alpha = 1e-3 (residual left 4.4e-4 of the force scale), 8e-8 at
+  // alpha = 1e-8 (residual 4.4e-9, a rigid drift of the order tolerance / alpha aside). Bounds:
+  // between alpha and 20 alpha of the displacement.
+  CHECK(d_big <= 20 * 1e-3 * moved);
+  CHECK(d_big >= 1e-3 * moved);
+  CHECK(fixed_big_residual > 1e-5);
+  CHECK(d_tiny <= 20 * 1e-8 * moved + 1e-18);
 }

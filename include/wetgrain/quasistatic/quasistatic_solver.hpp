@@ -14,7 +14,8 @@
 // to `proximal_min`; the rounds stop when the true residual F(du) meets the tolerance, so the
 // answer is an equilibrium of F itself and a floppy grain stays where it was. `Floppy::fixed`
 // keeps one round of the term with alpha = proximal_min (a stiffness-proportional regularisation,
-// not iterated): the answer is then off equilibrium by C du, measured in the tests.
+// not iterated): the answer is then off equilibrium by C du, measured in the tests; `Floppy::none`
+// solves F = 0 as it is (singular with any floppy mode).
 //
 // Not yet: the water as state (IDA), the hand-over to the dynamic integrators at a limit point
 // (reported as `equilibrium_lost` with its reason), the wiring into `wetgrain run`.
@@ -44,7 +45,9 @@ struct QuasiStaticOptions {
   // A grain moving more than this in one increment [m] rejects it (a path tolerance); 0: a quarter
   // of the neighbour list's skin.
   double max_displacement = 0.0;
-  enum class Floppy { proximal, fixed };
+  // proximal: iterated rounds (the default); fixed: one round at proximal_min, a regularisation
+  // left in the answer; none: no term (a floppy mode makes the Newton matrix singular).
+  enum class Floppy { proximal, fixed, none };
   Floppy floppy = Floppy::proximal;
   double proximal_initial = 1e-2;  // alpha of the first round
   double proximal_shrink = 0.1;
