@@ -8,8 +8,6 @@
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -403,7 +401,9 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       throw std::invalid_argument("QuasiStaticSolver: inconsistent options");
     build_history();
     // The force scale: the traction on one mean segment, or the mean contact force if larger.
-    set_load(Controls{m.stress.p, m.stress.phi_mob, m.settings.suction, m.settings.friction}, t);
+    committed_controls = Controls{m.stress.p, m.stress.phi_mob, m.settings.suction, m.settings.friction};
+    committed_time = t;
+    set_load(committed_controls, t);
     fscale = opt.force_scale;
     if (!(fscale > 0.0)) {
       double sum = 0.0;
@@ -485,7 +485,6 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       set_proximal(alpha);
       const NewtonResult r = newton->solve(du);
       last_iterations_ = std::max(last_iterations_, r.iterations);
-      if (std::getenv("QS_DEBUG")) std::fprintf(stderr, "round %d alpha %g status %d it %ld res %g true %g\n", round, alpha, int(r.status), r.iterations, r.residual_norm, true_residual(du));
       if (r.status != NewtonStatus::converged) {
         reason = "Newton: " + r.message;
         break;
@@ -544,7 +543,11 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
   }
 
   // Writes the accepted increment into the model: positions, histories, forces, events.
+  Controls committed_controls;
+  double committed_time = 0.0;
+
   void commit(const std::vector<double>& du, const Controls& controls) {
+    committed_controls = controls;
     std::vector<double> f(du.size());
     forces(du.data(), f.data());
     if (free_sample) {
@@ -676,6 +679,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
         last_h = taken;
       }
       t = t_new;
+      committed_time = t;
       first = false;
       if (!zero_length) {
         // Grow after easy solves: the most iterations one round of this increment took.
@@ -706,8 +710,10 @@ const QuasiStaticStats& QuasiStaticSolver::stats() const { return impl_->stats; 
 const QuasiStaticOptions& QuasiStaticSolver::options() const { return impl_->opt; }
 double QuasiStaticSolver::force_scale() const { return impl_->fscale; }
 double QuasiStaticSolver::residual_norm() const {
-  std::vector<double> zero(impl_->last_du.size(), 0.0);
-  return impl_->true_residual(zero);
+  Impl& s = *impl_;
+  s.set_load(s.committed_controls, s.committed_time);
+  std::vector<double> zero(s.last_du.size(), 0.0);
+  return s.true_residual(zero);
 }
 const std::vector<double>& QuasiStaticSolver::last_increment() const { return impl_->last_du; }
 

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
+
 #include "wetgrain/capillary/toroidal_bridge.hpp"
 #include "wetgrain/model/granular_model.hpp"
 #include "wetgrain/model/loading_path.hpp"
@@ -497,4 +499,63 @@ TEST_CASE("floppy modes: none is singular, the proximal rounds hold a rattler an
   CHECK(d_big >= 1e-3 * moved);
   CHECK(fixed_big_residual > 1e-5);
   CHECK(d_tiny <= 20 * 1e-8 * moved + 1e-18);
+}
+
+TEST_CASE("40 grains: the tangent at point A has the three rigid-body null modes and is otherwise positive", "[quasistatic]") {
+  // Hill's test in the solver (dense Cholesky of sym(-dF/du) + proximal_min C, scaled) passes at
+  // every increment of the wet ramp above; here its ingredients: the scaled symmetric tangent's
+  // spectrum, three eigenvalues at rounding level (two translations, one rotation; the residual
+  // has no component on them after the rigid balance) and the rest positive, the smallest 0.057
+  // (measured) of K_N's scale.
+  GranularModel m = sample_model();
+  QuasiStaticSolver solver(m);
+  const int n = 3 * m.particles.count();
+  const std::vector<double> du(static_cast<std::size_t>(n), 0.0);
+  const Controls c{2e3, 0.0, kSuction, 0.5};
+  const std::vector<double> J = solver.dense_jacobian(du, c);
+  const double L = solver.force_scale() / m.settings.law.normal_stiffness;
+  Eigen::MatrixXd K(n, n);
+  for (int r = 0; r < n; ++r) {
+    const double sr = solver.force_scale() * (r % 3 == 2 ? m.particles.radius[static_cast<std::size_t>(r / 3)] : 1.0);
+    for (int q = 0; q < n; ++q) {
+      const double sq = q % 3 == 2 ? L / m.particles.radius[static_cast<std::size_t>(q / 3)] : L;
+      K(r, q) = -J[static_cast<std::size_t>(r * n + q)] * sq / sr;
+    }
+  }
+  // Nearly symmetric: no sliding contact; the boundary's isotropic traction is conservative.
+  CHECK((K - K.transpose()).norm() <= 1e-5 * K.norm());
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (K + K.transpose()));
+  const Eigen::VectorXd ev = es.eigenvalues();
+  for (int k = 0; k < 3; ++k) CHECK(std::fabs(ev(k)) <= 1e-10 * ev(n - 1));
+  CHECK(ev(3) >= 1e-2);
+}
+
+TEST_CASE("40 grains, dry: a deviatoric ramp slips contacts in the return mapping and ends at a limit point with its reason",
+          "[quasistatic]") {
+  // Without menisci and with rolling free the sample has little strength: from p = 2 kPa the
+  // mobilised angle is ramped towards 85 degrees. Hill's test fails from the first increment (a
+  // dry packing of discs with free rolling is at best neutral: compressed chains soften the
+  // rolling modes), so here it is only counted; Newton then follows the path through contact
+  // slips until it fails at the smallest increment: equilibrium is lost (measured near 9.6
+  // degrees), the hand-over point to the dynamics, reported with its reason.
+  GranularModel m = sample_model();
+  m.settings.water_mode = WaterMode::dry;
+  QuasiStaticOptions o;
+  o.definiteness_ends_advance = false;
+  QuasiStaticSolver solver(m, o);
+  const LoadingPath path = LoadingPath::parse(Controls{2e3, 0.0, 0.0, 0.5}, {"ramp 100us phi=85deg"});
+  const AdvanceResult r = solver.advance(100e-6, [&](double t) { return path.at(t); });
+  const QuasiStaticStats& s = solver.stats();
+  WARN("dry deviatoric: " << r.reason << "; phi_mob = " << path.at(r.t).phi_mob * 180 / constants::pi << " deg; " << s.to_json());
+  REQUIRE(r.status == AdvanceResult::Status::equilibrium_lost);
+  CHECK(r.reason.find("smallest increment") != std::string::npos);
+  CHECK(s.slips > 0);
+  CHECK(s.increments > 5);
+  CHECK(path.at(r.t).phi_mob > 2.0 * constants::pi / 180);
+  CHECK(path.at(r.t).phi_mob < 30.0 * constants::pi / 180);
+  // The committed state is an equilibrium: the last accepted increment met the tolerance.
+  CHECK(solver.residual_norm() <= 1e-9);
+  // Every sliding contact sits exactly on the Coulomb limit.
+  for (const Contact& c : m.contacts)
+    if (c.sliding) CHECK(std::fabs(c.tangential_force) == Approx(m.settings.friction * c.spring_force).epsilon(1e-12));
 }
