@@ -305,14 +305,16 @@ struct RunState {
 };
 
 // `wetgrain run` on the first ramp of tests/data/small_loading.ini with an integrator.
-RunState dynamic_run(const std::string& integrator, const std::string& dir, const std::string& ramp) {
+RunState dynamic_run(const std::string& integrator, const std::string& dir, const std::string& ramp,
+                     const std::string& unload = "") {
   std::filesystem::create_directories(dir);
   const std::string scene = dir + "/ramp.ini";
   {
     std::ofstream s(scene);
     s << "sample = " << WETGRAIN_SOURCE_DIR << "/tests/data/small_40.sample\nmaterial = stiff\n[water]\nmode = uniform\n"
       << "[path]\ninitial_p = 2kPa\ninitial_suction = 90kPa\nsegment = ramp " << ramp
-      << " p=6kPa\nsegment = hold 60us min=5us\n[output]\ninterval = 1us\n[equilibrium]\nkinetic_energy = 1e-19\n"
+      << " p=6kPa\nsegment = hold 60us min=5us\n"
+      << (unload.empty() ? "" : "segment = ramp " + unload + " p=2kPa\nsegment = hold 60us min=5us\n") << "[output]\ninterval = 1us\n[equilibrium]\nkinetic_energy = 1e-19\n"
       << "unbalanced_force = 1e-3\n";
   }
   const std::string out = dir + "/" + integrator;
@@ -558,4 +560,82 @@ TEST_CASE("40 grains, dry: a deviatoric ramp slips contacts in the return mappin
   // Every sliding contact sits exactly on the Coulomb limit.
   for (const Contact& c : m.contacts)
     if (c.sliding) CHECK(std::fabs(c.tangential_force) == Approx(m.settings.friction * c.spring_force).epsilon(1e-12));
+}
+
+TEST_CASE("40 grains: the whole small_loading path (loading and unloading) against CVODE and the explicit scheme",
+          "[quasistatic]") {
+  // p 2 -> 6 -> 2 kPa with holds: the unloading puts contacts on the K_D branch about their
+  // plastic overlaps. The quasi-static path against the dynamic runs of the scene as written (10 us
+  // ramps) and against CVODE with both ramps slowed to 1 ms (their slow limit, as on the first
+  // ramp).
+  GranularModel m = sample_model();
+  const Particles start = m.particles;
+  LoadingPath path = LoadingPath::parse(Controls{2e3, 0.0, kSuction, 0.5},
+                                        {"ramp 10us p=6kPa", "hold 60us min=5us", "ramp 10us p=2kPa", "hold 60us min=5us"});
+  QuasiStaticSolver solver(m);
+  auto controls = [&](double t) { return path.at(t); };
+  for (double t : path.breakpoints())
+    if (t > 0.0) REQUIRE(solver.advance(t, controls).status == AdvanceResult::Status::reached);
+  int unloading = 0, touching = 0;
+  for (const Contact& c : m.contacts) {
+    unloading += c.touching() && c.unloading;
+    touching += c.touching();
+  }
+  const double qs_porosity = m.measure().boundary.porosity;
+  const std::string dir = (std::filesystem::temp_directory_path() / "wetgrain_qs_full").string();
+  const RunState ex = dynamic_run("explicit", dir, "10us", "10us");
+  const RunState cv = dynamic_run("cvode", dir, "10us", "10us");
+  const RunState slow = dynamic_run("cvode", dir + "/slow", "1ms", "1ms");
+  const double spread = shape_distance(ex.sample.particles, cv.sample.particles);
+  const double qs_slow = shape_distance(m.particles, slow.sample.particles);
+  const double qs_cv = shape_distance(m.particles, cv.sample.particles);
+  const double moved = largest_distance(m.particles, start);
+  WARN("full path: " << solver.stats().to_json() << "; " << unloading << " of " << touching
+       << " contacts unloading; residual displacement " << moved << " m; explicit vs CVODE (10 us) " << spread
+       << " m; quasi-static vs CVODE 10 us " << qs_cv << " m, vs CVODE 1 ms ramps " << qs_slow << " m; porosity qs "
+       << std::setprecision(12) << qs_porosity << " explicit " << ex.porosity << " cvode " << cv.porosity << " cvode 1 ms "
+       << slow.porosity);
+  CHECK(unloading > touching / 2);
+  CHECK(solver.stats().rejected == 0);
+  // Measured: 12 increments (the unloading ramp, elastic on K_D, in one), 50 Newton iterations;
+  // quasi-static vs CVODE 1 ms ramps 4.8e-14 m, explicit vs CVODE on the scene 7.8e-13 m, porosity
+  // 5e-11 apart from the slow CVODE's and 2.4e-9 between the two dynamic runs.
+  CHECK(qs_slow < qs_cv);
+  CHECK(qs_slow <= 2.5e-13);
+  CHECK(qs_slow <= spread);
+  CHECK(std::fabs(qs_porosity - slow.porosity) <= std::fabs(ex.porosity - cv.porosity));
+}
+
+TEST_CASE("pair: a meniscus-bound pair pulled apart loses equilibrium where the spring goes slack, at F_cap(-delta_p)",
+          "[quasistatic]") {
+  // A virgin contact at overlap d0 (delta_max = d0) unloads under a growing tensile dead load F:
+  // N = F_cap - F on the K_D branch. N reaches 0 at the plastic overlap delta_p = d0 (1 - K_N/K_D);
+  // beyond it only the meniscus holds the grain and its attraction falls as the gap opens (a dead
+  // load then has no equilibrium): the pull-off force is F_cap at gap -delta_p, closed form from
+  // the bridge function. Tolerance 1e-6: the smallest increment (1e-9 of the path) and the
+  // residual tolerance are far below.
+  const ContactParameters law = ContactParameters::stiff();
+  const double r = 20e-6, d0 = 2e-9;
+  GranularModel m = pair_model(d0, true);
+  double f_slack = 0.0, slope = 0.0;
+  REQUIRE(meniscus(r, r, -d0 * (1.0 - law.normal_stiffness / law.unloading_stiffness), f_slack, slope));
+  REQUIRE(slope < 0.0);  // the attraction falls as the gap opens
+  const double rate = 2.0 * f_slack;  // F(t) = rate t: 2 F* at t = 1
+  QuasiStaticOptions o;
+  o.fixed_unknowns = {0, 1, 2, 5};
+  o.force_scale = f_slack;
+  o.initial_increment = 0.02;
+  o.max_increment = 0.05;
+  o.min_increment = 1e-9;
+  o.external_load = [&](double t, std::vector<Vec2>& f) { f[1] += Vec2{0.0, rate * t}; };
+  QuasiStaticSolver solver(m, o);
+  const Controls wet = pair_controls(true);
+  const AdvanceResult r1 = solver.advance(1.0, [&](double) { return wet; });
+  INFO(solver.stats().to_json());
+  REQUIRE(r1.status == AdvanceResult::Status::equilibrium_lost);
+  CHECK_THAT(rate * r1.t, Catch::Matchers::WithinRel(f_slack, 1e-6));
+  const Contact& c = m.contacts[0];
+  CHECK(c.unloading);
+  CHECK(c.spring_force <= 1e-6 * f_slack);
+  CHECK(c.has_meniscus);
 }
