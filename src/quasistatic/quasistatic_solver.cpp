@@ -92,7 +92,8 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
   std::vector<double> prox_c, prox_centre;
   bool prox_on = false;
   std::vector<double> last_du;
-  double last_h = 0.0;
+  double last_h = 0.0;  // the last accepted increment's length (the predictor's secant)
+  double next_h = 0.0;  // the increment the next advance() starts with
   std::unique_ptr<NewtonSolver> newton;
   double cap_limit = 0.0;
   long last_iterations_ = 0;
@@ -615,7 +616,10 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
   AdvanceResult run(double t_target, const std::function<Controls(double)>& controls, bool zero_length) {
     const auto start = std::chrono::steady_clock::now();
     AdvanceResult result;
-    double h = last_h > 0.0 ? last_h : opt.initial_increment;
+    double h = next_h > 0.0 ? next_h : opt.initial_increment;
+    // The predictor extrapolates within one call only: advance() is called per path segment, and
+    // the controls' slope changes at its breakpoints.
+    bool predict = false;
     bool first = true, rebuilt = false;
     while (zero_length ? first : t < t_target) {
       const double step = zero_length ? 0.0 : std::min(h, t_target - t);
@@ -624,7 +628,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       const Controls c = controls(t_new);
       set_load(c, t_new);
       std::vector<double> du(last_du.size(), 0.0);
-      if (opt.predictor && last_h > 0.0 && !zero_length)
+      if (opt.predictor && predict && last_h > 0.0 && !zero_length)
         for (std::size_t r = 0; r < du.size(); ++r) du[r] = fixed[r] ? 0.0 : last_du[r] * ((t_new - t) / last_h);
       std::string reason = solve_increment(du);
       if (reason.empty() && !rebuilt && m.neighbours.expired([&] {
@@ -677,6 +681,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
         stats.largest_increment = std::max(stats.largest_increment, taken);
         last_du = du;
         last_h = taken;
+        predict = true;
       }
       t = t_new;
       committed_time = t;
@@ -686,7 +691,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
         h = std::min(opt.max_increment, h * (last_iterations_ <= opt.easy_iterations ? opt.growth : 1.0));
       }
     }
-    last_h = h;  // the next advance starts at the size reached
+    if (!zero_length) next_h = h;  // the next advance starts at the size reached
     result.t = t;
     stats.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;

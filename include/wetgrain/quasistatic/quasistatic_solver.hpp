@@ -53,12 +53,14 @@ struct QuasiStaticOptions {
   double proximal_shrink = 0.1;
   double proximal_min = 1e-8;
   int max_rounds = 40;
-  // Predict each increment's du from the last accepted one (secant in path time).
+  // Predict each increment's du from the last accepted one of the same advance() call (secant in
+  // path time).
   bool predictor = true;
   // Hill's stability test at each accepted increment: the symmetric part of the tangent stiffness
   // K = -dF/du plus proximal_min's C must be positive definite (dense Cholesky, done while the
-  // unknowns are at most this many; 0: never).
-  int definiteness_max_unknowns = 1500;
+  // unknowns are at most this many, about 200 grains; 0: never; a sparse LDL^T would lift the
+  // limit).
+  int definiteness_max_unknowns = 600;
   long newton_max_iterations = 30;
   // Unknowns held at zero increment (3 g + 0, 1, 2 for grain g's x, y, theta): supports in tests,
   // walls later. Their rows are du = 0.
