@@ -639,3 +639,75 @@ TEST_CASE("pair: a meniscus-bound pair pulled apart loses equilibrium where the 
   CHECK(c.spring_force <= 1e-6 * f_slack);
   CHECK(c.has_meniscus);
 }
+
+TEST_CASE("pair, dry: a contact that closes within an increment (decided per iterate) lands on F / K_N, then unloads "
+          "onto the slack range", "[quasistatic]") {
+  // Grain 1 starts 1 nm above grain 0 (a neighbour-list pair, not touching); a dead load F
+  // presses it down. The first iterates close the contact (the trial overlap decides), the
+  // answer is the virgin branch's d = F / K_N (residual tolerance 1e-9 of F: 1e-8 relative).
+  // Unloaded to F = 0, the K_D branch reaches zero force at the plastic overlap d (1 - K_N/K_D),
+  // and the slack range below it is a floppy mode: the proximal rounds stop on its edge.
+  const ContactParameters law = ContactParameters::stiff();
+  GranularModel m = pair_model(-1e-9, false);
+  REQUIRE_FALSE(m.contacts[0].touching());
+  double F = 2e-5;
+  QuasiStaticOptions o;
+  o.fixed_unknowns = {0, 1, 2, 3, 5};
+  o.force_scale = F;
+  o.external_load = [&](double, std::vector<Vec2>& f) { f[1] += Vec2{0.0, -F}; };
+  QuasiStaticSolver solver(m, o);
+  REQUIRE(solver.equilibrate(pair_controls(false)).status == AdvanceResult::Status::reached);
+  const Contact& c = m.contacts[0];
+  CHECK(c.touching());
+  CHECK(solver.stats().contacts_made == 1);
+  const double d1 = F / law.normal_stiffness;
+  CHECK_THAT(-c.gap, Catch::Matchers::WithinRel(d1, 1e-8));
+  CHECK_THAT(c.max_overlap, Catch::Matchers::WithinRel(d1, 1e-8));
+  F = 0.0;
+  const AdvanceResult r = solver.equilibrate(pair_controls(false));
+  INFO(r.reason << " " << solver.stats().to_json());
+  REQUIRE(r.status == AdvanceResult::Status::reached);
+  CHECK(c.unloading);
+  CHECK(c.spring_force <= 1e-9 * 2e-5);
+  CHECK_THAT(-c.gap, Catch::Matchers::WithinRel(d1 * (1.0 - law.normal_stiffness / law.unloading_stiffness), 1e-6));
+}
+
+// Not a test (hidden tag): test 6.1 (models/isotropic_loading.ini, 592 stiff grains) followed
+// quasi-statically, for the measurements in the session report: increments, iterations, wall time,
+// porosity at 10 kPa and after unloading against the explicit scheme's 0.17720 and 0.17721.
+TEST_CASE("6.1 quasi-statically (measurement)", "[.][quasistatic_61]") {
+  const ContactParameters law = ContactParameters::stiff();
+  const SampleFile sample = read_sample(std::string(WETGRAIN_SOURCE_DIR) + "/models/samples/point_a_stiff.sample", law.density);
+  GranularModel m;
+  m.particles = sample.particles;
+  m.contacts = sample.contacts;
+  m.settings.law = law;
+  m.settings.water_mode = WaterMode::uniform;
+  m.settings.saturation_suction = 1e3;
+  m.thickness = m.particles.mean_diameter();
+  m.settings.suction = kSuction;
+  m.settings.friction = law.friction;
+  m.stress.p = 2e3;
+  m.update_neighbours(true);
+  m.update_boundary();
+  m.evaluate_explicit_forces(0.0);
+  m.update_boundary();
+  WARN("at A (as read): porosity " << std::setprecision(6) << m.measure().boundary.porosity);
+  LoadingPath path = LoadingPath::parse(Controls{2e3, 0.0, kSuction, 0.5},
+                                        {"hold 20us min=2us", "ramp 100us p=10kPa", "hold 1ms min=5us", "ramp 100us p=2kPa",
+                                         "hold 1ms min=5us"});
+  QuasiStaticOptions o;
+  o.definiteness_ends_advance = false;
+  QuasiStaticSolver solver(m, o);
+  auto controls = [&](double t) { return path.at(t); };
+  const auto bp = path.breakpoints();
+  for (std::size_t k = 1; k < bp.size(); ++k) {
+    const AdvanceResult r = solver.advance(bp[k], controls);
+    WARN("segment " << k << " to t = " << bp[k] << ": status " << static_cast<int>(r.status) << " at " << r.t << " " << r.reason
+                    << "; porosity " << std::setprecision(6) << m.measure().boundary.porosity << "; "
+                    << solver.stats().increments << " increments, " << solver.stats().newton_iterations << " iterations, "
+                    << solver.stats().wall_seconds << " s");
+    if (r.status != AdvanceResult::Status::reached) break;
+  }
+  WARN(solver.stats().to_json());
+}
