@@ -64,7 +64,7 @@ std::string QuasiStaticStats::to_json() const {
   o << "{\"increments\": " << increments << ", \"rejected\": " << rejected << ", \"newton_solves\": " << newton_solves
     << ", \"newton_iterations\": " << newton_iterations << ", \"newton_failures\": " << newton_failures
     << ", \"linear_setups\": " << linear_setups << ", \"residual_evaluations\": " << residual_evaluations
-    << ", \"pattern_changes\": " << pattern_changes << ", \"definiteness_checks\": " << definiteness_checks
+    << ", \"proximal_backoffs\": " << proximal_backoffs << ", \"pattern_changes\": " << pattern_changes << ", \"definiteness_checks\": " << definiteness_checks
     << ", \"slips\": " << slips << ", \"contacts_made\": " << contacts_made << ", \"contacts_lost\": " << contacts_lost
     << ", \"menisci_formed\": " << menisci_formed << ", \"menisci_ruptured\": " << menisci_ruptured
     << ", \"smallest_increment\": " << smallest_increment << ", \"largest_increment\": " << largest_increment
@@ -96,6 +96,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
   double next_h = 0.0;  // the increment the next advance() starts with
   std::unique_ptr<NewtonSolver> newton;
   double cap_limit = 0.0;
+  mutable bool wild_trial = false;
   long last_iterations_ = 0;
 
   Impl(GranularModel& model, const QuasiStaticOptions& o, double t0) : m(model), opt(o), t(t0) {}
@@ -136,6 +137,10 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
   bool bridge(const Contact& c, double gap, double& force, double& dforce, double* volume) const {
     if (!load.capillarity) return false;
     capillary::PairGeometry g = geometry(c);
+    if (!(gap > -0.5 * std::min(g.r1, g.r2))) {
+      wild_trial = true;  // an iterate no physical state is near: the residual asks for a shorter step
+      return false;
+    }
     g.gap = gap;
     capillary::BridgeDerivatives d;
     try {
@@ -269,7 +274,9 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
   }
 
   int residual(const double* u, double* f) override {
+    wild_trial = false;
     forces(u, f);
+    if (wild_trial) return 1;
     balance(f);
     const int n = size();
     for (int r = 0; r < n; ++r) {
@@ -291,6 +298,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
 
   int jacobian(const double* u, double* values) override {
     std::fill(values, values + pat.nonzeros(), 0.0);
+    wild_trial = false;
     for (std::size_t k = 0; k < m.contacts.size(); ++k) {
       const Contact& c = m.contacts[k];
       D6 du[6];
@@ -307,6 +315,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
         add(values, col[5], col[a], p.torque_j.d(a));
       }
     }
+    if (wild_trial) return 1;
     const std::size_t w = walk.size();
     if (m.apply_boundary_stress && w >= 3) {
       const double kx = -0.5 * load.sigma_h * m.thickness, ky = 0.5 * load.sigma_v * m.thickness;
@@ -398,7 +407,8 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     if (!(opt.min_increment > 0) || !(opt.initial_increment >= opt.min_increment) ||
         !(opt.max_increment >= opt.initial_increment) || !(opt.growth >= 1.0) || !(opt.residual_tolerance > 0) ||
         !(opt.proximal_min > 0) || !(opt.proximal_initial >= opt.proximal_min) || !(opt.proximal_shrink > 0) ||
-        !(opt.proximal_shrink <= 1) || opt.max_rounds < 1)
+        !(opt.proximal_shrink <= 1) || opt.max_rounds < 1 || !(opt.proximal_backoff >= 1) ||
+        !(opt.proximal_max >= opt.proximal_initial))
       throw std::invalid_argument("QuasiStaticSolver: inconsistent options");
     build_history();
     // The force scale: the traction on one mean segment, or the mean contact force if larger.
@@ -484,9 +494,18 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     last_iterations_ = 0;
     for (int round = 0; round < (fixed_mode ? 1 : opt.max_rounds); ++round) {
       set_proximal(alpha);
+      const std::vector<double> round_start = du;
       const NewtonResult r = newton->solve(du);
       last_iterations_ = std::max(last_iterations_, r.iterations);
       if (r.status != NewtonStatus::converged) {
+        // Pseudo-transient continuation's back-off: a stiffer proximal term (a shorter pseudo
+        // time step) makes the round's problem closer to linear; retried from the round's start.
+        if (!fixed_mode && alpha * opt.proximal_backoff <= opt.proximal_max) {
+          alpha *= opt.proximal_backoff;
+          du = round_start;
+          ++stats.proximal_backoffs;
+          continue;
+        }
         reason = "Newton: " + r.message;
         break;
       }

@@ -52,6 +52,10 @@ struct QuasiStaticOptions {
   double proximal_initial = 1e-2;  // alpha of the first round
   double proximal_shrink = 0.1;
   double proximal_min = 1e-8;
+  // A round whose Newton solve fails is retried from its start with alpha times proximal_backoff
+  // (pseudo-transient continuation's shorter pseudo step), while alpha stays <= proximal_max.
+  double proximal_backoff = 100.0;
+  double proximal_max = 100.0;
   int max_rounds = 40;
   // Predict each increment's du from the last accepted one of the same advance() call (secant in
   // path time).
@@ -81,6 +85,7 @@ struct QuasiStaticStats {
   long linear_setups = 0;        // Jacobian evaluations = KLU factorisations
   long residual_evaluations = 0;
   long pattern_changes = 0;      // neighbour-list rebuilds (KLU analyses again)
+  long proximal_backoffs = 0;    // rounds retried with a stiffer proximal term
   long definiteness_checks = 0;
   long slips = 0, contacts_made = 0, contacts_lost = 0, menisci_formed = 0, menisci_ruptured = 0;
   double smallest_increment = 0.0, largest_increment = 0.0;
