@@ -699,6 +699,8 @@ TEST_CASE("6.1 quasi-statically (measurement)", "[.][quasistatic_61]") {
   QuasiStaticOptions o;
   o.definiteness_ends_advance = false;
   QuasiStaticSolver solver(m, o);
+  WARN("at A: residual " << solver.residual_norm() << " of the force scale " << solver.force_scale()
+                         << " N; unbalanced force ratio (explicit measure) " << m.unbalanced_force_ratio());
   auto controls = [&](double t) { return path.at(t); };
   const auto bp = path.breakpoints();
   for (std::size_t k = 1; k < bp.size(); ++k) {
