@@ -14,6 +14,7 @@
 #include <type_traits>
 
 #include "wetgrain/capillary/toroidal_bridge.hpp"
+#include "wetgrain/integrators/newton_solver.hpp"
 #include "wetgrain/math/dual.hpp"
 #include "wetgrain/quasistatic/pair_law.hpp"
 

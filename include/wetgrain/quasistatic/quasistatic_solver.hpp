@@ -12,19 +12,31 @@
 //   F(du) - C (du - du_prev) = 0,   C = diag(alpha K_N, alpha K_N, alpha K_N R_i^2),
 // with du_prev the previous round's answer and alpha shrinking by `proximal_shrink` per round down
 // to `proximal_min`; the rounds stop when the true residual F(du) meets the tolerance, so the
-// answer is an equilibrium of F itself and a floppy grain stays where it was. `Floppy::fixed`
+// answer is an equilibrium of F itself and a floppy grain stays where it was (round 0 is centred
+// on the committed state, whatever the predictor guessed). A round whose Newton solve fails is
+// retried with a stiffer term (pseudo-transient back-off). `Floppy::fixed`
 // keeps one round of the term with alpha = proximal_min (a stiffness-proportional regularisation,
 // not iterated): the answer is then off equilibrium by C du, measured in the tests; `Floppy::none`
 // solves F = 0 as it is (singular with any floppy mode).
 //
-// Not yet: the water as state (IDA), the hand-over to the dynamic integrators at a limit point
-// (reported as `equilibrium_lost` with its reason), the wiring into `wetgrain run`.
+// A free sample (no fixed unknowns, no external load) has three rigid-body null modes, and the
+// contact law's torques R_i T, R_j T leave a net moment sum(delta T) that no equilibrium can
+// cancel; the residual therefore takes off a balancing load of rigid-body shape (equilibrium up to
+// rigid motion; the moment removed is in the statistics). Candidates for contact are the neighbour
+// list's pairs; an increment moves no grain more than a quarter of the skin, and one that would
+// expire the list is solved again on a list rebuilt at the committed state.
+//
+// Increments in path time grow after easy solves and halve after failures. A limit point -- Newton
+// (or the proximal rounds) failing at the smallest increment, or Hill's test failing -- ends
+// advance() with equilibrium_lost, its time and reason: where a stepper would hand the state to a
+// dynamic integrator and come back once the equilibrium criterion holds (not done here).
+//
+// Not yet: the water as state (IDA), the hand-over itself, the wiring into `wetgrain run`.
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "wetgrain/integrators/newton_solver.hpp"
 #include "wetgrain/model/granular_model.hpp"
 #include "wetgrain/model/loading_path.hpp"
 
