@@ -447,7 +447,8 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     last_du.assign(static_cast<std::size_t>(3 * grains), 0.0);
     build_pattern();
     NewtonOptions no;
-    no.residual_tolerance = opt.residual_tolerance;
+    // Tighter than the equilibrium test, which the true residual F = G + C (du - centre) must meet.
+    no.residual_tolerance = 0.1 * opt.residual_tolerance;
     no.max_iterations = opt.newton_max_iterations;
     newton = std::make_unique<NewtonSolver>(*this, no);
   }

@@ -61,7 +61,7 @@ struct QuasiStaticOptions {
   // left in the answer; none: no term (a floppy mode makes the Newton matrix singular).
   enum class Floppy { proximal, fixed, none };
   Floppy floppy = Floppy::proximal;
-  double proximal_initial = 1e-2;  // alpha of the first round
+  double proximal_initial = 1e-2;  // alpha of the first round (failures back off from it)
   double proximal_shrink = 0.1;
   double proximal_min = 1e-8;
   // A round whose Newton solve fails is retried from its start with alpha times proximal_backoff
