@@ -31,6 +31,7 @@
 #include "wetgrain/io/csv_writer.hpp"
 #include "wetgrain/io/scene_file.hpp"
 #include "wetgrain/model/sample.hpp"
+#include "wetgrain/run/run_scene.hpp"
 
 namespace po = boost::program_options;
 
@@ -255,7 +256,7 @@ ImpactReference analytic_impact(const Scene& scene, double T) {
   const std::string origin = scene.source_path();
   ContactParameters law;
   try {
-    law = resolve_law(scene);
+    law = run::resolve_law(scene);
   } catch (const SceneError& e) {
     throw CliError(e.what());
   }

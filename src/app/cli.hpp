@@ -29,10 +29,6 @@ bool parse_options(int argc, char** argv, const boost::program_options::options_
                    boost::program_options::variables_map& vm,
                    const boost::program_options::positional_options_description* positional = nullptr);
 
-// The contact law of a scene: the material's Table III row with every contact.* key the scene
-// sets (run_command.cpp); SceneError where K_D < K_N.
-ContactParameters resolve_law(const Scene& scene);
-
 int bench_command(int argc, char** argv);
 int bridge_command(int argc, char** argv);
 int bridge_table_command(int argc, char** argv);

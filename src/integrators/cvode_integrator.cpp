@@ -1,8 +1,9 @@
-// The CVODE driver: the only file that includes SUNDIALS headers (ARCHITECTURE.md principle 2).
-// Method: variable-order (1..5) BDF, Newton iterations with the System's analytic Jacobian in a
-// CSR SUNSparseMatrix, factorised by KLU (AMD ordering); per-entry absolute tolerances and one
-// relative tolerance; root finding for events. The facts about SUNDIALS 6.4.1 that shape it are
-// in NUMERICS.md; the event protocol is described in cvode_integrator.hpp.
+// The CVODE driver: with its Newton solver (klu_schur_solver.cpp) the only code that includes
+// SUNDIALS headers; no public header does. Method: variable-order (1..5) BDF, Newton iterations
+// with the System's analytic Jacobian in a CSR SUNSparseMatrix, factorised by KLU (AMD ordering);
+// per-entry absolute tolerances and one relative tolerance; root finding for events
+// (docs/theory/integration.md). The facts about SUNDIALS 6.4.1 that shape it are stated where they
+// are used; the event protocol is described in cvode_integrator.hpp.
 #include "wetgrain/integrators/cvode_integrator.hpp"
 
 #include <cvode/cvode.h>
@@ -24,13 +25,14 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "klu_schur_solver.hpp"
 #include "wetgrain/system/jacobian_check.hpp"
 
 namespace wetgrain {
 
 // The pattern's 64-bit indices go into the SUNMatrix's index arrays unchanged.
 static_assert(std::is_same<sunindextype, std::int64_t>::value,
-              "SUNDIALS must be built with 64-bit indices (NUMERICS.md)");
+              "SUNDIALS must be built with 64-bit indices (sunindextype = int64_t)");
 static_assert(std::is_same<realtype, double>::value, "SUNDIALS must be built in double precision");
 
 namespace {
@@ -48,259 +50,6 @@ std::string entry_label(const System& system, int i) {
   std::ostringstream out;
   out << "[" << i << "] " << system.entry_name(i);
   return out.str();
-}
-
-// The Newton matrix M = I - gamma J of a system whose position rows are exactly x' = v (declared by
-// System::kinematic_pairs) has position rows [1 at x, -gamma at v] and nothing else. Eliminating
-// them leaves the Schur complement on the other entries,
-//   S = M_oo + gamma M_op E_pv   (each position column folded into its velocity's, times gamma),
-// about half the unknowns and a third of the entries: on the 592-grain sample KLU refactors S in
-// 2.4 ms against 14.7 ms for M (uniform water), 13 ms against 55 ms (liquid water). A solve is
-//   S z = b_o - M_op b_p,  x_o = z,  x_p = b_p + gamma x_v(p).
-struct SchurReduction {
-  bool enabled = false;
-  std::vector<int> reduced;         // per state entry: its index in S, -1 for an eliminated position
-  std::vector<int> velocity_of;     // per state entry: its velocity's entry for a position, else -1
-  bool needs_analysis = true;       // the pattern of M (hence of S) changed
-  std::int64_t gamma_entry = -1;    // M's entry at (first position row, its velocity): -gamma
-  std::vector<std::int64_t> s_row_start, s_columns;
-  std::vector<double> s_values;
-  std::vector<std::int64_t> target;  // per M entry: its S entry, -1 in an eliminated row
-  std::vector<char> folded;          // per M entry: in a position column (times gamma into S)
-  std::vector<std::int64_t> check_entries;  // M entries of position rows that must be zero
-  double gamma = 0.0;
-  std::vector<double> work;
-  bool refine = false;                       // one step of iterative refinement per solve
-  std::vector<double> residual, correction;  // its work space (size n)
-  klu_l_common common;
-  klu_l_symbolic* symbolic = nullptr;
-  klu_l_numeric* numeric = nullptr;
-  ~SchurReduction() { release(); }
-  void release() {
-    if (numeric != nullptr) klu_l_free_numeric(&numeric, &common);
-    if (symbolic != nullptr) klu_l_free_symbolic(&symbolic, &common);
-  }
-};
-
-// Forwards every operation to SUNDIALS' KLU solver (or solves by the Schur reduction above with
-// KLU directly) and counts what CVODE cannot tell: how many setups were symbolic analyses and how
-// many numeric factorisations there were in all.
-struct KluCounters {
-  SUNLinearSolver klu = nullptr;
-  long analyses = 0;
-  long factorisations = 0;
-  long full_factorisations = 0;  // klu_factor calls: after an analysis, or when refactoring was unsafe
-  double min_rgrowth = 0.0;      // reciprocal pivot growth below which a refactorisation is redone
-  bool initialised = false;
-  // Set before a CVodeReInit whose pattern is unchanged: the initialisation CVODE then asks for
-  // is not passed on, so KLU refactors with its symbolic analysis and pivot order instead of
-  // analysing and factoring afresh (SUNDIALS 6.4.1 re-analyses at every re-initialisation). KLU's
-  // setup still factors afresh when the refactorisation's condition estimate is poor.
-  bool keep_analysis = false;
-  SchurReduction schur;
-};
-
-KluCounters* counters_of(SUNLinearSolver solver) { return static_cast<KluCounters*>(solver->content); }
-
-SUNLinearSolver_Type counting_type(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
-SUNLinearSolver_ID counting_id(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
-int counting_initialize(SUNLinearSolver solver) {
-  KluCounters* counters = counters_of(solver);
-  if (counters->initialised && counters->keep_analysis) {
-    counters->keep_analysis = false;
-    return SUNLS_SUCCESS;
-  }
-  counters->keep_analysis = false;
-  counters->initialised = true;
-  counters->schur.needs_analysis = true;
-  return SUNLinSolInitialize(counters->klu);
-}
-// Lays S out from M's pattern: which entries go where, and which must be zero.
-void analyse_schur(SchurReduction& r, SUNMatrix matrix) {
-  const sunindextype n = SUNSparseMatrix_NP(matrix);
-  const sunindextype* p = SUNSparseMatrix_IndexPointers(matrix);
-  const sunindextype* c = SUNSparseMatrix_IndexValues(matrix);
-  const std::int64_t nnz = p[n];
-  r.target.assign(static_cast<std::size_t>(nnz), -1);
-  r.folded.assign(static_cast<std::size_t>(nnz), 0);
-  r.check_entries.clear();
-  r.gamma_entry = -1;
-  r.s_row_start.assign(1, 0);
-  r.s_columns.clear();
-  std::vector<std::pair<std::int64_t, std::int64_t>> row;  // (S column, M entry)
-  for (sunindextype i = 0; i < n; ++i) {
-    if (r.reduced[i] < 0) {  // a position row: 1 at itself, -gamma at its velocity, zeros elsewhere
-      for (sunindextype k = p[i]; k < p[i + 1]; ++k) {
-        if (c[k] == r.velocity_of[i]) {
-          if (r.gamma_entry < 0) r.gamma_entry = k;
-        } else if (c[k] != i) {
-          r.check_entries.push_back(k);
-        }
-      }
-      continue;
-    }
-    row.clear();
-    for (sunindextype k = p[i]; k < p[i + 1]; ++k) {
-      const bool position = r.reduced[c[k]] < 0;
-      r.folded[k] = position;
-      row.emplace_back(r.reduced[position ? r.velocity_of[c[k]] : c[k]], k);
-    }
-    std::sort(row.begin(), row.end());
-    for (std::size_t a = 0; a < row.size(); ++a) {
-      if (a == 0 || row[a].first != row[a - 1].first) r.s_columns.push_back(row[a].first);
-      r.target[row[a].second] = static_cast<std::int64_t>(r.s_columns.size()) - 1;
-    }
-    r.s_row_start.push_back(static_cast<std::int64_t>(r.s_columns.size()));
-  }
-  if (r.gamma_entry < 0) throw std::logic_error("CvodeIntegrator: no position row couples to its velocity in the pattern");
-  r.s_values.assign(r.s_columns.size(), 0.0);
-  r.work.assign(r.s_row_start.size() - 1, 0.0);
-  r.release();
-}
-
-int schur_setup(KluCounters* counters, SUNMatrix matrix) {
-  SchurReduction& r = counters->schur;
-  if (r.needs_analysis) analyse_schur(r, matrix);
-  const double* m = SUNSparseMatrix_Data(matrix);
-  for (std::int64_t k : r.check_entries) {
-    if (m[k] != 0.0) throw std::logic_error("CvodeIntegrator: a declared kinematic row x' = v has other terms");
-  }
-  r.gamma = -m[r.gamma_entry];
-  std::fill(r.s_values.begin(), r.s_values.end(), 0.0);
-  for (std::size_t k = 0; k < r.target.size(); ++k) {
-    if (r.target[k] >= 0) r.s_values[r.target[k]] += r.folded[k] ? r.gamma * m[k] : m[k];
-  }
-  const std::int64_t ns = static_cast<std::int64_t>(r.s_row_start.size()) - 1;
-  // S is in CSR: for KLU, the CSC of its transpose (solved with klu_l_tsolve), as SUNDIALS does.
-  std::int64_t* sp = r.s_row_start.data();
-  std::int64_t* si = r.s_columns.data();
-  double* sx = r.s_values.data();
-  if (r.needs_analysis || r.symbolic == nullptr) {
-    r.release();
-    r.symbolic = klu_l_analyze(ns, sp, si, &r.common);
-    if (r.symbolic == nullptr) return SUNLS_PACKAGE_FAIL_UNREC;
-    ++counters->analyses;
-    r.needs_analysis = false;
-  }
-  bool ok = r.numeric != nullptr && klu_l_refactor(sp, si, sx, r.symbolic, r.numeric, &r.common) != 0;
-  ok = ok && klu_l_rgrowth(sp, si, sx, r.symbolic, r.numeric, &r.common) != 0 && r.common.rgrowth >= counters->min_rgrowth;
-  if (!ok) {
-    ++counters->full_factorisations;
-    if (r.numeric != nullptr) klu_l_free_numeric(&r.numeric, &r.common);
-    r.numeric = klu_l_factor(sp, si, sx, r.symbolic, &r.common);
-    if (r.numeric == nullptr) return SUNLS_PACKAGE_FAIL_REC;  // singular: CVODE retries smaller
-  }
-  return SUNLS_SUCCESS;
-}
-
-// x = M^-1 b through the Schur complement (positions eliminated). Arrays of size n.
-bool schur_apply(SchurReduction& r, SUNMatrix matrix, const double* bb, double* xx) {
-  const sunindextype n = SUNSparseMatrix_NP(matrix);
-  const sunindextype* p = SUNSparseMatrix_IndexPointers(matrix);
-  const sunindextype* c = SUNSparseMatrix_IndexValues(matrix);
-  const double* m = SUNSparseMatrix_Data(matrix);
-  for (sunindextype i = 0; i < n; ++i) {
-    const int row = r.reduced[i];
-    if (row < 0) continue;
-    double v = bb[i];
-    for (sunindextype k = p[i]; k < p[i + 1]; ++k) {
-      if (r.folded[k]) v -= m[k] * bb[c[k]];
-    }
-    r.work[row] = v;
-  }
-  const std::int64_t ns = static_cast<std::int64_t>(r.work.size());
-  if (klu_l_tsolve(r.symbolic, r.numeric, ns, 1, r.work.data(), &r.common) == 0) return false;
-  for (sunindextype i = 0; i < n; ++i) {
-    if (r.reduced[i] >= 0) xx[i] = r.work[r.reduced[i]];
-  }
-  for (sunindextype i = 0; i < n; ++i) {
-    if (r.reduced[i] < 0) xx[i] = bb[i] + r.gamma * xx[r.velocity_of[i]];
-  }
-  return true;
-}
-
-int schur_solve(KluCounters* counters, SUNMatrix matrix, N_Vector x, N_Vector b) {
-  SchurReduction& r = counters->schur;
-  const double* bb = N_VGetArrayPointer(b);
-  double* xx = N_VGetArrayPointer(x);
-  if (!schur_apply(r, matrix, bb, xx)) return SUNLS_PACKAGE_FAIL_REC;
-  if (!r.refine) return SUNLS_SUCCESS;
-  // One step of iterative refinement on the whole M: the Newton matrix mixes metres, m/s, m^3
-  // and kg, and the solve's rounding, amplified by its conditioning, otherwise breaks the linear
-  // invariants (the water and the air) that each exact Newton correction keeps.
-  const sunindextype n = SUNSparseMatrix_NP(matrix);
-  const sunindextype* p = SUNSparseMatrix_IndexPointers(matrix);
-  const sunindextype* c = SUNSparseMatrix_IndexValues(matrix);
-  const double* m = SUNSparseMatrix_Data(matrix);
-  r.residual.resize(static_cast<std::size_t>(n));
-  r.correction.resize(static_cast<std::size_t>(n));
-  for (sunindextype i = 0; i < n; ++i) {
-    double v = bb[i];
-    for (sunindextype k = p[i]; k < p[i + 1]; ++k) v -= m[k] * xx[c[k]];
-    r.residual[static_cast<std::size_t>(i)] = v;
-  }
-  if (!schur_apply(r, matrix, r.residual.data(), r.correction.data())) return SUNLS_PACKAGE_FAIL_REC;
-  for (sunindextype i = 0; i < n; ++i) xx[i] += r.correction[static_cast<std::size_t>(i)];
-  return SUNLS_SUCCESS;
-}
-
-int counting_setup(SUNLinearSolver solver, SUNMatrix matrix) {
-  KluCounters* counters = counters_of(solver);
-  if (counters->schur.enabled) {
-    ++counters->factorisations;
-    try {
-      return schur_setup(counters, matrix);
-    } catch (const std::exception&) {
-      return SUNLS_PACKAGE_FAIL_UNREC;
-    }
-  }
-  // sunlinsol_klu.h publishes the content struct: its flag says whether this setup analyses.
-  auto* klu = static_cast<SUNLinearSolverContent_KLU>(counters->klu->content);
-  ++counters->factorisations;
-  if (klu->first_factorize || klu->symbolic == nullptr || klu->numeric == nullptr) {
-    ++counters->analyses;
-    ++counters->full_factorisations;
-    return SUNLinSolSetup(counters->klu, matrix);
-  }
-  // Refactor with the kept pivot order. SUNDIALS' own setup tests the result with KLU's cheap
-  // condition estimate and factors afresh (with a pivot search, ~4x the cost) when it looks poor.
-  // The Newton matrix I - gamma J of this state (metres, m/s and m^3 side by side) is badly
-  // scaled by construction, so that test fails nearly every time while the factors are fine.
-  // The test here is the one that measures what can go wrong with a kept pivot order: the
-  // reciprocal pivot growth (column-scaled, so blind to the units). A refactorisation is redone
-  // with a pivot search when it fails outright or when the growth passes 1 / min_rgrowth.
-  sunindextype* p = SUNSparseMatrix_IndexPointers(matrix);
-  sunindextype* i = SUNSparseMatrix_IndexValues(matrix);
-  double* x = SUNSparseMatrix_Data(matrix);
-  bool ok = klu_l_refactor(p, i, x, klu->symbolic, klu->numeric, &klu->common) != 0;
-  ok = ok && klu_l_rgrowth(p, i, x, klu->symbolic, klu->numeric, &klu->common) != 0 &&
-       klu->common.rgrowth >= counters->min_rgrowth;
-  if (!ok) {
-    ++counters->full_factorisations;
-    klu_l_free_numeric(&klu->numeric, &klu->common);
-    klu->numeric = klu_l_factor(p, i, x, klu->symbolic, &klu->common);
-    if (klu->numeric == nullptr) {
-      klu->last_flag = SUNLS_PACKAGE_FAIL_REC;
-      return klu->last_flag;
-    }
-  }
-  klu->last_flag = SUNLS_SUCCESS;
-  return SUNLS_SUCCESS;
-}
-int counting_solve(SUNLinearSolver solver, SUNMatrix matrix, N_Vector x, N_Vector b, realtype tol) {
-  if (counters_of(solver)->schur.enabled) return schur_solve(counters_of(solver), matrix, x, b);
-  return SUNLinSolSolve(counters_of(solver)->klu, matrix, x, b, tol);
-}
-sunindextype counting_last_flag(SUNLinearSolver solver) { return SUNLinSolLastFlag(counters_of(solver)->klu); }
-int counting_space(SUNLinearSolver solver, long* real_words, long* integer_words) {
-  return SUNLinSolSpace(counters_of(solver)->klu, real_words, integer_words);
-}
-int counting_free(SUNLinearSolver solver) {
-  // The content is owned by the integrator and the KLU solver is freed separately.
-  if (solver == nullptr) return SUNLS_SUCCESS;
-  solver->content = nullptr;
-  SUNLinSolFreeEmpty(solver);
-  return SUNLS_SUCCESS;
 }
 
 class WallClock {
@@ -333,6 +82,27 @@ std::string CvodeStats::to_json() const {
   out.precision(6);
   out << ", \"wall_seconds\": " << wall_seconds << "}";
   return out.str();
+}
+
+CvodeStats& CvodeStats::operator+=(const CvodeStats& s) {
+  steps += s.steps;
+  rhs_evaluations += s.rhs_evaluations;
+  jacobian_evaluations += s.jacobian_evaluations;
+  linear_setups += s.linear_setups;
+  newton_iterations += s.newton_iterations;
+  newton_convergence_failures += s.newton_convergence_failures;
+  error_test_failures += s.error_test_failures;
+  root_function_evaluations += s.root_function_evaluations;
+  roots_found += s.roots_found;
+  reinitialisations += s.reinitialisations;
+  reallocations += s.reallocations;
+  switches_without_restart += s.switches_without_restart;
+  klu_analyses += s.klu_analyses;
+  klu_factorisations += s.klu_factorisations;
+  klu_full_factorisations += s.klu_full_factorisations;
+  warnings += s.warnings;
+  wall_seconds += s.wall_seconds;
+  return *this;
 }
 
 struct CvodeIntegrator::Impl {
@@ -470,7 +240,7 @@ void CvodeIntegrator::Impl::build() {
   if (matrix == nullptr) throw std::runtime_error("CvodeIntegrator: SUNSparseMatrix failed");
   klu = SUNLinSol_KLU(y, matrix, context);
   if (klu == nullptr) throw std::runtime_error("CvodeIntegrator: SUNLinSol_KLU failed");
-  // NUMERICS.md: AMD (0) factors ~6x faster than the default COLAMD on DEM-like patterns.
+  // AMD (0) factors ~6x faster than the default COLAMD on DEM-like patterns (measured).
   check_solver(SUNLinSol_KLUSetOrdering(klu, 0), "SUNLinSol_KLUSetOrdering");
   // Partial-pivoting threshold. In I - gamma J of a stiff mechanical system the off-diagonal
   // gamma K/m dwarfs the unit diagonal of the position rows, so KLU's default (1e-3) pivots off
@@ -479,39 +249,10 @@ void CvodeIntegrator::Impl::build() {
   SUNLinSol_KLUGetCommon(klu)->tol = options.klu_pivot_tolerance;
   klu_counters.klu = klu;
   klu_counters.min_rgrowth = options.klu_min_rgrowth;
-  {
-    SchurReduction& r = klu_counters.schur;
-    const std::vector<std::pair<int, int>> pairs = options.eliminate_positions ? system.kinematic_pairs()
-                                                                                : std::vector<std::pair<int, int>>{};
-    r.enabled = !pairs.empty();
-    r.refine = options.refine_solves;
-    r.needs_analysis = true;
-    r.release();
-    if (r.enabled) {
-      r.velocity_of.assign(size, -1);
-      for (const auto& [position, velocity] : pairs) r.velocity_of[position] = velocity;
-      r.reduced.assign(size, -1);
-      int next = 0;
-      for (int i = 0; i < size; ++i) {
-        if (r.velocity_of[i] < 0) r.reduced[i] = next++;
-      }
-      klu_l_defaults(&r.common);
-      r.common.ordering = 0;  // AMD
-      r.common.tol = options.klu_pivot_tolerance;
-    }
-  }
-
-  counting_solver = SUNLinSolNewEmpty(context);
-  if (counting_solver == nullptr) throw std::runtime_error("CvodeIntegrator: SUNLinSolNewEmpty failed");
-  counting_solver->content = &klu_counters;
-  counting_solver->ops->gettype = counting_type;
-  counting_solver->ops->getid = counting_id;
-  counting_solver->ops->initialize = counting_initialize;
-  counting_solver->ops->setup = counting_setup;
-  counting_solver->ops->solve = counting_solve;
-  counting_solver->ops->lastflag = counting_last_flag;
-  counting_solver->ops->space = counting_space;
-  counting_solver->ops->free = counting_free;
+  configure_schur(klu_counters.schur,
+                  options.eliminate_positions ? system.kinematic_pairs() : std::vector<std::pair<int, int>>{}, size,
+                  options.refine_solves, options.klu_pivot_tolerance);
+  counting_solver = make_counting_solver(context, klu_counters);
   check_linear(CVodeSetLinearSolver(cvode, counting_solver, matrix), "CVodeSetLinearSolver");
   check_linear(CVodeSetJacFn(cvode, jacobian_callback), "CVodeSetJacFn");
 
@@ -581,15 +322,7 @@ CvodeStats CvodeIntegrator::Impl::read_session() const {
 }
 
 void CvodeIntegrator::Impl::bank_session() {
-  const CvodeStats s = read_session();
-  banked.steps += s.steps;
-  banked.rhs_evaluations += s.rhs_evaluations;
-  banked.jacobian_evaluations += s.jacobian_evaluations;
-  banked.linear_setups += s.linear_setups;
-  banked.newton_iterations += s.newton_iterations;
-  banked.newton_convergence_failures += s.newton_convergence_failures;
-  banked.error_test_failures += s.error_test_failures;
-  banked.root_function_evaluations += s.root_function_evaluations;
+  banked += read_session();  // CVODE's counters only: the driver's own are zero in a session
   session_has_stepped = false;
 }
 
@@ -755,7 +488,7 @@ AdvanceResult CvodeIntegrator::Impl::advance_to(double t_out) {
     }
     realtype internal_time = t;
     check(CVodeGetCurrentTime(cvode, &internal_time), "CVodeGetCurrentTime");
-    // The stop time is cleared once reached (NUMERICS.md), so it is set for every call. After a
+    // SUNDIALS 6.4.1 clears the stop time once it is reached, so it is set for every call. After a
     // root return CVODE's own time may already lie past t_out: it then interpolates, and would
     // refuse a stop time behind it.
     if (!session_has_stepped || t_out > internal_time) check(CVodeSetStopTime(cvode, t_out), "CVodeSetStopTime");
@@ -893,14 +626,7 @@ const CvodeStats& CvodeIntegrator::stats() const {
   const CvodeStats session = m.read_session();
   CvodeStats& s = m.totals;
   s = m.banked;
-  s.steps += session.steps;
-  s.rhs_evaluations += session.rhs_evaluations;
-  s.jacobian_evaluations += session.jacobian_evaluations;
-  s.linear_setups += session.linear_setups;
-  s.newton_iterations += session.newton_iterations;
-  s.newton_convergence_failures += session.newton_convergence_failures;
-  s.error_test_failures += session.error_test_failures;
-  s.root_function_evaluations += session.root_function_evaluations;
+  s += session;
   s.klu_analyses = m.klu_counters.analyses;
   s.klu_factorisations = m.klu_counters.factorisations;
   s.klu_full_factorisations = m.klu_counters.full_factorisations;

@@ -10,6 +10,30 @@
 
 namespace wetgrain {
 
+void GranularModel::apply_controls(const Controls& c) {
+  settings.suction = c.suction;
+  settings.friction = c.friction;
+  stress.p = c.p;
+  stress.phi_mob = c.phi_mob;
+}
+
+GranularModel::SaturationChanges GranularModel::apply_saturation_rule(bool capillarity) {
+  SaturationChanges changes;
+  for (Contact& c : contacts) {
+    if (!capillarity && c.has_meniscus) {
+      c.has_meniscus = false;
+      c.psi_hint = 0.0;
+      c.meniscus_volume = c.suction = c.capillary_force = 0.0;
+      ++changes.submerged;
+    } else if (capillarity && c.contact_mode && !c.has_meniscus) {
+      c.has_meniscus = true;
+      ++changes.formed;
+    }
+  }
+  if (changes.submerged + changes.formed > 0) update_boundary();  // the bonds (contacts or menisci) changed
+  return changes;
+}
+
 void GranularModel::update_neighbours(bool force_rebuild) {
   if (!force_rebuild && neighbours.builds() > 0 && !neighbours.expired(particles.position)) return;
   if (skin <= 0.0) skin = 0.05 * particles.mean_diameter();

@@ -1,5 +1,5 @@
 #pragma once
-// The implicit integrator of the whole stiff state (NUMERICS.md): CVODE's variable-order BDF with
+// The implicit integrator of the whole stiff state (docs/theory/integration.md): CVODE's variable-order BDF with
 // Newton iterations, the System's analytic sparse Jacobian (CSR) factorised by KLU with AMD
 // ordering, per-entry absolute tolerances, and root finding for events. Only
 // cvode_integrator.cpp includes SUNDIALS headers; this header keeps them out (pimpl).
@@ -83,6 +83,8 @@ struct CvodeStats {
   double wall_seconds = 0.0;  // inside advance_to
 
   std::string to_json() const;
+  // Adds every count and the wall time of `other` (the totals of several integrators).
+  CvodeStats& operator+=(const CvodeStats& other);
 };
 
 enum class AdvanceResult { reached_output_time, stopped_by_event };

@@ -1,5 +1,5 @@
 #pragma once
-// The paper's explicit scheme (MODEL.md section 7): central differences (leapfrog) at a fixed
+// The paper's explicit scheme (docs/theory/mechanics.md, "The explicit scheme"): central differences (leapfrog) at a fixed
 // mechanical step, the incremental tangential spring truncated at mu N. Velocities live at half
 // steps: v(n+1/2) = v(n-1/2) + dt F(x(n), v(n-1/2)) / m, x(n+1) = x(n) + dt v(n+1/2); the contact
 // dashpots see v(n-1/2), the global damping is centred (see step()).

@@ -7,6 +7,7 @@
 #include "wetgrain/geometry/boundary.hpp"
 #include "wetgrain/geometry/neighbour_list.hpp"
 #include "wetgrain/model/contacts.hpp"
+#include "wetgrain/model/loading_path.hpp"
 #include "wetgrain/model/measures.hpp"
 #include "wetgrain/model/particles.hpp"
 #include "wetgrain/water/pore_gas.hpp"
@@ -39,6 +40,17 @@ class GranularModel {
   std::vector<Vec2> force;
   std::vector<double> torque;
 
+  // The path's controls at one instant into the model: the boundary's stresses, the contacts'
+  // friction and (the uniform water mode's) suction. Every stepper sets them through this.
+  void apply_controls(const Controls& c);
+  // The saturation rule of the uniform water mode (docs/theory/mechanics.md, "Menisci"), for an
+  // integrator that applies it over a whole path segment: without capillarity (the segment's
+  // suction stays at or below s_sat) every meniscus is submerged (no capillary force); with it,
+  // every pair whose solids touch gets one. The boundary is recomputed when a bond changed.
+  struct SaturationChanges {
+    long submerged = 0, formed = 0;
+  };
+  SaturationChanges apply_saturation_rule(bool capillarity);
   // Builds the neighbour list (if expired or forced) and merges contact histories.
   void update_neighbours(bool force_rebuild = false);
   // Recomputes the outer-face boundary from the current bonds.
@@ -52,14 +64,15 @@ class GranularModel {
   std::vector<double> grain_water;       // film water of each grain, from ruptured menisci [m^3]
   double boundary_inflow = 0.0;          // cumulative water in through the boundary films [m^3]
   double initial_water = 0.0;            // water at the start of the run [m^3]
-  // The boundary grains' exposed films exchange water at the imposed suction (MODEL.md); false:
+  // The boundary grains' exposed films exchange water at the imposed suction
+  // (docs/theory/water_laws.md, section 4); false:
   // a closed sample whose water stays in it (tests, drained-free studies).
   bool boundary_films = true;
   // Menisci + grain films [m^3].
   double total_water() const;
   // Starts the liquid mode: every meniscus gets the volume of its bridge at `suction`.
   void initialise_liquid(double suction);
-  // One step of the paper's explicit flow scheme (MODEL.md section 4): pending menisci get their
+  // One step of the paper's explicit flow scheme (docs/theory/water_laws.md, section 4): pending menisci get their
   // first water from their grains' menisci, grain films go to their grains' menisci, then film
   // flow between the menisci of each grain and with the boundary films at `boundary_suction`
   // (water/film_network.hpp). Water is conserved; what crosses the boundary is counted.
@@ -75,7 +88,7 @@ class GranularModel {
   // Mean suction of the menisci (volume-weighted) [Pa].
   double mean_suction() const;
   // --- pores (liquid and full modes): flooding at s_sat; full mode: vapour, dry air, dissolved
-  // air (src/model/pore_water.cpp, MODEL.md sections 3 and 4) ---
+  // air (src/model/pore_water.cpp; docs/theory/water_laws.md, sections 9 and 10) ---
   water::PoreField pore_field;       // the pore network of the current bonds and its contents
   std::vector<double> grain_air;     // dissolved air of the grain films [kg] (full mode)
   double air_boundary_inflow = 0.0;  // cumulative dry + dissolved air in from the exterior [kg]

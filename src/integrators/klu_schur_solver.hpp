@@ -1,0 +1,76 @@
+#pragma once
+// The Newton solver of the CVODE driver (internal to src/integrators; it includes SUNDIALS and KLU
+// headers, which no public header does): a SUNLinearSolver that forwards to SUNDIALS' KLU solver
+// and counts its analyses and factorisations, or solves by the Schur complement on the
+// non-position entries with KLU directly (docs/theory/integration.md).
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_klu.h>
+#include <sunmatrix/sunmatrix_sparse.h>
+#include <klu.h>
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace wetgrain {
+
+// The Newton matrix M = I - gamma J of a system whose position rows are exactly x' = v (declared by
+// System::kinematic_pairs) has position rows [1 at x, -gamma at v] and nothing else. Eliminating
+// them leaves the Schur complement on the other entries,
+//   S = M_oo + gamma M_op E_pv   (each position column folded into its velocity's, times gamma),
+// about half the unknowns and a third of the entries: on the 592-grain sample KLU refactors S in
+// 2.4 ms against 14.7 ms for M (uniform water), 13 ms against 55 ms (liquid water). A solve is
+//   S z = b_o - M_op b_p,  x_o = z,  x_p = b_p + gamma x_v(p).
+struct SchurReduction {
+  bool enabled = false;
+  std::vector<int> reduced;         // per state entry: its index in S, -1 for an eliminated position
+  std::vector<int> velocity_of;     // per state entry: its velocity's entry for a position, else -1
+  bool needs_analysis = true;       // the pattern of M (hence of S) changed
+  std::int64_t gamma_entry = -1;    // M's entry at (first position row, its velocity): -gamma
+  std::vector<std::int64_t> s_row_start, s_columns;
+  std::vector<double> s_values;
+  std::vector<std::int64_t> target;  // per M entry: its S entry, -1 in an eliminated row
+  std::vector<char> folded;          // per M entry: in a position column (times gamma into S)
+  std::vector<std::int64_t> check_entries;  // M entries of position rows that must be zero
+  double gamma = 0.0;
+  std::vector<double> work;
+  bool refine = false;                       // one step of iterative refinement per solve
+  std::vector<double> residual, correction;  // its work space (size n)
+  klu_l_common common;
+  klu_l_symbolic* symbolic = nullptr;
+  klu_l_numeric* numeric = nullptr;
+  ~SchurReduction() { release(); }
+  void release() {
+    if (numeric != nullptr) klu_l_free_numeric(&numeric, &common);
+    if (symbolic != nullptr) klu_l_free_symbolic(&symbolic, &common);
+  }
+};
+
+// Forwards every operation to SUNDIALS' KLU solver (or solves by the Schur reduction above with
+// KLU directly) and counts what CVODE cannot tell: how many setups were symbolic analyses and how
+// many numeric factorisations there were in all.
+struct KluCounters {
+  SUNLinearSolver klu = nullptr;
+  long analyses = 0;
+  long factorisations = 0;
+  long full_factorisations = 0;  // klu_factor calls: after an analysis, or when refactoring was unsafe
+  double min_rgrowth = 0.0;      // reciprocal pivot growth below which a refactorisation is redone
+  bool initialised = false;
+  // Set before a CVodeReInit whose pattern is unchanged: the initialisation CVODE then asks for
+  // is not passed on, so KLU refactors with its symbolic analysis and pivot order instead of
+  // analysing and factoring afresh (SUNDIALS 6.4.1 re-analyses at every re-initialisation). KLU's
+  // setup still factors afresh when the refactorisation's condition estimate is poor.
+  bool keep_analysis = false;
+  SchurReduction schur;
+};
+
+// Sets the Schur reduction up for a system of `size` entries whose kinematic pairs (position,
+// velocity) are `pairs` (none: KLU on the whole matrix), with KLU's pivot tolerance.
+void configure_schur(SchurReduction& r, const std::vector<std::pair<int, int>>& pairs, int size, bool refine,
+                     double pivot_tolerance);
+
+// A SUNLinearSolver whose content is `counters` (which must outlive it) and whose operations
+// forward to counters.klu or solve by counters.schur. Freeing it leaves counters.klu alone.
+SUNLinearSolver make_counting_solver(SUNContext context, KluCounters& counters);
+
+}  // namespace wetgrain

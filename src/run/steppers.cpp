@@ -1,0 +1,200 @@
+// The explicit and CVODE steppers (stepper.hpp).
+#include <algorithm>
+#include <cmath>
+
+#include "wetgrain/run/stepper.hpp"
+
+namespace wetgrain::run {
+
+namespace {
+
+std::vector<long long> event_count_ints(const MechanicsEventCounts& e) {
+  return {e.contact_onsets, e.contact_losses, e.unloadings, e.reloadings, e.slips, e.sticks, e.menisci_formed,
+          e.menisci_ruptured, e.neighbour_rebuilds, e.closest_approaches, e.water_settlements, e.pore_changes,
+          e.switches_without_restart};
+}
+
+void set_event_counts(MechanicsEventCounts& e, const std::vector<long long>& v) {
+  if (v.size() != 13) throw io::CheckpointError("checkpoint: cvode.carried_counts: expected 13 counts");
+  long* fields[] = {&e.contact_onsets, &e.contact_losses, &e.unloadings, &e.reloadings, &e.slips, &e.sticks,
+                    &e.menisci_formed, &e.menisci_ruptured, &e.neighbour_rebuilds, &e.closest_approaches,
+                    &e.water_settlements, &e.pore_changes, &e.switches_without_restart};
+  for (std::size_t k = 0; k < 13; ++k) *fields[k] = static_cast<long>(v[k]);
+}
+
+std::vector<long long> cvode_stats_ints(const CvodeStats& s) {
+  return {s.steps, s.rhs_evaluations, s.jacobian_evaluations, s.linear_setups, s.newton_iterations,
+          s.newton_convergence_failures, s.error_test_failures, s.root_function_evaluations, s.roots_found,
+          s.reinitialisations, s.reallocations, s.switches_without_restart, s.klu_analyses, s.klu_factorisations,
+          s.klu_full_factorisations, s.warnings};
+}
+
+void set_cvode_stats(CvodeStats& s, const std::vector<long long>& v) {
+  if (v.size() != 16) throw io::CheckpointError("checkpoint: cvode.totals: expected 16 counts");
+  long* fields[] = {&s.steps, &s.rhs_evaluations, &s.jacobian_evaluations, &s.linear_setups, &s.newton_iterations,
+                    &s.newton_convergence_failures, &s.error_test_failures, &s.root_function_evaluations,
+                    &s.roots_found, &s.reinitialisations, &s.reallocations, &s.switches_without_restart,
+                    &s.klu_analyses, &s.klu_factorisations, &s.klu_full_factorisations, &s.warnings};
+  for (std::size_t k = 0; k < 16; ++k) *fields[k] = static_cast<long>(v[k]);
+}
+
+}  // namespace
+
+// --- the explicit scheme ---
+
+ExplicitStepper::ExplicitStepper(GranularModel& model, const LoadingPath& path, double time_step,
+                                 const ExplicitOptions& options, long flow_every, double critical_step)
+    : model_(model), path_(path), scheme_(model, time_step, options), dt_(time_step), flow_every_(flow_every),
+      water_state_(model.settings.water_mode == WaterMode::liquid || model.settings.water_mode == WaterMode::full) {
+  scheme_.reported_critical_step = critical_step;
+}
+
+double ExplicitStepper::advance_to(double t, double target, int segment, Controls& controls,
+                                   const std::function<bool()>& stop_requested) {
+  while (t < target - 0.5 * dt_) {
+    controls = path_.at(t, segment);
+    model_.apply_controls(controls);
+    scheme_.step(t);
+    t = static_cast<double>(scheme_.steps()) * dt_;  // on the step grid, no drift from summing
+    // The paper's flow scheme at its own, larger step, interleaved with the mechanics.
+    if (water_state_ && scheme_.steps() % flow_every_ == 0) {
+      const double boundary_suction = path_.at(t, segment).suction;
+      model_.water_flow_step(static_cast<double>(flow_every_) * dt_, boundary_suction);
+      model_.pore_water_step(static_cast<double>(flow_every_) * dt_, boundary_suction);
+    }
+    if (stop_requested()) break;
+  }
+  return t;
+}
+
+void ExplicitStepper::report(RunStats& stats) const {
+  stats.steps = scheme_.steps();
+  stats.rhs_evaluations = scheme_.force_evaluations();
+}
+
+void ExplicitStepper::save(io::CheckpointData& data) const { data.put_int("run.explicit_steps", scheme_.steps()); }
+
+void ExplicitStepper::restore(const io::CheckpointData& data) {
+  scheme_.restore_steps(static_cast<long>(data.integer("run.explicit_steps")));
+}
+
+// --- CVODE ---
+
+CvodeStepper::CvodeStepper(GranularModel& model, const LoadingPath& path, const Scene& scene, const int& segment)
+    : model_(model), path_(path), scene_(scene), segment_(segment) {
+  options_.rtol = scene.quantity("cvode.rtol");
+  options_.max_step = scene.quantity("cvode.max_step");
+  options_.restart_step_fraction = scene.quantity("cvode.restart_step_fraction");
+  options_.delta_gamma_max_setup = scene.quantity("cvode.setup_gamma_change");
+  const std::string refine = scene.text("cvode.refine_solves");
+  const WaterMode mode = model.settings.water_mode;
+  options_.refine_solves = refine == "true" || (refine == "auto" && (mode == WaterMode::liquid || mode == WaterMode::full));
+  make_system();
+}
+
+CvodeStepper::~CvodeStepper() = default;
+
+// The implicit system, made from the model: at the start, and again after every checkpoint.
+void CvodeStepper::make_system() {
+  const LoadingPath& path = path_;
+  const int& segment = segment_;
+  system_ = std::make_unique<MechanicsSystem>(
+      model_, [&path, &segment](double time) { return path.at(time, segment); }, scene_.quantity("cvode.atol_position"));
+  if (scene_.text("cvode.water_jacobian") == "volumes") system_->set_water_jacobian(MechanicsSystem::WaterJacobian::volumes);
+  system_->set_friction_relaxation(scene_.quantity("cvode.friction_relaxation_time"));
+  system_->set_normal_branch_by_state(scene_.text("cvode.normal_branch") == "error_control");
+  system_->set_continue_after_switches(!scene_.boolean("cvode.restart_after_switches"));
+  system_->set_pore_refresh_water_fraction(scene_.quantity("cvode.pore_refresh_water_fraction"));
+  if (scene_.quantity("cvode.pore_refresh_distance") > 0.0) {
+    system_->set_pore_refresh_distance(scene_.quantity("cvode.pore_refresh_distance"));
+  }
+}
+
+double CvodeStepper::advance_to(double t, double target, int segment, Controls& controls,
+                                const std::function<bool()>& /*stop_requested: checked by the driver at rows*/) {
+  if (!cvode_) {
+    system_->refresh_friction_modes(t);  // a friction changed at the breakpoint (path segment)
+    cvode_ = std::make_unique<CvodeIntegrator>(*system_, options_, t);
+  }
+  cvode_->advance_to(target);
+  controls = path_.at(target, segment);
+  model_.apply_controls(controls);
+  return target;
+}
+
+// The saturation rule in the uniform mode, applied where a segment begins (the explicit contact
+// law applies it at every step, src/model/contacts.cpp). The run refuses a path that crosses
+// s_sat inside a ramp with CVODE (run_scene.cpp), so the rule holds through each segment.
+void CvodeStepper::begin_segment(int k) {
+  if (model_.settings.water_mode != WaterMode::uniform || k >= path_.segment_count()) return;
+  const double highest = std::max(path_.at(path_.start_time(k), k).suction, path_.at(path_.end_time(k), k).suction);
+  const GranularModel::SaturationChanges changes = model_.apply_saturation_rule(highest > model_.settings.saturation_suction);
+  totals_.menisci_submerged += changes.submerged;
+  totals_.menisci_formed += changes.formed;
+}
+
+void CvodeStepper::bank_integrator(double t) {
+  if (!cvode_) return;
+  totals_.totals += cvode_->stats();
+  system_->set_state(t, cvode_->state());
+  cvode_.reset();
+}
+
+void CvodeStepper::bank_system() {
+  totals_.events += system_->event_counts();
+  totals_.pore_geometry_refreshes += system_->pore_refreshes();
+}
+
+// A path breakpoint changes the controls' slope: CVODE restarts there from the current state.
+void CvodeStepper::end_segment(double t) { bank_integrator(t); }
+
+long CvodeStepper::steps() const { return totals_.totals.steps + (cvode_ ? cvode_->stats().steps : 0); }
+
+void CvodeStepper::report(RunStats& stats) const {
+  CvodeRunStats all = totals_;
+  if (cvode_) all.totals += cvode_->stats();
+  all.events += system_->event_counts();
+  all.pore_geometry_refreshes += system_->pore_refreshes();
+  stats.steps = all.totals.steps;
+  stats.rhs_evaluations = all.totals.rhs_evaluations;
+  stats.cvode = all;
+}
+
+// A checkpoint is a re-initialisation: the state goes back to the model, from which the system
+// is made again afterwards (after_checkpoint).
+void CvodeStepper::prepare_checkpoint(double t) {
+  bank_integrator(t);
+  bank_system();
+}
+
+void CvodeStepper::save(io::CheckpointData& d) const {
+  d.put_ints("cvode.totals", cvode_stats_ints(totals_.totals));
+  d.put_double("cvode.wall_seconds", totals_.totals.wall_seconds);
+  d.put_ints("cvode.carried_counts", event_count_ints(totals_.events));
+  d.put_doubles("cvode.carried_worst", {totals_.events.worst_event_water_change, totals_.events.worst_event_air_change});
+  d.put_int("cvode.carried_refreshes", totals_.pore_geometry_refreshes);
+  d.put_ints("cvode.saturation_rule", {totals_.menisci_submerged, totals_.menisci_formed});
+}
+
+void CvodeStepper::restore(const io::CheckpointData& c) {
+  set_cvode_stats(totals_.totals, c.ints("cvode.totals"));
+  totals_.totals.wall_seconds = c.real("cvode.wall_seconds");
+  set_event_counts(totals_.events, c.ints("cvode.carried_counts"));
+  const std::vector<double> worst = c.doubles("cvode.carried_worst", 2);
+  totals_.events.worst_event_water_change = worst[0];
+  totals_.events.worst_event_air_change = worst[1];
+  totals_.pore_geometry_refreshes = static_cast<long>(c.integer("cvode.carried_refreshes"));
+  const std::vector<long long> rule = c.ints("cvode.saturation_rule", 2);
+  totals_.menisci_submerged = rule[0];
+  totals_.menisci_formed = rule[1];
+}
+
+std::unique_ptr<Stepper> make_stepper(GranularModel& model, const LoadingPath& path, const Scene& scene,
+                                      const int& segment, double time_step, const ExplicitOptions& options,
+                                      double critical_step) {
+  if (scene.text("integrator") == "cvode") return std::make_unique<CvodeStepper>(model, path, scene, segment);
+  const long flow_every = std::max(1L, std::lround(scene.quantity("explicit.flow_time_step") / time_step));
+  return std::make_unique<ExplicitStepper>(model, path, time_step, options, flow_every, critical_step);
+}
+
+}  // namespace wetgrain::run
