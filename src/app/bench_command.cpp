@@ -1,8 +1,9 @@
 // `wetgrain bench work-precision | stability | scaling | make-sample`: speed against accuracy
 // (docs/benchmarks.md). Every point of a study is one `wetgrain run` of the scene with `--set`
-// overrides, run as a child process of this same binary:
-//   * it is exactly the code path of `wetgrain run` (same parsing, checks, outputs), so a number
-//     here is the number a user gets from the command written next to it in the CSV;
+// overrides, run in a forked child process by the library function behind `wetgrain run`
+// (run::run_scene), its statistics read back from its stats.json (run::RunStats::from_json):
+//   * it is the code path of `wetgrain run` (same checks, outputs), so a number here is the
+//     number a user gets from the command written next to it in the CSV;
 //   * getrusage of the child (wait4) gives that run's own CPU seconds and peak RSS, untouched by
 //     the bench's own work and by earlier points; a point that diverges or is refused (exit 1 or
 //     2) is a row with its message, never a crash of the study.
@@ -22,6 +23,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -69,34 +71,60 @@ std::string self_exe() {
   return buf;
 }
 
-// The first number after "key": in a stats.json (keys are unique enough there).
-double json_number(const std::string& text, const std::string& key) {
-  const std::string needle = "\"" + key + "\": ";
-  const std::size_t at = text.find(needle);
-  if (at == std::string::npos) return nan_value;
-  return std::strtod(text.c_str() + at + needle.size(), nullptr);
-}
-
-// One point of a study: the child's exit, its own resources, its stats.
-struct RunResult {
+// One point of a study: the child's exit, its own resources, its statistics.
+struct ChildRun {
   std::string dir;
   int exit_code = -1;
   std::string message;  // last line of the child's stderr when it failed
   double cpu_seconds = nan_value, wall_seconds = nan_value;
   double peak_rss_kb = nan_value;
-  std::string stats;  // stats.json text
+  std::optional<run::RunStats> stats;  // its stats.json, when it completed
   bool ok() const { return exit_code == 0; }
-  double stat(const std::string& key) const { return json_number(stats, key); }
-  // A CVODE event count (the "cvode_events" object; "slips" also names the explicit count).
-  double event(const std::string& key) const {
-    const std::size_t at = stats.find("\"cvode_events\"");
-    return at == std::string::npos ? nan_value : json_number(stats.substr(at), key);
+  // A count of the run's statistics, NaN when it failed.
+  double count(long run::RunStats::*field) const { return stats ? static_cast<double>((*stats).*field) : nan_value; }
+  double simulated_time() const { return stats ? stats->simulated_time : nan_value; }
+  // A counter of CVODE's, or an event count of its systems; NaN for the explicit scheme.
+  double cvode(long CvodeStats::*field) const {
+    return stats && stats->cvode ? static_cast<double>(stats->cvode->totals.*field) : nan_value;
+  }
+  double event(long MechanicsEventCounts::*field) const {
+    return stats && stats->cvode ? static_cast<double>(stats->cvode->events.*field) : nan_value;
   }
 };
 
-RunResult run_point(const std::string& scene, const std::vector<std::string>& sets, const std::string& dir) {
+// The child: `wetgrain run` by the library itself, its output into the point's log, its exit
+// code that of the command (2 for a refused input, 1 for a failure).
+[[noreturn]] void run_child(const std::vector<std::string>& args, const std::vector<std::string>& sets,
+                            const std::string& scene, const std::string& dir, const std::string& log) {
+  std::FILE* out = std::freopen(log.c_str(), "w", stdout);
+  if (out == nullptr || dup2(fileno(stdout), fileno(stderr)) < 0) _exit(127);
+  int code = 0;
+  try {
+    run::RunRequest request;
+    request.scene_path = scene;
+    request.overrides = sets;
+    request.out_dir = dir;
+    request.overwrite = true;  // a study reruns into its own directories
+    request.quiet = true;
+    request.program = std::string("wetgrain ") + WETGRAIN_VERSION;
+    request.command = args;
+    const run::RunResult result = run::run_scene(request);
+    std::printf("wetgrain run: %s -> %s: %s, %ld steps, %.1f s wall, final porosity %.5f\n", scene.c_str(), dir.c_str(),
+                result.stats.integrator.c_str(), result.stats.steps, result.stats.wall_seconds, result.stats.final_porosity);
+  } catch (const run::RunInputError& e) {
+    std::fprintf(stderr, "wetgrain run: %s\n", e.what());
+    code = 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "wetgrain run: error: %s\n", e.what());
+    code = 1;
+  }
+  std::fflush(nullptr);
+  _exit(code);
+}
+
+ChildRun run_point(const std::string& scene, const std::vector<std::string>& sets, const std::string& dir) {
   io::make_directories(dir);
-  std::vector<std::string> args{"wetgrain", "run", scene, "--out", dir, "--quiet", "--overwrite"};  // a study reruns into its own directories
+  std::vector<std::string> args{"wetgrain", "run", scene, "--out", dir, "--quiet", "--overwrite"};
   for (const std::string& s : sets) {
     args.push_back("--set");
     args.push_back(s);
@@ -106,25 +134,16 @@ RunResult run_point(const std::string& scene, const std::vector<std::string>& se
     for (const std::string& a : args) command += (a.find(' ') != std::string::npos ? "'" + a + "'" : a) + " ";
     io::write_file_atomically(dir + "/command.txt", command + "\n");
   }
-  const std::string exe = self_exe();
   const std::string log = dir + "/log.txt";
   std::fflush(nullptr);
   const auto start = std::chrono::steady_clock::now();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    std::FILE* out = std::freopen(log.c_str(), "w", stdout);
-    if (out == nullptr || dup2(fileno(stdout), fileno(stderr)) < 0) _exit(127);
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(exe.c_str(), argv.data());
-    _exit(127);
-  }
+  if (pid == 0) run_child(args, sets, scene, dir, log);
   int status = 0;
   struct rusage usage {};
   if (wait4(pid, &status, 0, &usage) < 0) throw std::runtime_error("wait4 failed");
-  RunResult r;
+  ChildRun r;
   r.dir = dir;
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   r.cpu_seconds = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
@@ -132,7 +151,7 @@ RunResult run_point(const std::string& scene, const std::vector<std::string>& se
   r.peak_rss_kb = static_cast<double>(usage.ru_maxrss);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   if (r.ok()) {
-    r.stats = read_text(dir + "/stats.json");
+    r.stats = run::RunStats::from_json(read_text(dir + "/stats.json"), dir + "/stats.json");
   } else {
     std::istringstream lines(read_text(log));
     std::string line, last;
@@ -412,12 +431,12 @@ struct Errors {
   std::map<std::string, double> parts;
 };
 
-Errors measure(const Study& s, const Reference& ref, const RunResult& r) {
+Errors measure(const Study& s, const Reference& ref, const ChildRun& r) {
   Errors e;
   if (!r.ok()) return e;
   if (s.observable == "positions") {
     std::vector<Vec2> target = ref.positions;
-    if (ref.analytic) target = analytic_impact(*ref.scene, r.stat("simulated_time")).positions;
+    if (ref.analytic) target = analytic_impact(*ref.scene, r.simulated_time()).positions;
     e.error = position_error(final_positions(r.dir), target);
   } else {
     e.parts = trajectory_errors(read_table(r.dir + "/timeseries.csv"), ref.trajectories);
@@ -429,7 +448,7 @@ Errors measure(const Study& s, const Reference& ref, const RunResult& r) {
   return e;
 }
 
-Reference reference_from_run(const Study& s, const RunResult& r, const std::string& description) {
+Reference reference_from_run(const Study& s, const ChildRun& r, const std::string& description) {
   if (!r.ok()) {
     throw std::runtime_error("the reference run (" + description + ") failed: " + r.message + " (see " + r.dir + "/log.txt)");
   }
@@ -448,7 +467,7 @@ std::vector<std::string> with(std::vector<std::string> sets, std::initializer_li
   return sets;
 }
 
-std::string status_of(const RunResult& r) {
+std::string status_of(const ChildRun& r) {
   if (r.ok()) return "ok";
   if (r.message.find("diverged") != std::string::npos) return "blow-up";
   if (r.exit_code == 2) return "refused";
@@ -541,7 +560,7 @@ int work_precision(int argc, char** argv) {
     std::string integrator, setting;
     double parameter;
     std::vector<std::string> sets;
-    RunResult result;
+    ChildRun result;
   };
   std::vector<Point> points;
   const std::string allow = "explicit.allow_unstable=true";
@@ -604,7 +623,7 @@ int work_precision(int argc, char** argv) {
     }
     if (tight != nullptr) tightest[kind] = reference_from_run(s, tight->result, kind);
   }
-  auto error_against = [&](const std::string& kind, const RunResult& r) {
+  auto error_against = [&](const std::string& kind, const ChildRun& r) {
     return tightest.count(kind) ? measure(s, tightest.at(kind), r).error : nan_value;
   };
   // work_precision.csv
@@ -620,19 +639,19 @@ int work_precision(int argc, char** argv) {
          "simulated_time,err_porosity,err_l11,err_l22,err_mean_suction,events,newton_convergence_failures,"
          "error_test_failures,klu_factorisations,error_vs_tightest_explicit,error_vs_tightest_cvode,run_dir,message\n";
   for (const Point& p : points) {
-    const RunResult& r = p.result;
+    const ChildRun& r = p.result;
     const Errors e = measure(s, ref, r);
     auto part = [&](const char* k) { return e.parts.count(k) ? fmt(e.parts.at(k)) : std::string("nan"); };
-    const double events = r.event("contact_onsets") + r.event("contact_losses") + r.event("unloadings") +
-                          r.event("reloadings") + r.event("slips") + r.event("sticks") + r.event("menisci_formed") +
-                          r.event("menisci_ruptured") + r.event("neighbour_rebuilds");
+    const double events = r.event(&MechanicsEventCounts::contact_onsets) + r.event(&MechanicsEventCounts::contact_losses) + r.event(&MechanicsEventCounts::unloadings) +
+                          r.event(&MechanicsEventCounts::reloadings) + r.event(&MechanicsEventCounts::slips) + r.event(&MechanicsEventCounts::sticks) + r.event(&MechanicsEventCounts::menisci_formed) +
+                          r.event(&MechanicsEventCounts::menisci_ruptured) + r.event(&MechanicsEventCounts::neighbour_rebuilds);
     csv << p.integrator << ',' << p.setting << ',' << fmt(p.parameter) << ',' << fmt(e.error) << ','
-        << fmt(r.cpu_seconds) << ',' << fmt(r.stat("rhs_evaluations")) << ',' << fmt(r.stat("steps")) << ','
+        << fmt(r.cpu_seconds) << ',' << fmt(r.count(&run::RunStats::rhs_evaluations)) << ',' << fmt(r.count(&run::RunStats::steps)) << ','
         << status_of(r) << ',' << fmt(r.wall_seconds) << ',' << fmt(r.peak_rss_kb) << ','
-        << fmt(r.stat("simulated_time")) << ',' << part("porosity") << ',' << part("l11") << ',' << part("l22") << ','
+        << fmt(r.simulated_time()) << ',' << part("porosity") << ',' << part("l11") << ',' << part("l22") << ','
         << part("mean_suction") << ',' << fmt(p.integrator == "cvode" ? events : nan_value) << ','
-        << fmt(r.stat("newton_convergence_failures")) << ',' << fmt(r.stat("error_test_failures")) << ','
-        << fmt(r.stat("klu_factorisations")) << ',' << fmt(error_against("explicit", r)) << ','
+        << fmt(r.cvode(&CvodeStats::newton_convergence_failures)) << ',' << fmt(r.cvode(&CvodeStats::error_test_failures)) << ','
+        << fmt(r.cvode(&CvodeStats::klu_factorisations)) << ',' << fmt(error_against("explicit", r)) << ','
         << fmt(error_against("cvode", r)) << ',' << r.dir << ',' << csv_text(r.message) << "\n";
   }
   io::write_file_atomically(s.out + "/work_precision.csv", csv.str());
@@ -708,12 +727,12 @@ int stability(int argc, char** argv) {
   }
   io::make_directories(s.out + "/runs");
   std::fprintf(stderr, "wetgrain bench stability: reference, CVODE rtol %s ... ", short_number(ref_rtol[0]).c_str());
-  const RunResult ref_run = run_point(s.scene_path, with(s.sets, {"integrator=cvode", "cvode.rtol=" + fmt(ref_rtol[0])}), s.out + "/runs/reference");
+  const ChildRun ref_run = run_point(s.scene_path, with(s.sets, {"integrator=cvode", "cvode.rtol=" + fmt(ref_rtol[0])}), s.out + "/runs/reference");
   std::fprintf(stderr, "%s\n", status_of(ref_run).c_str());
   Reference ref = reference_from_run(s, ref_run, "CVODE rtol " + short_number(ref_rtol[0]) + " (" + ref_run.dir + ")");
   const double ref_ke = max_of(read_table(ref_run.dir + "/timeseries.csv").column("kinetic_energy"));
-  const double ref_slips = ref_run.event("slips"), ref_sticks = ref_run.event("sticks");
-  const double ref_flicker = ref_run.event("contact_onsets") + ref_run.event("contact_losses");
+  const double ref_slips = ref_run.event(&MechanicsEventCounts::slips), ref_sticks = ref_run.event(&MechanicsEventCounts::sticks);
+  const double ref_flicker = ref_run.event(&MechanicsEventCounts::contact_onsets) + ref_run.event(&MechanicsEventCounts::contact_losses);
 
   std::ostringstream csv;
   csv << "# wetgrain bench stability --scene " << s.scene_path;
@@ -731,7 +750,7 @@ int stability(int argc, char** argv) {
     char name[32];
     std::snprintf(name, sizeof name, "%03d", index++);
     std::fprintf(stderr, "wetgrain bench stability: %s %s ... ", integrator.c_str(), setting.c_str());
-    const RunResult r = run_point(s.scene_path, sets, s.out + "/runs/" + name);
+    const ChildRun r = run_point(s.scene_path, sets, s.out + "/runs/" + name);
     std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(r).c_str(), r.cpu_seconds);
     const Errors e = measure(s, ref, r);
     double growth = nan_value, blowup = nan_value;
@@ -741,11 +760,11 @@ int stability(int argc, char** argv) {
     const bool cv = integrator == "cvode";
     csv << integrator << ',' << setting << ',' << fmt(param) << ',' << fmt(max_step) << ',' << fmt(atol) << ',' << status_of(r) << ','
         << fmt(e.error) << ',' << fmt(growth) << ',' << fmt(blowup) << ',' << fmt(r.cpu_seconds) << ','
-        << fmt(r.stat("steps")) << ',' << fmt(r.stat("rhs_evaluations")) << ',' << fmt(r.stat("newton_convergence_failures"))
-        << ',' << fmt(r.stat("error_test_failures")) << ','
-        << fmt(cv ? (r.event("slips") + r.event("sticks")) / (ref_slips + ref_sticks) : nan_value) << ','
-        << fmt(cv ? (r.event("contact_onsets") + r.event("contact_losses")) : nan_value) << ','
-        << fmt(r.stat("warnings")) << ',' << r.dir << ',' << csv_text(r.message) << "\n";
+        << fmt(r.count(&run::RunStats::steps)) << ',' << fmt(r.count(&run::RunStats::rhs_evaluations)) << ',' << fmt(r.cvode(&CvodeStats::newton_convergence_failures))
+        << ',' << fmt(r.cvode(&CvodeStats::error_test_failures)) << ','
+        << fmt(cv ? (r.event(&MechanicsEventCounts::slips) + r.event(&MechanicsEventCounts::sticks)) / (ref_slips + ref_sticks) : nan_value) << ','
+        << fmt(cv ? (r.event(&MechanicsEventCounts::contact_onsets) + r.event(&MechanicsEventCounts::contact_losses)) : nan_value) << ','
+        << fmt(r.cvode(&CvodeStats::warnings)) << ',' << r.dir << ',' << csv_text(r.message) << "\n";
   };
   if (which.find("explicit") != std::string::npos) {
     for (double f : factors) {
@@ -907,11 +926,11 @@ int scaling(int argc, char** argv) {
       if (integrator == std::string("cvode") && std::find(cvode_sizes.begin(), cvode_sizes.end(), n) == cvode_sizes.end()) continue;
       const std::string dir = out + "/runs/" + integrator + "_" + std::to_string(grains);
       std::fprintf(stderr, "wetgrain bench scaling: %s, %d grains ... ", integrator.c_str(), grains);
-      const RunResult r = run_point(scene, with(sets, {"integrator=" + integrator}), dir);
+      const ChildRun r = run_point(scene, with(sets, {"integrator=" + integrator}), dir);
       std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(r).c_str(), r.cpu_seconds);
-      const double simulated = r.stat("simulated_time"), steps = r.stat("steps");
+      const double simulated = r.simulated_time(), steps = r.count(&run::RunStats::steps);
       csv << integrator << ',' << grains << ',' << fmt(r.cpu_seconds) << ',' << fmt(r.wall_seconds) << ',' << fmt(steps) << ','
-          << fmt(r.stat("rhs_evaluations")) << ',' << fmt(simulated) << ',' << fmt(r.cpu_seconds / simulated) << ','
+          << fmt(r.count(&run::RunStats::rhs_evaluations)) << ',' << fmt(simulated) << ',' << fmt(r.cpu_seconds / simulated) << ','
           << fmt(r.wall_seconds / simulated) << ',' << fmt(r.cpu_seconds / steps) << ',' << fmt(r.peak_rss_kb) << ','
           << fmt(r.peak_rss_kb / grains) << ',' << loaded.contacts.size() << ',' << status_of(r) << ',' << dir << ','
           << csv_text(r.message) << "\n";

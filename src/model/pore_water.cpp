@@ -138,21 +138,25 @@ void GranularModel::initialise_pores(double boundary_suction) {
   initial_air = total_air();
 }
 
-void GranularModel::pore_water_step(double dt, double boundary_suction) {
-  const bool full = settings.water_mode == WaterMode::full;
-  const double rho_w = capillary::WaterTransferParameters{}.water_density;
-  if (grain_water.size() != particles.size()) grain_water.assign(particles.size(), 0.0);
-  if (grain_air.size() != particles.size()) grain_air.assign(particles.size(), 0.0);
-  const std::vector<MeniscusBridge> bridges = solve_menisci(*this);
+namespace {
 
-  // 1. The network of the current bonds, its contents carried over from the last one.
+// The bonds of the current state (solid contacts and menisci), as the pore network sees them.
+struct PoreBonds {
   std::vector<std::pair<int, int>> bonds;
-  std::vector<double> areas;
   std::vector<int> contact_of_bond;
-  for (std::size_t k = 0; k < contacts.size(); ++k) {
-    const Contact& c = contacts[k];
+};
+
+// 1. The network of the current bonds, its contents carried over from the last one.
+PoreBonds rebuild_pore_network(GranularModel& m, const std::vector<MeniscusBridge>& bridges,
+                               const water::ExteriorGas& exterior, double rho_w) {
+  const bool full = m.settings.water_mode == WaterMode::full;
+  const Particles& particles = m.particles;
+  PoreBonds out;
+  std::vector<double> areas;
+  for (std::size_t k = 0; k < m.contacts.size(); ++k) {
+    const Contact& c = m.contacts[k];
     if (!c.touching() && !c.has_meniscus) continue;
-    bonds.emplace_back(c.i, c.j);
+    out.bonds.emplace_back(c.i, c.j);
     double area = 0.0;
     if (bridges[k].ok) {
       const capillary::BridgeState& b = bridges[k].bridge;
@@ -164,45 +168,52 @@ void GranularModel::pore_water_step(double dt, double boundary_suction) {
       }
     }
     areas.push_back(area);
-    contact_of_bond.push_back(static_cast<int>(k));
+    out.contact_of_bond.push_back(static_cast<int>(k));
   }
-  const double t = thickness > 0.0 ? thickness : particles.mean_diameter();
-  const water::ExteriorGas exterior = water::exterior_gas(boundary_suction);
+  const double t = m.thickness > 0.0 ? m.thickness : particles.mean_diameter();
   const water::CarryResult carried =
-      pore_field.rebuild(particles.position, particles.radius, bonds, areas, t, full ? &exterior : nullptr);
-  ++pore_events.rebuilds;
-  boundary_inflow += carried.water_inflow + carried.vapour_inflow / rho_w;
-  air_boundary_inflow += carried.air_inflow;
-  const PoreNetwork& net = pore_field.network;
-  std::vector<water::PoreContent>& content = pore_field.content;
+      m.pore_field.rebuild(particles.position, particles.radius, out.bonds, areas, t, full ? &exterior : nullptr);
+  ++m.pore_events.rebuilds;
+  m.boundary_inflow += carried.water_inflow + carried.vapour_inflow / rho_w;
+  m.air_boundary_inflow += carried.air_inflow;
+  return out;
+}
 
-  // 2. Flooding (docs/theory/water_laws.md section 10).
-  const double s_sat = settings.saturation_suction;
+// 2. Flooding (docs/theory/water_laws.md section 10): a closed pore whose menisci are all at or
+// below s_sat (or with no free area left) fills.
+void flood_pores(GranularModel& m, const PoreBonds& pb) {
+  const PoreNetwork& net = m.pore_field.network;
+  std::vector<water::PoreContent>& content = m.pore_field.content;
   for (const Pore& pore : net.pores) {
     if (pore.open || content[pore.id].flooded) continue;
     double largest = -INFINITY;
     int menisci = 0;
     for (int b : net.bonds_of_pore(pore.id)) {
-      const Contact& c = contacts[contact_of_bond[b]];
+      const Contact& c = m.contacts[pb.contact_of_bond[b]];
       if (!c.has_meniscus || !(c.meniscus_volume > 0.0)) continue;
       ++menisci;
       largest = std::max(largest, c.suction);
     }
-    if (menisci > 0 && (largest <= s_sat || pore.free_area <= 0.0)) {
+    if (menisci > 0 && (largest <= m.settings.saturation_suction || pore.free_area <= 0.0)) {
       content[pore.id].flooded = true;
-      ++pore_events.floods;
+      ++m.pore_events.floods;
     }
   }
-  // DECISION: the exterior counts as flooded while the boundary suction is at or below s_sat (the
-  // sample stands in free water).
-  const bool exterior_flooded = boundary_suction <= s_sat;
-  auto flooded = [&](int p) { return net.pores[p].open ? exterior_flooded : content[p].flooded; };
-  // A meniscus between two flooded pores is submerged: its water and air join the pores' (half
-  // each; all to the closed one when the other side is the exterior; out when both are).
-  for (std::size_t b = 0; b < bonds.size(); ++b) {
-    Contact& c = contacts[contact_of_bond[b]];
+}
+
+bool is_flooded(const GranularModel& m, int p, bool exterior_flooded) {
+  return m.pore_field.network.pores[p].open ? exterior_flooded : m.pore_field.content[p].flooded;
+}
+
+// A meniscus between two flooded pores is submerged: its water and air join the pores' (half
+// each; all to the closed one when the other side is the exterior; out when both are).
+void submerge_menisci(GranularModel& m, const PoreBonds& pb, bool exterior_flooded) {
+  const PoreNetwork& net = m.pore_field.network;
+  std::vector<water::PoreContent>& content = m.pore_field.content;
+  for (std::size_t b = 0; b < pb.bonds.size(); ++b) {
+    Contact& c = m.contacts[pb.contact_of_bond[b]];
     int left = net.bond_pores[b][0], right = net.bond_pores[b][1];
-    if (!flooded(left) || !flooded(right)) {
+    if (!is_flooded(m, left, exterior_flooded) || !is_flooded(m, right, exterior_flooded)) {
       c.submerged = false;  // air on one side again: a meniscus forms there (pending, then filled)
       continue;
     }
@@ -210,8 +221,8 @@ void GranularModel::pore_water_step(double dt, double boundary_suction) {
     if (net.pores[left].open) left = right;
     if (net.pores[right].open) right = left;
     if (net.pores[left].open) {
-      boundary_inflow -= c.meniscus_volume;
-      air_boundary_inflow -= c.dissolved_air;
+      m.boundary_inflow -= c.meniscus_volume;
+      m.air_boundary_inflow -= c.dissolved_air;
     } else {
       const double half = 0.5 * c.meniscus_volume, half_air = 0.5 * c.dissolved_air;
       content[left].water_volume += half;
@@ -224,17 +235,22 @@ void GranularModel::pore_water_step(double dt, double boundary_suction) {
     c.meniscus_volume = c.dissolved_air = 0.0;
     c.capillary_force = 0.0;
     c.suction = 0.0;
-    ++pore_events.submerged;
+    ++m.pore_events.submerged;
   }
-  // Draining: a flooded pore next to an air-filled one empties when the suction at its air-facing
-  // menisci (or at the boundary) exceeds its air-entry value sigma L / A (and s_sat); its water
-  // goes to its grains' films, from where the next flow step gives it to their menisci.
+}
+
+// Draining: a flooded pore next to an air-filled one empties when the suction at its air-facing
+// menisci (or at the boundary) exceeds its air-entry value sigma L / A (and s_sat); its water
+// goes to its grains' films, from where the next flow step gives it to their menisci.
+void drain_pores(GranularModel& m, const PoreBonds& pb, double boundary_suction, bool exterior_flooded) {
+  const PoreNetwork& net = m.pore_field.network;
+  std::vector<water::PoreContent>& content = m.pore_field.content;
   for (const Pore& pore : net.pores) {
     if (pore.open) continue;
     water::PoreContent& pc = content[pore.id];
     if (!pc.flooded) {
       if (pc.water_volume > 0.0) {  // a flooded pore merged with an air-filled one
-        release_to_films(pore, pc.water_volume, grain_water);
+        release_to_films(pore, pc.water_volume, m.grain_water);
         pc.water_volume = 0.0;
       }
       continue;
@@ -243,76 +259,105 @@ void GranularModel::pore_water_step(double dt, double boundary_suction) {
     double suction = -INFINITY;
     for (int b : net.bonds_of_pore(pore.id)) {
       const int other = net.bond_pores[b][0] == pore.id ? net.bond_pores[b][1] : net.bond_pores[b][0];
-      if (other == pore.id || flooded(other)) continue;
+      if (other == pore.id || is_flooded(m, other, exterior_flooded)) continue;
       air_neighbour = true;
       if (net.pores[other].open) suction = std::max(suction, boundary_suction);
-      const Contact& c = contacts[contact_of_bond[b]];
+      const Contact& c = m.contacts[pb.contact_of_bond[b]];
       if (c.has_meniscus && c.meniscus_volume > 0.0) suction = std::max(suction, c.suction);
     }
     if (!air_neighbour || !(pore.free_area > 0.0)) continue;
-    const double air_entry = settings.surface_tension * wetted_perimeter(pore, particles) / pore.free_area;
-    if (!(suction > std::max(air_entry, s_sat))) continue;
+    const double air_entry = m.settings.surface_tension * wetted_perimeter(pore, m.particles) / pore.free_area;
+    if (!(suction > std::max(air_entry, m.settings.saturation_suction))) continue;
     pc.flooded = false;
-    release_to_films(pore, pc.water_volume, grain_water);
+    release_to_films(pore, pc.water_volume, m.grain_water);
     pc.water_volume = 0.0;
-    ++pore_events.drains;
-    for (int b : net.bonds_of_pore(pore.id)) contacts[contact_of_bond[b]].submerged = false;
+    ++m.pore_events.drains;
+    for (int b : net.bonds_of_pore(pore.id)) m.contacts[pb.contact_of_bond[b]].submerged = false;
   }
-  if (!full || dt == 0.0) return;
+}
 
-  // 3. Full mode: the gas exchanges (eqs 4-11), one explicit relaxation step.
-  GasNetwork gas = gas_network();
+// Eq 14: dissolved air diffusing along the films between the menisci of each grain (contacts
+// `meniscus_contact`, whose bridges are solved).
+void diffuse_film_air(GranularModel& m, const std::vector<MeniscusBridge>& bridges,
+                      const std::vector<int>& meniscus_contact, double dt) {
+  std::vector<water::FilmGrain> grains(m.particles.size());
+  for (std::size_t g = 0; g < m.particles.size(); ++g) {
+    grains[g].centre = m.particles.position[g];
+    grains[g].radius = m.particles.radius[g];
+  }
+  std::vector<water::FilmMeniscus> film;
+  std::vector<capillary::BridgeState> states;
+  std::vector<double> air;
+  for (int k : meniscus_contact) {
+    const Contact& c = m.contacts[k];
+    water::FilmMeniscus fm;
+    fm.grain_a = c.i;
+    fm.grain_b = c.j;
+    fm.volume = c.meniscus_volume;
+    film.push_back(fm);
+    states.push_back(bridges[k].bridge);
+    air.push_back(c.dissolved_air);
+  }
+  water::film_air_diffusion_step(grains, film, states, std::vector<char>(film.size(), 0), air, dt);
+  for (std::size_t k = 0; k < meniscus_contact.size(); ++k) m.contacts[meniscus_contact[k]].dissolved_air = air[k];
+}
+
+// 3. Full mode: the gas exchanges (eqs 4-11), one explicit relaxation step, then eq 14.
+void exchange_pore_gas(GranularModel& m, const std::vector<MeniscusBridge>& bridges, const PoreBonds& pb,
+                       const water::ExteriorGas& exterior, bool exterior_flooded, double dt, double rho_w) {
+  const PoreNetwork& net = m.pore_field.network;
+  std::vector<water::PoreContent>& content = m.pore_field.content;
+  GranularModel::GasNetwork gas = m.gas_network();
   std::vector<water::GasPore>& pores = gas.pores;
   pores[net.exterior].flooded = exterior_flooded;
   std::vector<water::GasMeniscus> menisci;
   std::vector<int> meniscus_contact;
-  for (std::size_t b = 0; b < bonds.size(); ++b) {
-    const Contact& c = contacts[contact_of_bond[b]];
-    const MeniscusBridge& mb = bridges[contact_of_bond[b]];
+  for (std::size_t b = 0; b < pb.bonds.size(); ++b) {
+    const Contact& c = m.contacts[pb.contact_of_bond[b]];
+    const MeniscusBridge& mb = bridges[pb.contact_of_bond[b]];
     if (!c.has_meniscus || !mb.ok) continue;
     water::GasMeniscus g;
-    g.pores = gas.sides[contact_of_bond[b]];
+    g.pores = gas.sides[pb.contact_of_bond[b]];
     g.interface_area = mb.bridge.interface_area;
     g.suction = mb.bridge.suction;
     g.dsuction_dvolume = mb.dsuction_dvolume;
     g.water_volume = c.meniscus_volume;
     g.dissolved_air = c.dissolved_air;
     menisci.push_back(g);
-    meniscus_contact.push_back(contact_of_bond[b]);
+    meniscus_contact.push_back(pb.contact_of_bond[b]);
   }
   const water::GasStepResult r = water::pore_gas_step(pores, gas.conduits, menisci, exterior, dt);
-  boundary_inflow += r.vapour_inflow / rho_w;
-  air_boundary_inflow += r.air_inflow;
+  m.boundary_inflow += r.vapour_inflow / rho_w;
+  m.air_boundary_inflow += r.air_inflow;
   for (const Pore& pore : net.pores) {
     content[pore.id].vapour_mass = pores[pore.id].vapour_mass;
     content[pore.id].air_mass = pores[pore.id].air_mass;
   }
   for (std::size_t k = 0; k < menisci.size(); ++k) {
-    Contact& c = contacts[meniscus_contact[k]];
+    Contact& c = m.contacts[meniscus_contact[k]];
     c.meniscus_volume = menisci[k].water_volume;
     c.dissolved_air = menisci[k].dissolved_air;
   }
-  // Eq 14: dissolved air diffusing along the films between the menisci of each grain.
-  std::vector<water::FilmGrain> grains(particles.size());
-  for (std::size_t g = 0; g < particles.size(); ++g) {
-    grains[g].centre = particles.position[g];
-    grains[g].radius = particles.radius[g];
-  }
-  std::vector<water::FilmMeniscus> film;
-  std::vector<capillary::BridgeState> states;
-  std::vector<double> air;
-  for (std::size_t k = 0; k < menisci.size(); ++k) {
-    const Contact& c = contacts[meniscus_contact[k]];
-    water::FilmMeniscus fm;
-    fm.grain_a = c.i;
-    fm.grain_b = c.j;
-    fm.volume = c.meniscus_volume;
-    film.push_back(fm);
-    states.push_back(bridges[meniscus_contact[k]].bridge);
-    air.push_back(c.dissolved_air);
-  }
-  water::film_air_diffusion_step(grains, film, states, std::vector<char>(film.size(), 0), air, dt);
-  for (std::size_t k = 0; k < menisci.size(); ++k) contacts[meniscus_contact[k]].dissolved_air = air[k];
+  diffuse_film_air(m, bridges, meniscus_contact, dt);
+}
+
+}  // namespace
+
+void GranularModel::pore_water_step(double dt, double boundary_suction) {
+  const bool full = settings.water_mode == WaterMode::full;
+  const double rho_w = capillary::WaterTransferParameters{}.water_density;
+  if (grain_water.size() != particles.size()) grain_water.assign(particles.size(), 0.0);
+  if (grain_air.size() != particles.size()) grain_air.assign(particles.size(), 0.0);
+  const std::vector<MeniscusBridge> bridges = solve_menisci(*this);
+  const water::ExteriorGas exterior = water::exterior_gas(boundary_suction);
+  const PoreBonds pb = rebuild_pore_network(*this, bridges, exterior, rho_w);
+  flood_pores(*this, pb);
+  // DECISION: the exterior counts as flooded while the boundary suction is at or below s_sat (the
+  // sample stands in free water).
+  const bool exterior_flooded = boundary_suction <= settings.saturation_suction;
+  submerge_menisci(*this, pb, exterior_flooded);
+  drain_pores(*this, pb, boundary_suction, exterior_flooded);
+  if (full && dt != 0.0) exchange_pore_gas(*this, bridges, pb, exterior, exterior_flooded, dt, rho_w);
 }
 
 }  // namespace wetgrain

@@ -192,8 +192,8 @@ Inputs read_inputs(const RunRequest& request) {
   }
   if (in.checkpoint) {
     in.out_dir = request.resume_dir;
-  } else if (!request.out_dir.empty()) {
-    in.out_dir = request.out_dir;
+  } else if (request.out_dir) {
+    in.out_dir = *request.out_dir;
   } else {
     std::string base = in.scene_path.substr(in.scene_path.find_last_of('/') + 1);
     base = base.substr(0, base.find_last_of('.'));

@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "wetgrain/run/run_stats.hpp"
+
 namespace {
 
 std::string temp_dir() {
@@ -231,9 +233,19 @@ TEST_CASE("the explicit scheme and CVODE agree on the 40-grain loading", "[scene
   const auto tc = rows(read(c + "/timeseries.csv"), hc);
   CHECK(tc.back()[n] == Approx(ta.back()[n]).epsilon(1e-5));
   CHECK(read(c + "/stats.json").find("\"switches_without_restart\": 0,") == std::string::npos);
-  // and CVODE took far fewer steps
-  const std::string stats = read(b + "/stats.json");
-  CHECK(stats.find("\"integrator\": \"cvode\"") != std::string::npos);
+  // and CVODE took far fewer steps: 574 against the explicit scheme's 56 000 (measured at rtol
+  // 1e-6), and 1 280 right-hand sides against 56 000 force evaluations. Bound: a tenth of the
+  // explicit count, an order of magnitude of margin for tolerance or event handling changes,
+  // which still fails if CVODE ever steps at anything like the explicit scheme's grid.
+  const wetgrain::run::RunStats se = wetgrain::run::RunStats::from_json(read(a + "/stats.json"));
+  const wetgrain::run::RunStats sc = wetgrain::run::RunStats::from_json(read(b + "/stats.json"));
+  REQUIRE(se.integrator == "explicit");
+  REQUIRE(sc.integrator == "cvode");
+  REQUIRE(sc.cvode.has_value());
+  CHECK(sc.steps == sc.cvode->totals.steps);
+  CHECK(sc.simulated_time == Approx(se.simulated_time).epsilon(1e-12));
+  CHECK(10 * sc.steps < se.steps);
+  CHECK(10 * sc.rhs_evaluations < se.rhs_evaluations);
 }
 
 TEST_CASE("liquid mode: wetting from the boundary keeps the water balance", "[scene][run][water]") {
@@ -313,9 +325,18 @@ TEST_CASE("full mode: both integrators wet the 40 grains alike and keep the wate
   CHECK(tb.back()[air] == Approx(ta.back()[air]).epsilon(1e-2));
   CHECK(tb.back()[vapour] == Approx(ta.back()[vapour]).epsilon(5e-3));
   CHECK(std::fabs(tb.back()[porosity] - ta.back()[porosity]) < 3e-8);
-  const std::string stats = read(b + "/stats.json");
-  CHECK(stats.find("\"pore_geometry_refreshes\": ") != std::string::npos);
-  CHECK(stats.find("\"air\": {\"initial\": ") != std::string::npos);
+  // stats.json reports the state of the last row: the air and water there, and their balances.
+  // The wetting moves more water than cvode.pore_refresh_water_fraction between the menisci and
+  // the pores, so CVODE refreshed the pore geometry (measured: about 70 times).
+  const wetgrain::run::RunStats stats = wetgrain::run::RunStats::from_json(read(b + "/stats.json"));
+  REQUIRE(stats.cvode.has_value());
+  REQUIRE(stats.air.has_value());
+  REQUIRE(stats.water.has_value());
+  CHECK(stats.cvode->pore_geometry_refreshes > 0);
+  CHECK(stats.air->initial > 0.0);
+  CHECK(stats.air->final_amount == Approx(tb.back()[air]).epsilon(1e-9));  // stats.json has 10 digits
+  CHECK(std::fabs(stats.air->balance_error) < 1e-12);
+  CHECK(std::fabs(stats.water->balance_error) < 1e-12);
 }
 
 TEST_CASE("full mode on 592 grains: CVODE keeps the water and air balances to rounding", "[scene][run][full][cvode]") {

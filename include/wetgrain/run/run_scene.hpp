@@ -2,6 +2,7 @@
 // run_scene: one experiment (a scene file) run to its end, its outputs written to a directory
 // (timeseries.csv, units.csv, snapshots, stats.json, final.sample, run.json). The library function
 // behind `wetgrain run`, `wetgrain bench`'s child runs and the tests.
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,7 +23,7 @@ class RunInputError : public std::runtime_error {
 struct RunRequest {
   std::string scene_path;              // with resume_dir empty
   std::vector<std::string> overrides;  // --set key=value
-  std::string out_dir;                 // empty: out/<scene name>
+  std::optional<std::string> out_dir;  // none: out/<scene name> (an empty name is refused)
   bool overwrite = false;              // replace the earlier run in out_dir
   std::string resume_dir;              // continue the interrupted run there (scene and overrides are its own)
   bool print_layout = false;           // only describe the implicit system's state layout (RunResult::layout)
