@@ -494,27 +494,19 @@ void add_common_options(po::options_description& o) {
 
 // --- work-precision ---
 
-int work_precision(int argc, char** argv) {
-  po::options_description options(
-      "wetgrain bench work-precision --scene SCENE --out DIR: error against CPU seconds and RHS evaluations\n"
-      "for the explicit scheme over a sweep of steps, CVODE over a sweep of rtol, and the explicit scheme's\n"
-      "density-scaled and locally damped variants. Options");
-  add_common_options(options);
-  options.add_options()
-      ("steps", po::value<std::string>(), "explicit steps, comma-separated (default: the scene's step x 2, 1, 1/2 ... 1/16)")
-      ("rtols", po::value<std::string>(), "CVODE relative tolerances (default 1e-3,...,1e-10)")
-      ("density-scaling", po::value<std::string>(), "density-scaling factors f, each run at the scene's step x sqrt(f) (default 4,16,100)")
-      ("local-damping", po::value<std::string>(), "Cundall local damping alphas, each at the scene's step (default 0.1,0.7)")
-      ("integrators", po::value<std::string>()->default_value("explicit,cvode"), "which to run: explicit, cvode or both")
-      ("reference", po::value<std::string>()->default_value("cvode"),
-       "analytic (two-grain impact) | cvode (the tightest CVODE run) | explicit (the smallest explicit step)")
-      ("scale-atol", po::value<std::string>()->default_value("true"),
-       "true: each CVODE run's cvode.atol_position = rtol x 1 um (the default 1e-12 m at rtol 1e-6); false: the scene's");
-  po::variables_map vm;
-  if (!parse_options(argc, argv, options, vm)) return 0;
-  Study s = load_study(vm, "work-precision");
+// The sweeps of a work-precision study, from its options.
+struct WorkPrecisionPlan {
+  std::string reference_kind;
+  bool scale_atol = true, run_explicit = true, run_cvode = true;
+  std::vector<double> steps, rtols, factors, alphas;
+  Reference analytic;
+};
+
+WorkPrecisionPlan read_work_precision_plan(const po::variables_map& vm, const Study& s) {
+  WorkPrecisionPlan plan;
   const std::string reference_kind = vm["reference"].as<std::string>();
-  const bool scale_atol = vm["scale-atol"].as<std::string>() == "true";
+  plan.reference_kind = reference_kind;
+  plan.scale_atol = vm["scale-atol"].as<std::string>() == "true";
   if (vm["scale-atol"].as<std::string>() != "true" && vm["scale-atol"].as<std::string>() != "false") {
     throw CliError("--scale-atol = '" + vm["scale-atol"].as<std::string>() + "': expected true or false");
   }
@@ -525,103 +517,113 @@ int work_precision(int argc, char** argv) {
   if (which != "explicit" && which != "cvode" && which != "explicit,cvode" && which != "cvode,explicit") {
     throw CliError("--integrators = '" + which + "': expected explicit, cvode or explicit,cvode");
   }
-  const bool run_explicit = which.find("explicit") != std::string::npos;
-  const bool run_cvode = which.find("cvode") != std::string::npos;
-  if (reference_kind == "cvode" && !run_cvode) throw CliError("--reference = cvode needs cvode in --integrators");
-  if (reference_kind == "explicit" && !run_explicit) throw CliError("--reference = explicit needs explicit in --integrators");
-  std::vector<double> steps = number_list(vm, "steps", units::Dimension::time,
-                                          {2 * s.base_dt, s.base_dt, s.base_dt / 2, s.base_dt / 4, s.base_dt / 8, s.base_dt / 16});
+  plan.run_explicit = which.find("explicit") != std::string::npos;
+  plan.run_cvode = which.find("cvode") != std::string::npos;
+  if (reference_kind == "cvode" && !plan.run_cvode) throw CliError("--reference = cvode needs cvode in --integrators");
+  if (reference_kind == "explicit" && !plan.run_explicit) throw CliError("--reference = explicit needs explicit in --integrators");
+  std::vector<double>& steps = plan.steps;
+  steps = number_list(vm, "steps", units::Dimension::time,
+                      {2 * s.base_dt, s.base_dt, s.base_dt / 2, s.base_dt / 4, s.base_dt / 8, s.base_dt / 16});
   for (double& dt : steps) dt = fit_step(dt, s.output_interval);
   std::sort(steps.begin(), steps.end(), std::greater<>());
-  std::vector<double> rtols = number_list(vm, "rtols", units::Dimension::dimensionless,
-                                          {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10});
+  std::vector<double>& rtols = plan.rtols;
+  rtols = number_list(vm, "rtols", units::Dimension::dimensionless, {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10});
   std::sort(rtols.begin(), rtols.end(), std::greater<>());
   for (double r : rtols) {
     if (!(r < 1.0)) throw CliError("--rtols: " + short_number(r) + " is not below 1");
   }
-  const std::vector<double> factors = number_list(vm, "density-scaling", units::Dimension::dimensionless, {4, 16, 100});
-  for (double f : factors) {
+  plan.factors = number_list(vm, "density-scaling", units::Dimension::dimensionless, {4, 16, 100});
+  for (double f : plan.factors) {
     if (f < 1.0) throw CliError("--density-scaling: " + short_number(f) + " is below 1; expected factors >= 1");
   }
-  const std::vector<double> alphas = number_list(vm, "local-damping", units::Dimension::dimensionless, {0.1, 0.7});
-  for (double a : alphas) {
+  plan.alphas = number_list(vm, "local-damping", units::Dimension::dimensionless, {0.1, 0.7});
+  for (double a : plan.alphas) {
     if (!(a < 1.0)) throw CliError("--local-damping: " + short_number(a) + " is not below 1; expected 0 <= alpha < 1");
   }
-  Reference analytic;
   if (reference_kind == "analytic") {
     analytic_impact(s.scene, 0.0);  // refuses a scene without a closed form, before any run
-    analytic.analytic = true;
-    analytic.scene = &s.scene;
-    analytic.description = analytic_impact(s.scene, 0.0).description;
+    plan.analytic.analytic = true;
+    plan.analytic.scene = &s.scene;
+    plan.analytic.description = analytic_impact(s.scene, 0.0).description;
   }
-  io::make_directories(s.out + "/runs");
+  return plan;
+}
 
-  struct Point {
-    std::string integrator, setting;
-    double parameter;
-    std::vector<std::string> sets;
-    ChildRun result;
-  };
-  std::vector<Point> points;
+struct WorkPoint {
+  std::string integrator, setting;
+  double parameter;
+  std::vector<std::string> sets;
+  ChildRun result;
+};
+
+std::vector<WorkPoint> work_points(const Study& s, const WorkPrecisionPlan& plan) {
+  std::vector<WorkPoint> points;
   const std::string allow = "explicit.allow_unstable=true";
-  if (run_explicit) {
-    for (double dt : steps) {
+  if (plan.run_explicit) {
+    for (double dt : plan.steps) {
       points.push_back({"explicit", "dt=" + short_number(dt), dt,
                         with(s.sets, {"integrator=explicit", "explicit.time_step=" + fmt(dt) + "s", allow}), {}});
     }
-    for (double f : factors) {
+    for (double f : plan.factors) {
       const double dt = fit_step(s.base_dt * std::sqrt(f), s.output_interval);
       points.push_back({"explicit_density_scaled", "f=" + short_number(f) + " dt=" + short_number(dt), f,
                         with(s.sets, {"integrator=explicit", "explicit.time_step=" + fmt(dt) + "s",
                                       "explicit.density_scaling=" + fmt(f), allow}),
                         {}});
     }
-    for (double a : alphas) {
+    for (double a : plan.alphas) {
       points.push_back({"explicit_local_damping", "alpha=" + short_number(a) + " dt=" + short_number(s.base_dt), a,
                         with(s.sets, {"integrator=explicit", "explicit.time_step=" + fmt(s.base_dt) + "s",
                                       "explicit.local_damping=" + fmt(a), allow}),
                         {}});
     }
   }
-  if (run_cvode) {
-    for (double r : rtols) {
+  if (plan.run_cvode) {
+    for (double r : plan.rtols) {
       // The absolute tolerance follows: atol_position = rtol x 1 um (the scene default 1e-12 m at the
       // default rtol 1e-6), else the tightest runs stop at the fixed atol's floor.
       std::vector<std::string> cv = with(s.sets, {"integrator=cvode", "cvode.rtol=" + fmt(r)});
-      if (scale_atol) cv.push_back("cvode.atol_position=" + fmt(r * 1e-6) + "m");
+      if (plan.scale_atol) cv.push_back("cvode.atol_position=" + fmt(r * 1e-6) + "m");
       points.push_back({"cvode", "rtol=" + short_number(r), r, cv, {}});
     }
   }
+  return points;
+}
+
+void run_work_points(const Study& s, std::vector<WorkPoint>& points) {
   int index = 0;
-  for (Point& p : points) {
+  for (WorkPoint& p : points) {
     char name[32];
     std::snprintf(name, sizeof name, "%03d", index++);
     std::fprintf(stderr, "wetgrain bench work-precision: %s %s ... ", p.integrator.c_str(), p.setting.c_str());
     p.result = run_point(s.scene_path, p.sets, s.out + "/runs/" + name);
     std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(p.result).c_str(), p.result.cpu_seconds);
   }
-  // The reference.
-  Reference ref;
-  if (reference_kind == "analytic") {
-    ref = analytic;
-  } else {
-    const Point* tight = nullptr;
-    for (const Point& p : points) {
-      const bool kind = reference_kind == "cvode" ? p.integrator == "cvode" : p.integrator == "explicit";
-      if (kind && p.result.ok() && (tight == nullptr || p.parameter < tight->parameter)) tight = &p;
-    }
-    if (tight == nullptr) throw std::runtime_error("no " + reference_kind + " run finished: no reference (see " + s.out + "/runs)");
-    ref = reference_from_run(s, tight->result, "the tightest " + reference_kind + " run (" + tight->setting + ", " + tight->result.dir + ")");
+}
+
+// The tightest finished run of `kind` ("explicit": the plain explicit sweep), or null.
+const WorkPoint* tightest_run(const std::vector<WorkPoint>& points, const std::string& kind) {
+  const WorkPoint* tight = nullptr;
+  for (const WorkPoint& p : points) {
+    if (p.integrator == kind && p.result.ok() && (tight == nullptr || p.parameter < tight->parameter)) tight = &p;
   }
+  return tight;
+}
+
+Reference choose_reference(const Study& s, const WorkPrecisionPlan& plan, const std::vector<WorkPoint>& points) {
+  if (plan.reference_kind == "analytic") return plan.analytic;
+  const WorkPoint* tight = tightest_run(points, plan.reference_kind);
+  if (tight == nullptr) throw std::runtime_error("no " + plan.reference_kind + " run finished: no reference (see " + s.out + "/runs)");
+  return reference_from_run(s, tight->result, "the tightest " + plan.reference_kind + " run (" + tight->setting + ", " +
+                                                  tight->result.dir + ")");
+}
+
+std::string work_precision_csv(const Study& s, const Reference& ref, const std::vector<WorkPoint>& points) {
   // Both tightest runs as second opinions: the explicit scheme and CVODE need not converge to
   // the same limit (their formulations differ where the model is non-smooth).
   std::map<std::string, Reference> tightest;
   for (const std::string kind : {"explicit", "cvode"}) {
-    const Point* tight = nullptr;
-    for (const Point& p : points) {
-      if (p.integrator == kind && p.result.ok() && (tight == nullptr || p.parameter < tight->parameter)) tight = &p;
-    }
-    if (tight != nullptr) tightest[kind] = reference_from_run(s, tight->result, kind);
+    if (const WorkPoint* tight = tightest_run(points, kind)) tightest[kind] = reference_from_run(s, tight->result, kind);
   }
   auto error_against = [&](const std::string& kind, const ChildRun& r) {
     return tightest.count(kind) ? measure(s, tightest.at(kind), r).error : nan_value;
@@ -638,7 +640,7 @@ int work_precision(int argc, char** argv) {
   csv << "integrator,setting,parameter,error,cpu_seconds,rhs_evaluations,steps,status,wall_seconds,peak_rss_kb,"
          "simulated_time,err_porosity,err_l11,err_l22,err_mean_suction,events,newton_convergence_failures,"
          "error_test_failures,klu_factorisations,error_vs_tightest_explicit,error_vs_tightest_cvode,run_dir,message\n";
-  for (const Point& p : points) {
+  for (const WorkPoint& p : points) {
     const ChildRun& r = p.result;
     const Errors e = measure(s, ref, r);
     auto part = [&](const char* k) { return e.parts.count(k) ? fmt(e.parts.at(k)) : std::string("nan"); };
@@ -654,8 +656,11 @@ int work_precision(int argc, char** argv) {
         << fmt(r.cvode(&CvodeStats::klu_factorisations)) << ',' << fmt(error_against("explicit", r)) << ','
         << fmt(error_against("cvode", r)) << ',' << r.dir << ',' << csv_text(r.message) << "\n";
   }
-  io::write_file_atomically(s.out + "/work_precision.csv", csv.str());
-  // convergence.csv: observed orders between neighbouring points of each sweep.
+  return csv.str();
+}
+
+// convergence.csv: observed orders between neighbouring points of each sweep.
+std::string convergence_csv(const Study& s, const Reference& ref, const std::vector<WorkPoint>& points) {
   std::ostringstream conv;
   conv << "# observed order between neighbouring points: log(e1/e2) / log(p1/p2), p = dt (explicit) or rtol (cvode)\n"
        << "# expected: explicit 2 without dashpots (central differences), 1 with the contact dashpots (they see the\n"
@@ -667,7 +672,7 @@ int work_precision(int argc, char** argv) {
     double prev_p = nan_value, prev_e = nan_value;
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     int n = 0;
-    for (const Point& p : points) {
+    for (const WorkPoint& p : points) {
       if (p.integrator != kind) continue;
       const double e = measure(s, ref, p.result).error;
       double order = nan_value;
@@ -687,9 +692,37 @@ int work_precision(int argc, char** argv) {
     }
   }
   conv << fitted.str();
-  io::write_file_atomically(s.out + "/convergence.csv", conv.str());
+  return conv.str();
+}
+
+int work_precision(int argc, char** argv) {
+  po::options_description options(
+      "wetgrain bench work-precision --scene SCENE --out DIR: error against CPU seconds and RHS evaluations\n"
+      "for the explicit scheme over a sweep of steps, CVODE over a sweep of rtol, and the explicit scheme's\n"
+      "density-scaled and locally damped variants. Options");
+  add_common_options(options);
+  options.add_options()
+      ("steps", po::value<std::string>(), "explicit steps, comma-separated (default: the scene's step x 2, 1, 1/2 ... 1/16)")
+      ("rtols", po::value<std::string>(), "CVODE relative tolerances (default 1e-3,...,1e-10)")
+      ("density-scaling", po::value<std::string>(), "density-scaling factors f, each run at the scene's step x sqrt(f) (default 4,16,100)")
+      ("local-damping", po::value<std::string>(), "Cundall local damping alphas, each at the scene's step (default 0.1,0.7)")
+      ("integrators", po::value<std::string>()->default_value("explicit,cvode"), "which to run: explicit, cvode or both")
+      ("reference", po::value<std::string>()->default_value("cvode"),
+       "analytic (two-grain impact) | cvode (the tightest CVODE run) | explicit (the smallest explicit step)")
+      ("scale-atol", po::value<std::string>()->default_value("true"),
+       "true: each CVODE run's cvode.atol_position = rtol x 1 um (the default 1e-12 m at rtol 1e-6); false: the scene's");
+  po::variables_map vm;
+  if (!parse_options(argc, argv, options, vm)) return 0;
+  Study s = load_study(vm, "work-precision");
+  const WorkPrecisionPlan plan = read_work_precision_plan(vm, s);
+  io::make_directories(s.out + "/runs");
+  std::vector<WorkPoint> points = work_points(s, plan);
+  run_work_points(s, points);
+  const Reference ref = choose_reference(s, plan, points);
+  io::write_file_atomically(s.out + "/work_precision.csv", work_precision_csv(s, ref, points));
+  io::write_file_atomically(s.out + "/convergence.csv", convergence_csv(s, ref, points));
   const bool any_cvode = std::any_of(points.begin(), points.end(),
-                                     [](const Point& p) { return p.integrator == "cvode" && p.result.ok(); });
+                                     [](const WorkPoint& p) { return p.integrator == "cvode" && p.result.ok(); });
   draw(vm, "bench_work_precision.gp", s.out, any_cvode ? "" : "; has_cvode=0");
   std::printf("wetgrain bench work-precision: %zu runs -> %s/work_precision.csv, convergence.csv\n", points.size(), s.out.c_str());
   return 0;

@@ -13,20 +13,27 @@
 
 namespace wetgrain::run {
 
+const std::array<long MechanicsEventCounts::*, 13>& event_count_fields() {
+  using E = MechanicsEventCounts;
+  static const std::array<long E::*, 13> fields{
+      &E::contact_onsets, &E::contact_losses,     &E::unloadings,         &E::reloadings,  &E::slips,
+      &E::sticks,         &E::menisci_formed,     &E::menisci_ruptured,   &E::neighbour_rebuilds,
+      &E::closest_approaches, &E::water_settlements, &E::pore_changes, &E::switches_without_restart};
+  return fields;
+}
+
+const std::array<long CvodeStats::*, 16>& cvode_count_fields() {
+  using C = CvodeStats;
+  static const std::array<long C::*, 16> fields{
+      &C::steps, &C::rhs_evaluations, &C::jacobian_evaluations, &C::linear_setups, &C::newton_iterations,
+      &C::newton_convergence_failures, &C::error_test_failures, &C::root_function_evaluations, &C::roots_found,
+      &C::reinitialisations, &C::reallocations, &C::switches_without_restart, &C::klu_analyses,
+      &C::klu_factorisations, &C::klu_full_factorisations, &C::warnings};
+  return fields;
+}
+
 MechanicsEventCounts& operator+=(MechanicsEventCounts& sum, const MechanicsEventCounts& e) {
-  sum.contact_onsets += e.contact_onsets;
-  sum.contact_losses += e.contact_losses;
-  sum.unloadings += e.unloadings;
-  sum.reloadings += e.reloadings;
-  sum.slips += e.slips;
-  sum.sticks += e.sticks;
-  sum.menisci_formed += e.menisci_formed;
-  sum.menisci_ruptured += e.menisci_ruptured;
-  sum.neighbour_rebuilds += e.neighbour_rebuilds;
-  sum.closest_approaches += e.closest_approaches;
-  sum.water_settlements += e.water_settlements;
-  sum.pore_changes += e.pore_changes;
-  sum.switches_without_restart += e.switches_without_restart;
+  for (long MechanicsEventCounts::*field : event_count_fields()) sum.*field += e.*field;
   sum.worst_event_water_change = std::max(sum.worst_event_water_change, e.worst_event_water_change);
   sum.worst_event_air_change = std::max(sum.worst_event_air_change, e.worst_event_air_change);
   return sum;

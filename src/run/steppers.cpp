@@ -8,34 +8,18 @@ namespace wetgrain::run {
 
 namespace {
 
-std::vector<long long> event_count_ints(const MechanicsEventCounts& e) {
-  return {e.contact_onsets, e.contact_losses, e.unloadings, e.reloadings, e.slips, e.sticks, e.menisci_formed,
-          e.menisci_ruptured, e.neighbour_rebuilds, e.closest_approaches, e.water_settlements, e.pore_changes,
-          e.switches_without_restart};
+// A struct's counts as a checkpoint's integers, and back.
+template <typename Struct, std::size_t N>
+std::vector<long long> count_ints(const Struct& s, const std::array<long Struct::*, N>& fields) {
+  std::vector<long long> out;
+  for (long Struct::*field : fields) out.push_back(s.*field);
+  return out;
 }
 
-void set_event_counts(MechanicsEventCounts& e, const std::vector<long long>& v) {
-  if (v.size() != 13) throw io::CheckpointError("checkpoint: cvode.carried_counts: expected 13 counts");
-  long* fields[] = {&e.contact_onsets, &e.contact_losses, &e.unloadings, &e.reloadings, &e.slips, &e.sticks,
-                    &e.menisci_formed, &e.menisci_ruptured, &e.neighbour_rebuilds, &e.closest_approaches,
-                    &e.water_settlements, &e.pore_changes, &e.switches_without_restart};
-  for (std::size_t k = 0; k < 13; ++k) *fields[k] = static_cast<long>(v[k]);
-}
-
-std::vector<long long> cvode_stats_ints(const CvodeStats& s) {
-  return {s.steps, s.rhs_evaluations, s.jacobian_evaluations, s.linear_setups, s.newton_iterations,
-          s.newton_convergence_failures, s.error_test_failures, s.root_function_evaluations, s.roots_found,
-          s.reinitialisations, s.reallocations, s.switches_without_restart, s.klu_analyses, s.klu_factorisations,
-          s.klu_full_factorisations, s.warnings};
-}
-
-void set_cvode_stats(CvodeStats& s, const std::vector<long long>& v) {
-  if (v.size() != 16) throw io::CheckpointError("checkpoint: cvode.totals: expected 16 counts");
-  long* fields[] = {&s.steps, &s.rhs_evaluations, &s.jacobian_evaluations, &s.linear_setups, &s.newton_iterations,
-                    &s.newton_convergence_failures, &s.error_test_failures, &s.root_function_evaluations,
-                    &s.roots_found, &s.reinitialisations, &s.reallocations, &s.switches_without_restart,
-                    &s.klu_analyses, &s.klu_factorisations, &s.klu_full_factorisations, &s.warnings};
-  for (std::size_t k = 0; k < 16; ++k) *fields[k] = static_cast<long>(v[k]);
+template <typename Struct, std::size_t N>
+void set_counts(Struct& s, const std::array<long Struct::*, N>& fields, const std::vector<long long>& v, const char* key) {
+  if (v.size() != N) throw io::CheckpointError(std::string("checkpoint: ") + key + ": expected " + std::to_string(N) + " counts");
+  for (std::size_t k = 0; k < N; ++k) s.*fields[k] = static_cast<long>(v[k]);
 }
 
 }  // namespace
@@ -168,18 +152,18 @@ void CvodeStepper::prepare_checkpoint(double t) {
 }
 
 void CvodeStepper::save(io::CheckpointData& d) const {
-  d.put_ints("cvode.totals", cvode_stats_ints(totals_.totals));
+  d.put_ints("cvode.totals", count_ints(totals_.totals, cvode_count_fields()));
   d.put_double("cvode.wall_seconds", totals_.totals.wall_seconds);
-  d.put_ints("cvode.carried_counts", event_count_ints(totals_.events));
+  d.put_ints("cvode.carried_counts", count_ints(totals_.events, event_count_fields()));
   d.put_doubles("cvode.carried_worst", {totals_.events.worst_event_water_change, totals_.events.worst_event_air_change});
   d.put_int("cvode.carried_refreshes", totals_.pore_geometry_refreshes);
   d.put_ints("cvode.saturation_rule", {totals_.menisci_submerged, totals_.menisci_formed});
 }
 
 void CvodeStepper::restore(const io::CheckpointData& c) {
-  set_cvode_stats(totals_.totals, c.ints("cvode.totals"));
+  set_counts(totals_.totals, cvode_count_fields(), c.ints("cvode.totals"), "cvode.totals");
   totals_.totals.wall_seconds = c.real("cvode.wall_seconds");
-  set_event_counts(totals_.events, c.ints("cvode.carried_counts"));
+  set_counts(totals_.events, event_count_fields(), c.ints("cvode.carried_counts"), "cvode.carried_counts");
   const std::vector<double> worst = c.doubles("cvode.carried_worst", 2);
   totals_.events.worst_event_water_change = worst[0];
   totals_.events.worst_event_air_change = worst[1];

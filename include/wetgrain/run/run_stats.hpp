@@ -1,6 +1,7 @@
 #pragma once
 // The statistics of one run (stats.json): one type that both steppers fill, one writer and one
 // reader. The run library writes it at the end of a run; `wetgrain bench` and the tests read it.
+#include <array>
 #include <optional>
 #include <string>
 
@@ -8,6 +9,11 @@
 #include "wetgrain/system/mechanics_system.hpp"
 
 namespace wetgrain::run {
+
+// The counts of MechanicsEventCounts and of CvodeStats, in one order (a checkpoint's): what sums
+// them, saves them and restores them goes through these lists.
+const std::array<long MechanicsEventCounts::*, 13>& event_count_fields();
+const std::array<long CvodeStats::*, 16>& cvode_count_fields();
 
 // Sums the counts of two MechanicsEventCounts (the worst changes: the larger of the two).
 MechanicsEventCounts& operator+=(MechanicsEventCounts& sum, const MechanicsEventCounts& e);
