@@ -85,6 +85,18 @@ foreach(part explicit cvode other)
            ${CMAKE_CURRENT_SOURCE_DIR} ${part})
 endforeach()
 
+# The figures the models/*.ini headers quote ('# Check: KEY = VALUE +- TOL' lines, checked against
+# the scene's stats.json by scripts/check-headers.sh), one test per scene. The scenes take minutes,
+# so these tests belong to a configuration of their own and are not in the default suite:
+#   ctest -C slow -L slow
+file(GLOB WETGRAIN_MODEL_SCENES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/models/*.ini)
+foreach(scene ${WETGRAIN_MODEL_SCENES})
+  get_filename_component(name ${scene} NAME_WE)
+  add_test(NAME header_${name} CONFIGURATIONS slow
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check-headers.sh $<TARGET_FILE:wetgrain> ${scene})
+  set_tests_properties(header_${name} PROPERTIES LABELS slow TIMEOUT 3600)
+endforeach()
+
 file(GLOB WETGRAIN_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 foreach(src ${WETGRAIN_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)

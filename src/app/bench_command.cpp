@@ -877,7 +877,7 @@ SampleFile lattice_sample(int grains, unsigned seed, double relax_time, const Co
     << " m, relaxed " << relax_time << " s at p = " << p << " Pa, s = " << suction << " Pa (material " << law.name
     << "); kinetic energy " << ms.kinetic_energy << " J, unbalanced force ratio " << m.unbalanced_force_ratio()
     << ", porosity " << ms.boundary.porosity;
-  out.header.push_back("wetgrain sample (MODEL.md section 2)");
+  out.header.push_back("wetgrain sample (docs/theory/mechanics.md, Point A)");
   out.header.push_back(h.str());
   return out;
 }
