@@ -243,6 +243,11 @@ void GranularModel::settle_water(double boundary_suction) {
   }
 }
 
+void GranularModel::explicit_water_step(double dt, double boundary_suction) {
+  water_flow_step(dt, boundary_suction);
+  pore_water_step(dt, boundary_suction);
+}
+
 void GranularModel::water_flow_step(double dt, double boundary_suction) {
   const int n = particles.count();
   const bool full = settings.water_mode == WaterMode::full;

@@ -43,8 +43,7 @@ double ExplicitStepper::advance_to(double t, double target, int segment, Control
     // The paper's flow scheme at its own, larger step, interleaved with the mechanics.
     if (water_state_ && scheme_.steps() % flow_every_ == 0) {
       const double boundary_suction = path_.at(t, segment).suction;
-      model_.water_flow_step(static_cast<double>(flow_every_) * dt_, boundary_suction);
-      model_.pore_water_step(static_cast<double>(flow_every_) * dt_, boundary_suction);
+      model_.explicit_water_step(static_cast<double>(flow_every_) * dt_, boundary_suction);
     }
     if (stop_requested()) break;
   }

@@ -72,8 +72,7 @@ TEST_CASE("save_model and restore_model give back the whole saved state of a ful
   a.particles.velocity[3] = {1e-4, -2e-4};
   a.particles.spin[5] = 3.0;
   a.evaluate_explicit_forces(5e-9);
-  a.water_flow_step(5e-7, 50e3);
-  a.pore_water_step(5e-7, 50e3);
+  a.explicit_water_step(5e-7, 50e3);
   REQUIRE(a.pore_field.built());
   REQUIRE(a.pore_field.network.pores.size() > 2);
   io::CheckpointData saved;

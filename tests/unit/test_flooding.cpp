@@ -20,8 +20,7 @@ using testing::hexagon;
 // with dt = 0 so that every meniscus's suction and force follow its new volume.
 void water_steps(GranularModel& m, int steps, double dt, double boundary_suction) {
   for (int k = 0; k < steps; ++k) {
-    m.water_flow_step(dt, boundary_suction);
-    m.pore_water_step(dt, boundary_suction);
+    m.explicit_water_step(dt, boundary_suction);
     m.evaluate_explicit_forces(0.0);
     // Every move of water is one double from one store to another (target: 1e-12 per step).
     REQUIRE(std::fabs(m.water_balance_error()) <= 1e-13);

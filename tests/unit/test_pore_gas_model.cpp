@@ -24,8 +24,7 @@ TEST_CASE("full mode: water and air are conserved through formation, rupture and
   for (int k = 0; k < 4000; ++k) {
     scheme.step(k * 2e-9);
     if (k % 50 == 49) {
-      m.water_flow_step(50 * 2e-9, 10e3);  // the boundary is wetter: inflow through the films
-      m.pore_water_step(50 * 2e-9, 10e3);
+      m.explicit_water_step(50 * 2e-9, 10e3);  // the boundary is wetter: inflow through the films
     }
     INFO("step " << k << ": water " << m.total_water() << " of " << water0 << ", air " << m.total_air() << " of "
                  << air0 << ", formed " << m.events.menisci_formed << ", ruptured " << m.events.menisci_ruptured);

@@ -77,6 +77,9 @@ class GranularModel {
   // flow between the menisci of each grain and with the boundary films at `boundary_suction`
   // (water/film_network.hpp). Water is conserved; what crosses the boundary is counted.
   void water_flow_step(double dt, double boundary_suction);
+  // One step of the explicit water life cycle (liquid and full modes): the films
+  // (water_flow_step), then the pores (pore_water_step: flooding, submerging, draining, gases).
+  void explicit_water_step(double dt, double boundary_suction);
   // The life-cycle part of a flow step, also called by the implicit integrator at its events:
   // pending menisci (has_meniscus with no water yet) take their first water from their grains'
   // menisci (in proportion to their water, at most half of it) or, on a boundary grain with no

@@ -6,10 +6,11 @@
 // advance to a time under the path's controls, the path's breakpoints, statistics, checkpoint
 // and restore hooks, and its own answer to "is this hold at equilibrium?".
 //
-// The saturation and flooding life cycle (docs/theory/water_laws.md, section 10) is the model's:
-// every stepper calls GranularModel::apply_saturation_rule where its water law needs it (CVODE in
-// the uniform mode at each segment start, the explicit contact law at every step) and the pore
-// life cycle through GranularModel::pore_water_step (explicit) or the system's events (CVODE).
+// The saturation and flooding life cycle (docs/theory/water_laws.md, section 10) is the model's,
+// called by the steppers: in the uniform mode, GranularModel::apply_saturation_rule at each
+// segment start (CVODE; the explicit contact law, src/model/contacts.cpp, applies the same rule
+// at every step); in the liquid and full modes, GranularModel::explicit_water_step (films, then
+// pores) every flow step (explicit), or the MechanicsSystem's events (CVODE).
 #include <functional>
 #include <memory>
 #include <optional>
