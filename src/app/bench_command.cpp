@@ -1,8 +1,9 @@
 // `wetgrain bench work-precision | stability | scaling | make-sample`: speed against accuracy
 // (docs/benchmarks.md). Every point of a study is one `wetgrain run` of the scene with `--set`
-// overrides, run as a child process of this same binary:
-//   * it is exactly the code path of `wetgrain run` (same parsing, checks, outputs), so a number
-//     here is the number a user gets from the command written next to it in the CSV;
+// overrides, run in a forked child process by the library function behind `wetgrain run`
+// (run::run_scene), its statistics read back from its stats.json (run::RunStats::from_json):
+//   * it is the code path of `wetgrain run` (same checks, outputs), so a number here is the
+//     number a user gets from the command written next to it in the CSV;
 //   * getrusage of the child (wait4) gives that run's own CPU seconds and peak RSS, untouched by
 //     the bench's own work and by earlier points; a point that diverges or is refused (exit 1 or
 //     2) is a row with its message, never a crash of the study.
@@ -22,6 +23,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -31,6 +33,7 @@
 #include "wetgrain/io/csv_writer.hpp"
 #include "wetgrain/io/scene_file.hpp"
 #include "wetgrain/model/sample.hpp"
+#include "wetgrain/run/run_scene.hpp"
 
 namespace po = boost::program_options;
 
@@ -68,34 +71,60 @@ std::string self_exe() {
   return buf;
 }
 
-// The first number after "key": in a stats.json (keys are unique enough there).
-double json_number(const std::string& text, const std::string& key) {
-  const std::string needle = "\"" + key + "\": ";
-  const std::size_t at = text.find(needle);
-  if (at == std::string::npos) return nan_value;
-  return std::strtod(text.c_str() + at + needle.size(), nullptr);
-}
-
-// One point of a study: the child's exit, its own resources, its stats.
-struct RunResult {
+// One point of a study: the child's exit, its own resources, its statistics.
+struct ChildRun {
   std::string dir;
   int exit_code = -1;
   std::string message;  // last line of the child's stderr when it failed
   double cpu_seconds = nan_value, wall_seconds = nan_value;
   double peak_rss_kb = nan_value;
-  std::string stats;  // stats.json text
+  std::optional<run::RunStats> stats;  // its stats.json, when it completed
   bool ok() const { return exit_code == 0; }
-  double stat(const std::string& key) const { return json_number(stats, key); }
-  // A CVODE event count (the "cvode_events" object; "slips" also names the explicit count).
-  double event(const std::string& key) const {
-    const std::size_t at = stats.find("\"cvode_events\"");
-    return at == std::string::npos ? nan_value : json_number(stats.substr(at), key);
+  // A count of the run's statistics, NaN when it failed.
+  double count(long run::RunStats::*field) const { return stats ? static_cast<double>((*stats).*field) : nan_value; }
+  double simulated_time() const { return stats ? stats->simulated_time : nan_value; }
+  // A counter of CVODE's, or an event count of its systems; NaN for the explicit scheme.
+  double cvode(long CvodeStats::*field) const {
+    return stats && stats->cvode ? static_cast<double>(stats->cvode->totals.*field) : nan_value;
+  }
+  double event(long MechanicsEventCounts::*field) const {
+    return stats && stats->cvode ? static_cast<double>(stats->cvode->events.*field) : nan_value;
   }
 };
 
-RunResult run_point(const std::string& scene, const std::vector<std::string>& sets, const std::string& dir) {
+// The child: `wetgrain run` by the library itself, its output into the point's log, its exit
+// code that of the command (2 for a refused input, 1 for a failure).
+[[noreturn]] void run_child(const std::vector<std::string>& args, const std::vector<std::string>& sets,
+                            const std::string& scene, const std::string& dir, const std::string& log) {
+  std::FILE* out = std::freopen(log.c_str(), "w", stdout);
+  if (out == nullptr || dup2(fileno(stdout), fileno(stderr)) < 0) _exit(127);
+  int code = 0;
+  try {
+    run::RunRequest request;
+    request.scene_path = scene;
+    request.overrides = sets;
+    request.out_dir = dir;
+    request.overwrite = true;  // a study reruns into its own directories
+    request.quiet = true;
+    request.program = std::string("wetgrain ") + WETGRAIN_VERSION;
+    request.command = args;
+    const run::RunResult result = run::run_scene(request);
+    std::printf("wetgrain run: %s -> %s: %s, %ld steps, %.1f s wall, final porosity %.5f\n", scene.c_str(), dir.c_str(),
+                result.stats.integrator.c_str(), result.stats.steps, result.stats.wall_seconds, result.stats.final_porosity);
+  } catch (const run::RunInputError& e) {
+    std::fprintf(stderr, "wetgrain run: %s\n", e.what());
+    code = 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "wetgrain run: error: %s\n", e.what());
+    code = 1;
+  }
+  std::fflush(nullptr);
+  _exit(code);
+}
+
+ChildRun run_point(const std::string& scene, const std::vector<std::string>& sets, const std::string& dir) {
   io::make_directories(dir);
-  std::vector<std::string> args{"wetgrain", "run", scene, "--out", dir, "--quiet", "--overwrite"};  // a study reruns into its own directories
+  std::vector<std::string> args{"wetgrain", "run", scene, "--out", dir, "--quiet", "--overwrite"};
   for (const std::string& s : sets) {
     args.push_back("--set");
     args.push_back(s);
@@ -105,25 +134,16 @@ RunResult run_point(const std::string& scene, const std::vector<std::string>& se
     for (const std::string& a : args) command += (a.find(' ') != std::string::npos ? "'" + a + "'" : a) + " ";
     io::write_file_atomically(dir + "/command.txt", command + "\n");
   }
-  const std::string exe = self_exe();
   const std::string log = dir + "/log.txt";
   std::fflush(nullptr);
   const auto start = std::chrono::steady_clock::now();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    std::FILE* out = std::freopen(log.c_str(), "w", stdout);
-    if (out == nullptr || dup2(fileno(stdout), fileno(stderr)) < 0) _exit(127);
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(exe.c_str(), argv.data());
-    _exit(127);
-  }
+  if (pid == 0) run_child(args, sets, scene, dir, log);
   int status = 0;
   struct rusage usage {};
   if (wait4(pid, &status, 0, &usage) < 0) throw std::runtime_error("wait4 failed");
-  RunResult r;
+  ChildRun r;
   r.dir = dir;
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   r.cpu_seconds = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
@@ -131,7 +151,7 @@ RunResult run_point(const std::string& scene, const std::vector<std::string>& se
   r.peak_rss_kb = static_cast<double>(usage.ru_maxrss);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   if (r.ok()) {
-    r.stats = read_text(dir + "/stats.json");
+    r.stats = run::RunStats::from_json(read_text(dir + "/stats.json"), dir + "/stats.json");
   } else {
     std::istringstream lines(read_text(log));
     std::string line, last;
@@ -255,7 +275,7 @@ ImpactReference analytic_impact(const Scene& scene, double T) {
   const std::string origin = scene.source_path();
   ContactParameters law;
   try {
-    law = resolve_law(scene);
+    law = run::resolve_law(scene);
   } catch (const SceneError& e) {
     throw CliError(e.what());
   }
@@ -411,12 +431,12 @@ struct Errors {
   std::map<std::string, double> parts;
 };
 
-Errors measure(const Study& s, const Reference& ref, const RunResult& r) {
+Errors measure(const Study& s, const Reference& ref, const ChildRun& r) {
   Errors e;
   if (!r.ok()) return e;
   if (s.observable == "positions") {
     std::vector<Vec2> target = ref.positions;
-    if (ref.analytic) target = analytic_impact(*ref.scene, r.stat("simulated_time")).positions;
+    if (ref.analytic) target = analytic_impact(*ref.scene, r.simulated_time()).positions;
     e.error = position_error(final_positions(r.dir), target);
   } else {
     e.parts = trajectory_errors(read_table(r.dir + "/timeseries.csv"), ref.trajectories);
@@ -428,7 +448,7 @@ Errors measure(const Study& s, const Reference& ref, const RunResult& r) {
   return e;
 }
 
-Reference reference_from_run(const Study& s, const RunResult& r, const std::string& description) {
+Reference reference_from_run(const Study& s, const ChildRun& r, const std::string& description) {
   if (!r.ok()) {
     throw std::runtime_error("the reference run (" + description + ") failed: " + r.message + " (see " + r.dir + "/log.txt)");
   }
@@ -447,7 +467,7 @@ std::vector<std::string> with(std::vector<std::string> sets, std::initializer_li
   return sets;
 }
 
-std::string status_of(const RunResult& r) {
+std::string status_of(const ChildRun& r) {
   if (r.ok()) return "ok";
   if (r.message.find("diverged") != std::string::npos) return "blow-up";
   if (r.exit_code == 2) return "refused";
@@ -474,27 +494,19 @@ void add_common_options(po::options_description& o) {
 
 // --- work-precision ---
 
-int work_precision(int argc, char** argv) {
-  po::options_description options(
-      "wetgrain bench work-precision --scene SCENE --out DIR: error against CPU seconds and RHS evaluations\n"
-      "for the explicit scheme over a sweep of steps, CVODE over a sweep of rtol, and the explicit scheme's\n"
-      "density-scaled and locally damped variants. Options");
-  add_common_options(options);
-  options.add_options()
-      ("steps", po::value<std::string>(), "explicit steps, comma-separated (default: the scene's step x 2, 1, 1/2 ... 1/16)")
-      ("rtols", po::value<std::string>(), "CVODE relative tolerances (default 1e-3,...,1e-10)")
-      ("density-scaling", po::value<std::string>(), "density-scaling factors f, each run at the scene's step x sqrt(f) (default 4,16,100)")
-      ("local-damping", po::value<std::string>(), "Cundall local damping alphas, each at the scene's step (default 0.1,0.7)")
-      ("integrators", po::value<std::string>()->default_value("explicit,cvode"), "which to run: explicit, cvode or both")
-      ("reference", po::value<std::string>()->default_value("cvode"),
-       "analytic (two-grain impact) | cvode (the tightest CVODE run) | explicit (the smallest explicit step)")
-      ("scale-atol", po::value<std::string>()->default_value("true"),
-       "true: each CVODE run's cvode.atol_position = rtol x 1 um (the default 1e-12 m at rtol 1e-6); false: the scene's");
-  po::variables_map vm;
-  if (!parse_options(argc, argv, options, vm)) return 0;
-  Study s = load_study(vm, "work-precision");
+// The sweeps of a work-precision study, from its options.
+struct WorkPrecisionPlan {
+  std::string reference_kind;
+  bool scale_atol = true, run_explicit = true, run_cvode = true;
+  std::vector<double> steps, rtols, factors, alphas;
+  Reference analytic;
+};
+
+WorkPrecisionPlan read_work_precision_plan(const po::variables_map& vm, const Study& s) {
+  WorkPrecisionPlan plan;
   const std::string reference_kind = vm["reference"].as<std::string>();
-  const bool scale_atol = vm["scale-atol"].as<std::string>() == "true";
+  plan.reference_kind = reference_kind;
+  plan.scale_atol = vm["scale-atol"].as<std::string>() == "true";
   if (vm["scale-atol"].as<std::string>() != "true" && vm["scale-atol"].as<std::string>() != "false") {
     throw CliError("--scale-atol = '" + vm["scale-atol"].as<std::string>() + "': expected true or false");
   }
@@ -505,105 +517,115 @@ int work_precision(int argc, char** argv) {
   if (which != "explicit" && which != "cvode" && which != "explicit,cvode" && which != "cvode,explicit") {
     throw CliError("--integrators = '" + which + "': expected explicit, cvode or explicit,cvode");
   }
-  const bool run_explicit = which.find("explicit") != std::string::npos;
-  const bool run_cvode = which.find("cvode") != std::string::npos;
-  if (reference_kind == "cvode" && !run_cvode) throw CliError("--reference = cvode needs cvode in --integrators");
-  if (reference_kind == "explicit" && !run_explicit) throw CliError("--reference = explicit needs explicit in --integrators");
-  std::vector<double> steps = number_list(vm, "steps", units::Dimension::time,
-                                          {2 * s.base_dt, s.base_dt, s.base_dt / 2, s.base_dt / 4, s.base_dt / 8, s.base_dt / 16});
+  plan.run_explicit = which.find("explicit") != std::string::npos;
+  plan.run_cvode = which.find("cvode") != std::string::npos;
+  if (reference_kind == "cvode" && !plan.run_cvode) throw CliError("--reference = cvode needs cvode in --integrators");
+  if (reference_kind == "explicit" && !plan.run_explicit) throw CliError("--reference = explicit needs explicit in --integrators");
+  std::vector<double>& steps = plan.steps;
+  steps = number_list(vm, "steps", units::Dimension::time,
+                      {2 * s.base_dt, s.base_dt, s.base_dt / 2, s.base_dt / 4, s.base_dt / 8, s.base_dt / 16});
   for (double& dt : steps) dt = fit_step(dt, s.output_interval);
   std::sort(steps.begin(), steps.end(), std::greater<>());
-  std::vector<double> rtols = number_list(vm, "rtols", units::Dimension::dimensionless,
-                                          {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10});
+  std::vector<double>& rtols = plan.rtols;
+  rtols = number_list(vm, "rtols", units::Dimension::dimensionless, {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10});
   std::sort(rtols.begin(), rtols.end(), std::greater<>());
   for (double r : rtols) {
     if (!(r < 1.0)) throw CliError("--rtols: " + short_number(r) + " is not below 1");
   }
-  const std::vector<double> factors = number_list(vm, "density-scaling", units::Dimension::dimensionless, {4, 16, 100});
-  for (double f : factors) {
+  plan.factors = number_list(vm, "density-scaling", units::Dimension::dimensionless, {4, 16, 100});
+  for (double f : plan.factors) {
     if (f < 1.0) throw CliError("--density-scaling: " + short_number(f) + " is below 1; expected factors >= 1");
   }
-  const std::vector<double> alphas = number_list(vm, "local-damping", units::Dimension::dimensionless, {0.1, 0.7});
-  for (double a : alphas) {
+  plan.alphas = number_list(vm, "local-damping", units::Dimension::dimensionless, {0.1, 0.7});
+  for (double a : plan.alphas) {
     if (!(a < 1.0)) throw CliError("--local-damping: " + short_number(a) + " is not below 1; expected 0 <= alpha < 1");
   }
-  Reference analytic;
   if (reference_kind == "analytic") {
     analytic_impact(s.scene, 0.0);  // refuses a scene without a closed form, before any run
-    analytic.analytic = true;
-    analytic.scene = &s.scene;
-    analytic.description = analytic_impact(s.scene, 0.0).description;
+    plan.analytic.analytic = true;
+    plan.analytic.scene = &s.scene;
+    plan.analytic.description = analytic_impact(s.scene, 0.0).description;
   }
-  io::make_directories(s.out + "/runs");
+  return plan;
+}
 
-  struct Point {
-    std::string integrator, setting;
-    double parameter;
-    std::vector<std::string> sets;
-    RunResult result;
-  };
-  std::vector<Point> points;
+struct WorkPoint {
+  std::string integrator, setting;
+  double parameter;
+  std::vector<std::string> sets;
+  ChildRun result;
+};
+
+std::vector<WorkPoint> work_points(const Study& s, const WorkPrecisionPlan& plan) {
+  std::vector<WorkPoint> points;
   const std::string allow = "explicit.allow_unstable=true";
-  if (run_explicit) {
-    for (double dt : steps) {
+  if (plan.run_explicit) {
+    for (double dt : plan.steps) {
       points.push_back({"explicit", "dt=" + short_number(dt), dt,
                         with(s.sets, {"integrator=explicit", "explicit.time_step=" + fmt(dt) + "s", allow}), {}});
     }
-    for (double f : factors) {
+    for (double f : plan.factors) {
       const double dt = fit_step(s.base_dt * std::sqrt(f), s.output_interval);
       points.push_back({"explicit_density_scaled", "f=" + short_number(f) + " dt=" + short_number(dt), f,
                         with(s.sets, {"integrator=explicit", "explicit.time_step=" + fmt(dt) + "s",
                                       "explicit.density_scaling=" + fmt(f), allow}),
                         {}});
     }
-    for (double a : alphas) {
+    for (double a : plan.alphas) {
       points.push_back({"explicit_local_damping", "alpha=" + short_number(a) + " dt=" + short_number(s.base_dt), a,
                         with(s.sets, {"integrator=explicit", "explicit.time_step=" + fmt(s.base_dt) + "s",
                                       "explicit.local_damping=" + fmt(a), allow}),
                         {}});
     }
   }
-  if (run_cvode) {
-    for (double r : rtols) {
+  if (plan.run_cvode) {
+    for (double r : plan.rtols) {
       // The absolute tolerance follows: atol_position = rtol x 1 um (the scene default 1e-12 m at the
       // default rtol 1e-6), else the tightest runs stop at the fixed atol's floor.
       std::vector<std::string> cv = with(s.sets, {"integrator=cvode", "cvode.rtol=" + fmt(r)});
-      if (scale_atol) cv.push_back("cvode.atol_position=" + fmt(r * 1e-6) + "m");
+      if (plan.scale_atol) cv.push_back("cvode.atol_position=" + fmt(r * 1e-6) + "m");
       points.push_back({"cvode", "rtol=" + short_number(r), r, cv, {}});
     }
   }
+  return points;
+}
+
+void run_work_points(const Study& s, std::vector<WorkPoint>& points) {
   int index = 0;
-  for (Point& p : points) {
+  for (WorkPoint& p : points) {
     char name[32];
     std::snprintf(name, sizeof name, "%03d", index++);
     std::fprintf(stderr, "wetgrain bench work-precision: %s %s ... ", p.integrator.c_str(), p.setting.c_str());
     p.result = run_point(s.scene_path, p.sets, s.out + "/runs/" + name);
     std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(p.result).c_str(), p.result.cpu_seconds);
   }
-  // The reference.
-  Reference ref;
-  if (reference_kind == "analytic") {
-    ref = analytic;
-  } else {
-    const Point* tight = nullptr;
-    for (const Point& p : points) {
-      const bool kind = reference_kind == "cvode" ? p.integrator == "cvode" : p.integrator == "explicit";
-      if (kind && p.result.ok() && (tight == nullptr || p.parameter < tight->parameter)) tight = &p;
-    }
-    if (tight == nullptr) throw std::runtime_error("no " + reference_kind + " run finished: no reference (see " + s.out + "/runs)");
-    ref = reference_from_run(s, tight->result, "the tightest " + reference_kind + " run (" + tight->setting + ", " + tight->result.dir + ")");
+}
+
+// The tightest finished run of `kind` ("explicit": the plain explicit sweep), or null.
+const WorkPoint* tightest_run(const std::vector<WorkPoint>& points, const std::string& kind) {
+  const WorkPoint* tight = nullptr;
+  for (const WorkPoint& p : points) {
+    if (p.integrator == kind && p.result.ok() && (tight == nullptr || p.parameter < tight->parameter)) tight = &p;
   }
+  return tight;
+}
+
+Reference choose_reference(const Study& s, const WorkPrecisionPlan& plan, const std::vector<WorkPoint>& points) {
+  if (plan.reference_kind == "analytic") return plan.analytic;
+  const WorkPoint* tight = tightest_run(points, plan.reference_kind);
+  if (tight == nullptr) throw std::runtime_error("no " + plan.reference_kind + " run finished: no reference (see " + s.out + "/runs)");
+  return reference_from_run(s, tight->result, "the tightest " + plan.reference_kind + " run (" + tight->setting + ", " +
+                                                  tight->result.dir + ")");
+}
+
+std::string work_precision_csv(const Study& s, const Reference& ref, const std::vector<WorkPoint>& points) {
   // Both tightest runs as second opinions: the explicit scheme and CVODE need not converge to
   // the same limit (their formulations differ where the model is non-smooth).
   std::map<std::string, Reference> tightest;
   for (const std::string kind : {"explicit", "cvode"}) {
-    const Point* tight = nullptr;
-    for (const Point& p : points) {
-      if (p.integrator == kind && p.result.ok() && (tight == nullptr || p.parameter < tight->parameter)) tight = &p;
-    }
-    if (tight != nullptr) tightest[kind] = reference_from_run(s, tight->result, kind);
+    if (const WorkPoint* tight = tightest_run(points, kind)) tightest[kind] = reference_from_run(s, tight->result, kind);
   }
-  auto error_against = [&](const std::string& kind, const RunResult& r) {
+  auto error_against = [&](const std::string& kind, const ChildRun& r) {
     return tightest.count(kind) ? measure(s, tightest.at(kind), r).error : nan_value;
   };
   // work_precision.csv
@@ -618,24 +640,27 @@ int work_precision(int argc, char** argv) {
   csv << "integrator,setting,parameter,error,cpu_seconds,rhs_evaluations,steps,status,wall_seconds,peak_rss_kb,"
          "simulated_time,err_porosity,err_l11,err_l22,err_mean_suction,events,newton_convergence_failures,"
          "error_test_failures,klu_factorisations,error_vs_tightest_explicit,error_vs_tightest_cvode,run_dir,message\n";
-  for (const Point& p : points) {
-    const RunResult& r = p.result;
+  for (const WorkPoint& p : points) {
+    const ChildRun& r = p.result;
     const Errors e = measure(s, ref, r);
     auto part = [&](const char* k) { return e.parts.count(k) ? fmt(e.parts.at(k)) : std::string("nan"); };
-    const double events = r.event("contact_onsets") + r.event("contact_losses") + r.event("unloadings") +
-                          r.event("reloadings") + r.event("slips") + r.event("sticks") + r.event("menisci_formed") +
-                          r.event("menisci_ruptured") + r.event("neighbour_rebuilds");
+    const double events = r.event(&MechanicsEventCounts::contact_onsets) + r.event(&MechanicsEventCounts::contact_losses) + r.event(&MechanicsEventCounts::unloadings) +
+                          r.event(&MechanicsEventCounts::reloadings) + r.event(&MechanicsEventCounts::slips) + r.event(&MechanicsEventCounts::sticks) + r.event(&MechanicsEventCounts::menisci_formed) +
+                          r.event(&MechanicsEventCounts::menisci_ruptured) + r.event(&MechanicsEventCounts::neighbour_rebuilds);
     csv << p.integrator << ',' << p.setting << ',' << fmt(p.parameter) << ',' << fmt(e.error) << ','
-        << fmt(r.cpu_seconds) << ',' << fmt(r.stat("rhs_evaluations")) << ',' << fmt(r.stat("steps")) << ','
+        << fmt(r.cpu_seconds) << ',' << fmt(r.count(&run::RunStats::rhs_evaluations)) << ',' << fmt(r.count(&run::RunStats::steps)) << ','
         << status_of(r) << ',' << fmt(r.wall_seconds) << ',' << fmt(r.peak_rss_kb) << ','
-        << fmt(r.stat("simulated_time")) << ',' << part("porosity") << ',' << part("l11") << ',' << part("l22") << ','
+        << fmt(r.simulated_time()) << ',' << part("porosity") << ',' << part("l11") << ',' << part("l22") << ','
         << part("mean_suction") << ',' << fmt(p.integrator == "cvode" ? events : nan_value) << ','
-        << fmt(r.stat("newton_convergence_failures")) << ',' << fmt(r.stat("error_test_failures")) << ','
-        << fmt(r.stat("klu_factorisations")) << ',' << fmt(error_against("explicit", r)) << ','
+        << fmt(r.cvode(&CvodeStats::newton_convergence_failures)) << ',' << fmt(r.cvode(&CvodeStats::error_test_failures)) << ','
+        << fmt(r.cvode(&CvodeStats::klu_factorisations)) << ',' << fmt(error_against("explicit", r)) << ','
         << fmt(error_against("cvode", r)) << ',' << r.dir << ',' << csv_text(r.message) << "\n";
   }
-  io::write_file_atomically(s.out + "/work_precision.csv", csv.str());
-  // convergence.csv: observed orders between neighbouring points of each sweep.
+  return csv.str();
+}
+
+// convergence.csv: observed orders between neighbouring points of each sweep.
+std::string convergence_csv(const Study& s, const Reference& ref, const std::vector<WorkPoint>& points) {
   std::ostringstream conv;
   conv << "# observed order between neighbouring points: log(e1/e2) / log(p1/p2), p = dt (explicit) or rtol (cvode)\n"
        << "# expected: explicit 2 without dashpots (central differences), 1 with the contact dashpots (they see the\n"
@@ -647,7 +672,7 @@ int work_precision(int argc, char** argv) {
     double prev_p = nan_value, prev_e = nan_value;
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     int n = 0;
-    for (const Point& p : points) {
+    for (const WorkPoint& p : points) {
       if (p.integrator != kind) continue;
       const double e = measure(s, ref, p.result).error;
       double order = nan_value;
@@ -667,9 +692,37 @@ int work_precision(int argc, char** argv) {
     }
   }
   conv << fitted.str();
-  io::write_file_atomically(s.out + "/convergence.csv", conv.str());
+  return conv.str();
+}
+
+int work_precision(int argc, char** argv) {
+  po::options_description options(
+      "wetgrain bench work-precision --scene SCENE --out DIR: error against CPU seconds and RHS evaluations\n"
+      "for the explicit scheme over a sweep of steps, CVODE over a sweep of rtol, and the explicit scheme's\n"
+      "density-scaled and locally damped variants. Options");
+  add_common_options(options);
+  options.add_options()
+      ("steps", po::value<std::string>(), "explicit steps, comma-separated (default: the scene's step x 2, 1, 1/2 ... 1/16)")
+      ("rtols", po::value<std::string>(), "CVODE relative tolerances (default 1e-3,...,1e-10)")
+      ("density-scaling", po::value<std::string>(), "density-scaling factors f, each run at the scene's step x sqrt(f) (default 4,16,100)")
+      ("local-damping", po::value<std::string>(), "Cundall local damping alphas, each at the scene's step (default 0.1,0.7)")
+      ("integrators", po::value<std::string>()->default_value("explicit,cvode"), "which to run: explicit, cvode or both")
+      ("reference", po::value<std::string>()->default_value("cvode"),
+       "analytic (two-grain impact) | cvode (the tightest CVODE run) | explicit (the smallest explicit step)")
+      ("scale-atol", po::value<std::string>()->default_value("true"),
+       "true: each CVODE run's cvode.atol_position = rtol x 1 um (the default 1e-12 m at rtol 1e-6); false: the scene's");
+  po::variables_map vm;
+  if (!parse_options(argc, argv, options, vm)) return 0;
+  Study s = load_study(vm, "work-precision");
+  const WorkPrecisionPlan plan = read_work_precision_plan(vm, s);
+  io::make_directories(s.out + "/runs");
+  std::vector<WorkPoint> points = work_points(s, plan);
+  run_work_points(s, points);
+  const Reference ref = choose_reference(s, plan, points);
+  io::write_file_atomically(s.out + "/work_precision.csv", work_precision_csv(s, ref, points));
+  io::write_file_atomically(s.out + "/convergence.csv", convergence_csv(s, ref, points));
   const bool any_cvode = std::any_of(points.begin(), points.end(),
-                                     [](const Point& p) { return p.integrator == "cvode" && p.result.ok(); });
+                                     [](const WorkPoint& p) { return p.integrator == "cvode" && p.result.ok(); });
   draw(vm, "bench_work_precision.gp", s.out, any_cvode ? "" : "; has_cvode=0");
   std::printf("wetgrain bench work-precision: %zu runs -> %s/work_precision.csv, convergence.csv\n", points.size(), s.out.c_str());
   return 0;
@@ -707,12 +760,12 @@ int stability(int argc, char** argv) {
   }
   io::make_directories(s.out + "/runs");
   std::fprintf(stderr, "wetgrain bench stability: reference, CVODE rtol %s ... ", short_number(ref_rtol[0]).c_str());
-  const RunResult ref_run = run_point(s.scene_path, with(s.sets, {"integrator=cvode", "cvode.rtol=" + fmt(ref_rtol[0])}), s.out + "/runs/reference");
+  const ChildRun ref_run = run_point(s.scene_path, with(s.sets, {"integrator=cvode", "cvode.rtol=" + fmt(ref_rtol[0])}), s.out + "/runs/reference");
   std::fprintf(stderr, "%s\n", status_of(ref_run).c_str());
   Reference ref = reference_from_run(s, ref_run, "CVODE rtol " + short_number(ref_rtol[0]) + " (" + ref_run.dir + ")");
   const double ref_ke = max_of(read_table(ref_run.dir + "/timeseries.csv").column("kinetic_energy"));
-  const double ref_slips = ref_run.event("slips"), ref_sticks = ref_run.event("sticks");
-  const double ref_flicker = ref_run.event("contact_onsets") + ref_run.event("contact_losses");
+  const double ref_slips = ref_run.event(&MechanicsEventCounts::slips), ref_sticks = ref_run.event(&MechanicsEventCounts::sticks);
+  const double ref_flicker = ref_run.event(&MechanicsEventCounts::contact_onsets) + ref_run.event(&MechanicsEventCounts::contact_losses);
 
   std::ostringstream csv;
   csv << "# wetgrain bench stability --scene " << s.scene_path;
@@ -730,7 +783,7 @@ int stability(int argc, char** argv) {
     char name[32];
     std::snprintf(name, sizeof name, "%03d", index++);
     std::fprintf(stderr, "wetgrain bench stability: %s %s ... ", integrator.c_str(), setting.c_str());
-    const RunResult r = run_point(s.scene_path, sets, s.out + "/runs/" + name);
+    const ChildRun r = run_point(s.scene_path, sets, s.out + "/runs/" + name);
     std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(r).c_str(), r.cpu_seconds);
     const Errors e = measure(s, ref, r);
     double growth = nan_value, blowup = nan_value;
@@ -740,11 +793,11 @@ int stability(int argc, char** argv) {
     const bool cv = integrator == "cvode";
     csv << integrator << ',' << setting << ',' << fmt(param) << ',' << fmt(max_step) << ',' << fmt(atol) << ',' << status_of(r) << ','
         << fmt(e.error) << ',' << fmt(growth) << ',' << fmt(blowup) << ',' << fmt(r.cpu_seconds) << ','
-        << fmt(r.stat("steps")) << ',' << fmt(r.stat("rhs_evaluations")) << ',' << fmt(r.stat("newton_convergence_failures"))
-        << ',' << fmt(r.stat("error_test_failures")) << ','
-        << fmt(cv ? (r.event("slips") + r.event("sticks")) / (ref_slips + ref_sticks) : nan_value) << ','
-        << fmt(cv ? (r.event("contact_onsets") + r.event("contact_losses")) : nan_value) << ','
-        << fmt(r.stat("warnings")) << ',' << r.dir << ',' << csv_text(r.message) << "\n";
+        << fmt(r.count(&run::RunStats::steps)) << ',' << fmt(r.count(&run::RunStats::rhs_evaluations)) << ',' << fmt(r.cvode(&CvodeStats::newton_convergence_failures))
+        << ',' << fmt(r.cvode(&CvodeStats::error_test_failures)) << ','
+        << fmt(cv ? (r.event(&MechanicsEventCounts::slips) + r.event(&MechanicsEventCounts::sticks)) / (ref_slips + ref_sticks) : nan_value) << ','
+        << fmt(cv ? (r.event(&MechanicsEventCounts::contact_onsets) + r.event(&MechanicsEventCounts::contact_losses)) : nan_value) << ','
+        << fmt(r.cvode(&CvodeStats::warnings)) << ',' << r.dir << ',' << csv_text(r.message) << "\n";
   };
   if (which.find("explicit") != std::string::npos) {
     for (double f : factors) {
@@ -824,7 +877,7 @@ SampleFile lattice_sample(int grains, unsigned seed, double relax_time, const Co
     << " m, relaxed " << relax_time << " s at p = " << p << " Pa, s = " << suction << " Pa (material " << law.name
     << "); kinetic energy " << ms.kinetic_energy << " J, unbalanced force ratio " << m.unbalanced_force_ratio()
     << ", porosity " << ms.boundary.porosity;
-  out.header.push_back("wetgrain sample (MODEL.md section 2)");
+  out.header.push_back("wetgrain sample (docs/theory/mechanics.md, Point A)");
   out.header.push_back(h.str());
   return out;
 }
@@ -906,11 +959,11 @@ int scaling(int argc, char** argv) {
       if (integrator == std::string("cvode") && std::find(cvode_sizes.begin(), cvode_sizes.end(), n) == cvode_sizes.end()) continue;
       const std::string dir = out + "/runs/" + integrator + "_" + std::to_string(grains);
       std::fprintf(stderr, "wetgrain bench scaling: %s, %d grains ... ", integrator.c_str(), grains);
-      const RunResult r = run_point(scene, with(sets, {"integrator=" + integrator}), dir);
+      const ChildRun r = run_point(scene, with(sets, {"integrator=" + integrator}), dir);
       std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(r).c_str(), r.cpu_seconds);
-      const double simulated = r.stat("simulated_time"), steps = r.stat("steps");
+      const double simulated = r.simulated_time(), steps = r.count(&run::RunStats::steps);
       csv << integrator << ',' << grains << ',' << fmt(r.cpu_seconds) << ',' << fmt(r.wall_seconds) << ',' << fmt(steps) << ','
-          << fmt(r.stat("rhs_evaluations")) << ',' << fmt(simulated) << ',' << fmt(r.cpu_seconds / simulated) << ','
+          << fmt(r.count(&run::RunStats::rhs_evaluations)) << ',' << fmt(simulated) << ',' << fmt(r.cpu_seconds / simulated) << ','
           << fmt(r.wall_seconds / simulated) << ',' << fmt(r.cpu_seconds / steps) << ',' << fmt(r.peak_rss_kb) << ','
           << fmt(r.peak_rss_kb / grains) << ',' << loaded.contacts.size() << ',' << status_of(r) << ',' << dir << ','
           << csv_text(r.message) << "\n";
