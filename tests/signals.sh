@@ -40,7 +40,7 @@ check_stopped() {
   [[ "$last" == "wetgrain run: interrupted by SIG$signal at t = "*" s (step "*", segment 1 of 1); no result yet, checkpoint $work/$name/checkpoint.wgc: wetgrain run --resume $work/$name" ]] ||
     fail "$name: last stderr line is '$last'"
   grep -q '"checkpoint": "checkpoint.wgc"' "$work/$name/run.json" || fail "$name: run.json names no checkpoint"
-  head -c 22 "$work/$name/checkpoint.wgc" | grep -q '^wetgrain-checkpoint 1' || fail "$name: no checkpoint written"
+  head -c 22 "$work/$name/checkpoint.wgc" | grep -q '^wetgrain-checkpoint 2' || fail "$name: no checkpoint written"
   grep -q '"status": "interrupted"' "$work/$name/run.json" || fail "$name: run.json does not say interrupted"
   grep -q "\"reason\": \"SIG$signal at t = " "$work/$name/run.json" || fail "$name: run.json gives no reason"
   grep -q "\"exit_code\": $code" "$work/$name/run.json" || fail "$name: run.json lacks exit_code $code"

@@ -42,10 +42,10 @@ TEST_CASE("checkpoint records round-trip exactly and malformed files are refused
   CHECK_THROWS_WITH(back.doubles("x", 4), Catch::Contains("'x' has 5 values; expected 4"));
   CHECK_THROWS_WITH(back.doubles("missing"), Catch::Contains("no record 'missing'"));
   CHECK_THROWS_WITH(back.ints("x"), Catch::Contains("wrong kind"));
-  CHECK(error_of("wetgrain-checkpoint 2\nend\n").find("another version of wetgrain") != std::string::npos);
-  CHECK(error_of("wetgrain-checkpoint 1\nx d 1 3ff0\nend\n").empty());  // parses; the number is checked when read
-  CHECK(error_of("wetgrain-checkpoint 1\nx d 2 3ff0000000000000\nend\n").find("1 values for a count of 2") != std::string::npos);
-  CHECK(error_of("wetgrain-checkpoint 1\nx d 0\n").find("truncated") != std::string::npos);
+  CHECK(error_of("wetgrain-checkpoint 1\nend\n").find("another version of wetgrain") != std::string::npos);
+  CHECK(error_of("wetgrain-checkpoint 2\nx d 1 3ff0\nend\n").empty());  // parses; the number is checked when read
+  CHECK(error_of("wetgrain-checkpoint 2\nx d 2 3ff0000000000000\nend\n").find("1 values for a count of 2") != std::string::npos);
+  CHECK(error_of("wetgrain-checkpoint 2\nx d 0\n").find("truncated") != std::string::npos);
   CHECK(error_of("").find("empty file") != std::string::npos);
 }
 

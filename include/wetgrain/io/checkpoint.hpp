@@ -22,7 +22,7 @@ class CheckpointError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-constexpr int checkpoint_format = 1;
+constexpr int checkpoint_format = 2;  // 2: session 5 (run.counters of 3, the CVODE and saturation counts under cvode.*)
 
 class CheckpointData {
  public:

@@ -313,12 +313,13 @@ def main():
     # --- checkpoints (--resume): refused by name; {interrupted:NAME} is a directory whose run.json
     # says interrupted and whose checkpoint.wgc is checkpoints/NAME.wgc
     def hexs(text): return text.encode().hex()
-    ours = 'wetgrain-checkpoint 1\nrun.program t ' + hexs('wetgrain 0.1.0') + '\n'
+    fmt = 2  # include/wetgrain/io/checkpoint.hpp, checkpoint_format
+    ours = f'wetgrain-checkpoint {fmt}\nrun.program t ' + hexs('wetgrain 0.1.0') + '\n'
     checkpoints = {
-        'not_a_checkpoint': ('# a sample?\nwetgrain-sample 1\n', "expected 'wetgrain-checkpoint 1'"),
+        'not_a_checkpoint': ('# a sample?\nwetgrain-sample 1\n', f"expected 'wetgrain-checkpoint {fmt}'"),
         'empty': ('', 'empty file'),
-        'format_2': ('wetgrain-checkpoint 2\nend\n', 'written by another version of wetgrain'),
-        'other_version': ('wetgrain-checkpoint 1\nrun.program t ' + hexs('wetgrain 9.9.9') + '\nend\n',
+        'format_1': ('wetgrain-checkpoint 1\nend\n', 'written by another version of wetgrain'),
+        'other_version': (f'wetgrain-checkpoint {fmt}\nrun.program t ' + hexs('wetgrain 9.9.9') + '\nend\n',
                           "run.program = 'wetgrain 9.9.9': written by another version"),
         'truncated': (ours, "no 'end' line: the checkpoint is truncated"),
         'bad_kind': (ours + 'run.scene x 1 2\nend\n', "expected 'key d|i|t ...'"),
@@ -326,7 +327,7 @@ def main():
         'repeated_record': (ours + 'run.program t 00\nend\n', 'a record given twice'),
         'after_end': (ours + 'end\nrun.scene t 00\n', "text after 'end'"),
         'missing_scene': (ours + 'end\n', "no record 'run.scene'"),
-        'no_program': ('wetgrain-checkpoint 1\nend\n', "no record 'run.program'"),
+        'no_program': (f'wetgrain-checkpoint {fmt}\nend\n', "no record 'run.program'"),
         'nul_scene': (ours + 'run.scene t 00\nrun.overrides t \nend\n', 'holds a control character'),
     }
     os.makedirs(os.path.join(HERE, 'checkpoints'), exist_ok=True)
