@@ -138,17 +138,22 @@ Closed<D1> closed_with_psi_derivative(const Pair& pair, double gap, double psi1)
   return closed_form(pair, D1::variable(psi1, kPsi), D1(gap));
 }
 
-BridgeState to_state(const Closed<D2>& c, double psi1) {
+// The closed forms at the solved angle: with their (psi1, gap) derivatives when the caller asks
+// for them, else on plain doubles (the values are the same to the bit: a dual's value is computed
+// by the same operations as the double's).
+template <typename T>
+BridgeState to_state(const Closed<T>& c, double psi1) {
+  using math::value_of;
   BridgeState s;
-  s.volume = c.volume.value;
-  s.suction = c.suction.value;
-  s.force = c.force.value;
+  s.volume = value_of(c.volume);
+  s.suction = value_of(c.suction);
+  s.force = value_of(c.force);
   s.psi1 = psi1;
-  s.psi2 = c.psi2.value;
-  s.meridian_radius = c.rho.value;
-  s.neck_radius = c.neck.value;
-  s.neck_position = c.xc.value;
-  s.interface_area = c.area.value;
+  s.psi2 = value_of(c.psi2);
+  s.meridian_radius = value_of(c.rho);
+  s.neck_radius = value_of(c.neck);
+  s.neck_position = value_of(c.xc);
+  s.interface_area = value_of(c.area);
   s.overlap_radius = c.overlap_radius;
   return s;
 }
@@ -292,7 +297,7 @@ double suction_guess(const PairGeometry& g, double suction) {
 BridgeState toroidal_from_filling_angle(const PairGeometry& geometry, double psi1) {
   geometry.validate();
   const Pair pair(geometry);
-  const Closed<D2> c = closed_with_derivatives(pair, geometry.gap, psi1);
+  const Closed<double> c = closed_form(pair, psi1, geometry.gap);
   if (c.where != Where::valid) {
     no_bridge(geometry, "filling angle", psi1,
               c.where == Where::below ? "the meniscus neck closes (angle too small)"
@@ -324,8 +329,8 @@ BridgeState toroidal_from_volume(const PairGeometry& geometry, double volume,
     p.df = c.volume.d(kPsi) / c.volume.value;
     return p;
   });
-  const Closed<D2> c = closed_with_derivatives(pair, geometry.gap, psi);
-  if (c.where != Where::valid || std::fabs(c.volume.value - volume) > 1e-9 * volume) {
+  auto finish = [&](const auto& c) {
+  if (c.where != Where::valid || std::fabs(math::value_of(c.volume) - volume) > 1e-9 * volume) {
     // The iteration ends at an edge of the admissible angles. Which one: compare with the largest
     // bridge, just below the equators (the closed forms lose their digits close to pi/2, where
     // rho grows without bound; 1e-3 rad below it they are sound, and hold all but ~1e-3 of it).
@@ -338,8 +343,13 @@ BridgeState toroidal_from_volume(const PairGeometry& geometry, double volume,
                                                 "(beyond rupture)"
                                               : "the volume is smaller than the overlap admits"));
   }
-  if (derivatives) fill_derivatives(c, *derivatives);
   return to_state(c, psi);
+  };
+  if (!derivatives) return finish(closed_form(pair, psi, geometry.gap));
+  const Closed<D2> c = closed_with_derivatives(pair, geometry.gap, psi);
+  const BridgeState state = finish(c);
+  fill_derivatives(c, *derivatives);
+  return state;
 }
 
 BridgeState toroidal_from_suction(const PairGeometry& geometry, double suction,
@@ -374,10 +384,10 @@ BridgeState toroidal_from_suction(const PairGeometry& geometry, double suction,
     }
     return p;
   });
-  const Closed<D2> c = closed_with_derivatives(pair, geometry.gap, psi);
   const double tolerance = 1e-9 * std::fmax(std::fabs(suction), geometry.surface_tension / geometry.r1);
-  if (c.where != Where::valid || std::fabs(c.suction.value - suction) > tolerance) {
-    if (c.where == Where::above || (c.where == Where::valid && c.suction.value > suction)) {
+  auto finish = [&](const auto& c) {
+  if (c.where != Where::valid || std::fabs(math::value_of(c.suction) - suction) > tolerance) {
+    if (c.where == Where::above || (c.where == Where::valid && math::value_of(c.suction) > suction)) {
       no_bridge(geometry, "suction", suction,
                 "the suction is too low: the meniscus would pass the spheres' equators");
     }
@@ -386,8 +396,13 @@ BridgeState toroidal_from_suction(const PairGeometry& geometry, double suction,
         << " Pa (Figure 4: the bridge vanishes at a finite suction)";
     no_bridge(geometry, "suction", suction, why.str().c_str());
   }
-  if (derivatives) fill_derivatives(c, *derivatives);
   return to_state(c, psi);
+  };
+  if (!derivatives) return finish(closed_form(pair, psi, geometry.gap));
+  const Closed<D2> c = closed_with_derivatives(pair, geometry.gap, psi);
+  const BridgeState state = finish(c);
+  fill_derivatives(c, *derivatives);
+  return state;
 }
 
 double toroidal_max_suction(const PairGeometry& geometry) {
@@ -402,9 +417,9 @@ double toroidal_max_suction(const PairGeometry& geometry) {
     const bool left = c.where == Where::below || (c.where == Where::valid && c.suction.d(kPsi) > 0.0);
     if (left) lo = x; else hi = x;
   }
-  const Closed<D2> c = closed_with_derivatives(pair, geometry.gap, 0.5 * (lo + hi));
+  const Closed<double> c = closed_form(pair, 0.5 * (lo + hi), geometry.gap);
   if (c.where != Where::valid) return -std::numeric_limits<double>::infinity();
-  return c.suction.value;
+  return c.suction;
 }
 
 namespace {
@@ -421,6 +436,10 @@ double pinch_volume(const PairGeometry& g) {
 }
 }  // namespace
 
+double lian_rupture_distance(double volume, double contact_angle) {
+  return (1.0 + 0.5 * contact_angle) * std::cbrt(volume);
+}
+
 double rupture_distance(double r1, double r2, double volume, double contact_angle,
                         bool* governed_by_geometry) {
   PairGeometry g{r1, r2, 0.0, contact_angle};
@@ -428,7 +447,7 @@ double rupture_distance(double r1, double r2, double volume, double contact_angl
   if (!(std::isfinite(volume) && volume > 0.0)) {
     throw std::invalid_argument("rupture_distance: volume must be positive");
   }
-  const double lian = (1.0 + 0.5 * contact_angle) * std::cbrt(volume);  // Lian et al. (1993)
+  const double lian = lian_rupture_distance(volume, contact_angle);
   g.gap = lian;
   if (pinch_volume(g) <= volume) {
     if (governed_by_geometry) *governed_by_geometry = false;

@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include "wetgrain/model/contact_law.hpp"
+
 namespace wetgrain {
 
 double critical_time_step(const Particles& p, const std::vector<Contact>& contacts,
@@ -49,7 +51,7 @@ void ExplicitScheme::step(double t) {
   double rmin = INFINITY;
   for (double r : p.radius) rmin = std::min(rmin, r);
   const double limit = 0.05 * rmin;
-  const ContactParameters& law = m.settings.law;
+  const contact_law::GlobalDamping damping = contact_law::GlobalDamping::of(m.settings.law);
   const double scale = options_.density_scaling, alpha = options_.local_damping;
   // Cundall's damping of one component: F - alpha |F| sign(v_mid), v_mid the mid-step velocity.
   auto cundall = [&](double f, double v_half, double inv_mass) {
@@ -64,13 +66,9 @@ void ExplicitScheme::step(double t) {
       force = {cundall(force.x, p.velocity[k].x, 1.0 / mass), cundall(force.y, p.velocity[k].y, 1.0 / mass)};
       torque = cundall(torque, p.spin[k], 1.0 / inertia);
     }
-    // Global damping in centred form, v(n+1/2) = ((1 - a) v(n-1/2) + dt F / m) / (1 + a),
-    // a = eta dt / (2 m): Table III's eta_Gtheta relaxes a 30 um grain's spin in ~1e-11 s, so a
-    // lagged (explicit) damping term would need dt < 3e-11 s; the centred one is stable at any dt.
-    const double a = 0.5 * law.global_damping * dt_ / mass;
-    const double b = 0.5 * law.global_rotational_damping * dt_ / inertia;
-    p.velocity[k] = (1.0 / (1.0 + a)) * ((1.0 - a) * p.velocity[k] + (dt_ / mass) * force);
-    p.spin[k] = ((1.0 - b) * p.spin[k] + dt_ / inertia * torque) / (1.0 + b);
+    // Global damping in centred form (contact_law::GlobalDamping): stable at any dt.
+    p.velocity[k] = damping.centred_velocity(p.velocity[k], force, dt_, mass);
+    p.spin[k] = damping.centred_spin(p.spin[k], torque, dt_, inertia);
     const Vec2 move = dt_ * p.velocity[k];
     if (!(norm(move) < limit) || !std::isfinite(p.spin[k])) {
       std::ostringstream msg;

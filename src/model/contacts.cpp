@@ -26,10 +26,6 @@ const char* water_mode_name(WaterMode mode) {
   return "?";
 }
 
-double lian_rupture_distance(double volume, double contact_angle) {
-  return (1.0 + 0.5 * contact_angle) * std::cbrt(volume);
-}
-
 double meniscus_reach(const ForceSettings& settings, double max_radius) {
   if (settings.water_mode == WaterMode::dry || settings.suction <= settings.saturation_suction) {
     return 0.0;
@@ -41,7 +37,7 @@ double meniscus_reach(const ForceSettings& settings, double max_radius) {
   g.contact_angle = settings.contact_angle;
   g.surface_tension = settings.surface_tension;
   const capillary::BridgeState b = capillary::toroidal_from_suction(g, settings.suction);
-  return lian_rupture_distance(b.volume, settings.contact_angle);
+  return capillary::lian_rupture_distance(b.volume, settings.contact_angle);
 }
 
 void refresh_contacts(std::vector<Contact>& contacts, const NeighbourList& list) {
@@ -77,20 +73,17 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
   const bool capillarity = liquid || (s.water_mode != WaterMode::dry && s.suction > s.saturation_suction);
   for (Contact& c : contacts) {
     const int i = c.i, j = c.j;
-    const Vec2 branch = p.position[j] - p.position[i];
-    const double distance = norm(branch);
-    if (!(distance > 0.0)) throw std::runtime_error("two grain centres coincide");
-    const Vec2 n_ij = (1.0 / distance) * branch;
-    const Vec2 t_ij = perp(n_ij);
-    const double gap = distance - p.radius[i] - p.radius[j];
+    const contact_law::PairKinematics kin =
+        contact_law::pair_kinematics(p.position[j] - p.position[i], p.velocity[j] - p.velocity[i], p.spin[i],
+                                     p.spin[j], p.radius[i], p.radius[j]);
+    if (!(kin.distance > 0.0)) throw std::runtime_error("two grain centres coincide");
+    const double gap = kin.gap;
     const double overlap = -gap;
     const bool was_touching = c.gap < 0.0 && c.max_overlap > 0.0;
-    c.normal = n_ij;
+    c.normal = kin.normal;
     c.gap = gap;
-    // Relative velocity of j's contact point with respect to i's.
-    const Vec2 v_rel = p.velocity[j] - p.velocity[i];
-    const double v_n = dot(v_rel, n_ij);  // > 0: separating
-    const double v_t = dot(v_rel, t_ij) - p.spin[i] * p.radius[i] - p.spin[j] * p.radius[j];
+    const double v_n = kin.normal_velocity;   // > 0: separating
+    const double v_t = kin.sliding_velocity;  // j's contact point relative to i's
 
     c.spring_force = c.damping_force = c.tangential_force = 0.0;
     const bool was_sliding = c.sliding;
@@ -98,20 +91,20 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
     if (overlap > 0.0) {
       if (!was_touching) ++events.contacts_made;
       c.max_overlap = std::max(c.max_overlap, overlap);
-      c.spring_force = normal_spring_force(law, overlap, c.max_overlap);
-      c.damping_force = -law.normal_damping * v_n;
+      c.spring_force = contact_law::hysteretic_spring(law, overlap, c.max_overlap);
+      c.damping_force = contact_law::normal_dashpot(law, v_n);
       // Incremental tangential spring, truncated at the Coulomb limit on the mechanical
       // (spring) normal force: eq 15, the paper's scheme.
       c.tangential_displacement += v_t * dt;
-      const double limit = s.friction * c.spring_force;
-      double spring_t = law.tangential_stiffness * c.tangential_displacement;
+      const double limit = contact_law::coulomb_limit(s.friction, c.spring_force);
+      double spring_t = contact_law::tangential_spring(law, c.tangential_displacement);
       if (std::fabs(spring_t) > limit) {
         spring_t = std::copysign(limit, spring_t);
         c.tangential_displacement = spring_t / law.tangential_stiffness;
         c.sliding = true;
         if (!was_sliding) ++events.slips;
       }
-      c.tangential_force = spring_t + (c.sliding ? 0.0 : law.tangential_damping * v_t);
+      c.tangential_force = spring_t + (c.sliding ? 0.0 : contact_law::tangential_dashpot(law, v_t));
     } else {
       if (was_touching) ++events.contacts_lost;
       // Separated solids: no spring memory survives (the paper leaves it open; docs/theory/mechanics.md).
@@ -148,7 +141,7 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
               liquid ? capillary::toroidal_from_volume(g, c.meniscus_volume, nullptr, c.psi_hint)
                      : capillary::toroidal_from_suction(g, s.suction, nullptr, c.psi_hint);
           c.psi_hint = b.psi1;
-          if (gap > lian_rupture_distance(b.volume, s.contact_angle)) {
+          if (gap > capillary::lian_rupture_distance(b.volume, s.contact_angle)) {
             ruptured = true;
           } else {
             c.capillary_force = b.force;
@@ -167,13 +160,14 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
       }
     }
 
-    // Normal forces push i along -n when repulsive; the capillary force pulls it along +n.
-    const double normal_on_i = -(c.spring_force + c.damping_force) + c.capillary_force;
-    const Vec2 f_i = normal_on_i * n_ij + c.tangential_force * t_ij;
+    const contact_law::PairForce<double> f =
+        contact_law::pair_force(kin.normal.x, kin.normal.y, c.mechanical_normal(), c.capillary_force,
+                                c.tangential_force, p.radius[i], p.radius[j]);
+    const Vec2 f_i{f.fx_i, f.fy_i};
     force[i] += f_i;
     force[j] -= f_i;
-    torque[i] += p.radius[i] * c.tangential_force;
-    torque[j] += p.radius[j] * c.tangential_force;
+    torque[i] += f.torque_i;
+    torque[j] += f.torque_j;
   }
 }
 

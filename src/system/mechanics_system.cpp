@@ -8,6 +8,7 @@
 #include "wetgrain/capillary/psychrometry.hpp"
 #include "wetgrain/capillary/toroidal_bridge.hpp"
 #include "wetgrain/math/dual.hpp"
+#include "wetgrain/model/contact_law.hpp"
 
 namespace wetgrain {
 
@@ -69,45 +70,44 @@ PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const Con
     const bool branch_by_state = plastic_relaxation > 0.0;
     const bool unloading = branch_by_state ? value_of(overlap) < value_of(v[11]) : mode.unloading;
     if (!unloading) {
-      spring = law.normal_stiffness * overlap;
+      spring = contact_law::virgin_spring(law, overlap);
       spring_rate = -law.normal_stiffness * vn;
       out.max_overlap_rate = branch_by_state ? (overlap - v[11]) / plastic_relaxation
                                              : -vn;  // virgin loading: delta_max follows delta
     } else {
-      const T plastic = v[11] * (1.0 - law.normal_stiffness / law.unloading_stiffness);
-      spring = law.unloading_stiffness * (overlap - plastic);
+      spring = contact_law::unloading_spring(law, overlap, v[11]);
       spring_rate = -law.unloading_stiffness * vn;
       // Slack below the plastic overlap: a kink, left to error control (measured choice,
       // docs/theory/integration.md).
       if (value_of(spring) < 0.0) spring = spring_rate = T(0.0);
     }
-    normal = spring - law.normal_damping * vn;
+    normal = spring + contact_law::normal_dashpot(law, vn);
     if (friction_relaxation > 0.0) {
       // Regularised Coulomb friction (an option, no stick/slip events): the excess of the
       // tangential force (spring and dashpot) over mu N_delta relaxes back to the limit in
       // friction_relaxation seconds (a viscoplastic return), so that while sliding
       // |T| = mu N_delta + K_S friction_relaxation |v_t| (+ the return's lag), as the event
       // mode's |T| = mu N_delta. Continuous, with a kink at the limit left to error control.
-      tangential = law.tangential_stiffness * v[10] + law.tangential_damping * vt;
+      tangential = contact_law::sticking_tangential(law, v[10], vt);
       const double sign = value_of(tangential) >= 0.0 ? 1.0 : -1.0;
-      const T excess = sign * tangential - friction * spring;
+      const T excess = sign * tangential - contact_law::coulomb_limit(friction, spring);
       out.xi_rate = vt;
       if (value_of(excess) > 0.0) out.xi_rate = vt - (sign / (law.tangential_stiffness * friction_relaxation)) * excess;
     } else if (mode.slip_sign == 0) {
-      tangential = law.tangential_stiffness * v[10] + law.tangential_damping * vt;
+      tangential = contact_law::sticking_tangential(law, v[10], vt);
       out.xi_rate = vt;
     } else {
       // Sliding: T = +-mu N_delta; xi follows it so that it is consistent when sticking resumes.
-      tangential = (mode.slip_sign * friction) * spring;
+      tangential = contact_law::sliding_tangential(mode.slip_sign, friction, spring);
       out.xi_rate = (mode.slip_sign * friction / law.tangential_stiffness) * spring_rate;
     }
   }
   const T capillary_force = mode.has_meniscus ? capillary(-overlap, v[12]) : T(0.0);
-  const T normal_on_i = capillary_force - normal;
-  out.fx_i = normal_on_i * nx + tangential * tx;
-  out.fy_i = normal_on_i * ny + tangential * ty;
-  out.torque_i = ri * tangential;
-  out.torque_j = rj * tangential;
+  const contact_law::PairForce<T> f = contact_law::pair_force(nx, ny, normal, capillary_force, tangential, ri, rj);
+  out.fx_i = f.fx_i;
+  out.fy_i = f.fy_i;
+  out.torque_i = f.torque_i;
+  out.torque_j = f.torque_j;
   return out;
 }
 
@@ -392,15 +392,16 @@ int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
     add_boundary_tractions(model_.boundary, position, stress.sigma_horizontal(), stress.sigma_vertical(),
                            model_.thickness, force);
   }
+  const contact_law::GlobalDamping damping = contact_law::GlobalDamping::of(law);
   for (int g = 0; g < n; ++g) {
     const double* s = y + kGrainEntries * g;
     double* d = ydot + kGrainEntries * g;
     d[0] = s[3];
     d[1] = s[4];
     d[2] = s[5];
-    d[3] = (force[g].x - law.global_damping * s[3]) / p.mass[g];
-    d[4] = (force[g].y - law.global_damping * s[4]) / p.mass[g];
-    d[5] = (torque[g] - law.global_rotational_damping * s[5]) / p.inertia[g];
+    d[3] = (force[g].x + damping.force(s[3])) / p.mass[g];
+    d[4] = (force[g].y + damping.force(s[4])) / p.mass[g];
+    d[5] = (torque[g] + damping.torque(s[5])) / p.inertia[g];
   }
   return 0;
 }
@@ -417,14 +418,15 @@ int MechanicsSystem::jacobian(double t, const double* y, double* values) {
   };
   if (liquid_ && !solve_menisci(y, true)) return 1;
   const int n = p.count();
+  const contact_law::GlobalDamping damping = contact_law::GlobalDamping::of(law);
   for (int g = 0; g < n; ++g) {
     const int o = kGrainEntries * g;
     add(o + 0, o + 3, 1.0);
     add(o + 1, o + 4, 1.0);
     add(o + 2, o + 5, 1.0);
-    add(o + 3, o + 3, -law.global_damping / p.mass[g]);
-    add(o + 4, o + 4, -law.global_damping / p.mass[g]);
-    add(o + 5, o + 5, -law.global_rotational_damping / p.inertia[g]);
+    add(o + 3, o + 3, damping.dforce_dvelocity() / p.mass[g]);
+    add(o + 4, o + 4, damping.dforce_dvelocity() / p.mass[g]);
+    add(o + 5, o + 5, damping.dtorque_dspin() / p.inertia[g]);
     for (int e = 0; e < 3; ++e) add(o + e, o + e, 0.0);  // stored diagonal
   }
   capillary::PairGeometry geometry;
@@ -520,12 +522,9 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
     const double* gj = y + kGrainEntries * k.j;
     const double* s = y + pair_offset_ + pair_entries_ * q;
     const Vec2 l{gj[0] + reference_[k.j].x - gi[0] - reference_[k.i].x, gj[1] + reference_[k.j].y - gi[1] - reference_[k.i].y};
-    const double d = norm(l);
-    const Vec2 n = (1.0 / d) * l, tangent = perp(n);
-    const double gap = d - p.radius[k.i] - p.radius[k.j];
-    const Vec2 dv{gj[3] - gi[3], gj[4] - gi[4]};
-    const double vn = dot(dv, n);
-    const double vt = dot(dv, tangent) - gi[5] * p.radius[k.i] - gj[5] * p.radius[k.j];
+    const contact_law::PairKinematics kin =
+        contact_law::pair_kinematics(l, {gj[3] - gi[3], gj[4] - gi[4]}, gi[5], gj[5], p.radius[k.i], p.radius[k.j]);
+    const double gap = kin.gap, vn = kin.normal_velocity, vt = kin.sliding_velocity;
     double* r = g + kPairRoots * q;
     // Every root function falls through zero at its event and, after the mode switch, the next
     // mode's function starts at zero rising (or positive): so the same root cannot fire again.
@@ -554,9 +553,9 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
         r[2] = 1.0;  // regularised friction: no stick/slip events
       } else if (k.slip_sign == 0) {
         const bool unloading = plastic_relaxation_ > 0.0 ? -gap < s[1] : k.unloading;
-        const double spring = unloading ? std::max(0.0, law.unloading_stiffness * (-gap - s[1] * (1.0 - law.normal_stiffness / law.unloading_stiffness)))
-                                          : law.normal_stiffness * (-gap);
-        r[2] = c.friction * spring - std::fabs(law.tangential_stiffness * s[0]) + law.tangential_stiffness * hysteresis;
+        const double spring = contact_law::branch_spring(law, -gap, s[1], unloading);
+        r[2] = contact_law::coulomb_limit(c.friction, spring) - std::fabs(contact_law::tangential_spring(law, s[0])) +
+               contact_law::tangential_spring(law, hysteresis);
       } else {
         // Sliding ends when the relative motion reverses (by a thousandth of the velocity
         // tolerance: a contact that has just slipped at v_t = 0 must not stick again at once, the
@@ -593,7 +592,7 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
                                          model_.settings.surface_tension};
         try {
           const double v = capillary::toroidal_from_suction(geometry, c.suction, nullptr, k.psi_hint).volume;
-          margin = std::min(margin, lian_rupture_distance(v, model_.settings.contact_angle) / gap - 1.0);
+          margin = std::min(margin, capillary::lian_rupture_distance(v, model_.settings.contact_angle) / gap - 1.0);
         } catch (const capillary::NoBridge&) {
           margin = -1.0;
         }
@@ -619,11 +618,11 @@ void MechanicsSystem::sync_model(double t, const double* y) {
     std::vector<double> ydot(layout_.size());
     rhs(t, y, ydot.data());
     model_.force.assign(p.size(), Vec2{});
+    const contact_law::GlobalDamping damping = contact_law::GlobalDamping::of(model_.settings.law);
     for (int g = 0; g < p.count(); ++g) {
       const double* s = y + kGrainEntries * g;
       const double* d = ydot.data() + kGrainEntries * g;
-      model_.force[g] = {p.mass[g] * d[3] + model_.settings.law.global_damping * s[3],
-                         p.mass[g] * d[4] + model_.settings.law.global_damping * s[4]};
+      model_.force[g] = {p.mass[g] * d[3] - damping.force(s[3]), p.mass[g] * d[4] - damping.force(s[4])};
     }
   }
   for (int g = 0; g < p.count(); ++g) {
@@ -642,24 +641,21 @@ void MechanicsSystem::sync_model(double t, const double* y) {
     Contact& k = model_.contacts[q];
     k.tangential_displacement = y[pair_offset_ + pair_entries_ * q];
     k.max_overlap = y[pair_offset_ + pair_entries_ * q + 1];
-    const Vec2 l = p.position[k.j] - p.position[k.i];
-    const double d = norm(l);
-    k.normal = (1.0 / d) * l;
-    k.gap = d - p.radius[k.i] - p.radius[k.j];
+    const contact_law::PairKinematics kin =
+        contact_law::pair_kinematics(p.position[k.j] - p.position[k.i], p.velocity[k.j] - p.velocity[k.i],
+                                     p.spin[k.i], p.spin[k.j], p.radius[k.i], p.radius[k.j]);
+    k.normal = kin.normal;
+    k.gap = kin.gap;
     k.sliding = k.slip_sign != 0;
     k.spring_force = k.damping_force = k.tangential_force = k.capillary_force = 0.0;
-    const Vec2 dv = p.velocity[k.j] - p.velocity[k.i];
-    const double vn = dot(dv, k.normal);
-    const double vt = dot(dv, perp(k.normal)) - p.spin[k.i] * p.radius[k.i] - p.spin[k.j] * p.radius[k.j];
     if (k.contact_mode) {
       if (plastic_relaxation_ > 0.0) k.unloading = -k.gap < k.max_overlap;
-      k.spring_force = k.unloading ? std::max(0.0, law.unloading_stiffness * (-k.gap - k.max_overlap * (1.0 - law.normal_stiffness / law.unloading_stiffness)))
-                                   : law.normal_stiffness * -k.gap;
-      k.damping_force = -law.normal_damping * vn;
-      k.tangential_force = k.slip_sign == 0 ? law.tangential_stiffness * k.tangential_displacement + law.tangential_damping * vt
-                                            : k.slip_sign * c.friction * k.spring_force;
+      k.spring_force = contact_law::branch_spring(law, -k.gap, k.max_overlap, k.unloading);
+      k.damping_force = contact_law::normal_dashpot(law, kin.normal_velocity);
+      k.tangential_force = k.slip_sign == 0 ? contact_law::sticking_tangential(law, k.tangential_displacement, kin.sliding_velocity)
+                                            : contact_law::sliding_tangential(k.slip_sign, c.friction, k.spring_force);
       if (friction_relaxation_ > 0.0) {
-        k.sliding = std::fabs(k.tangential_force) > c.friction * k.spring_force;
+        k.sliding = std::fabs(k.tangential_force) > contact_law::coulomb_limit(c.friction, k.spring_force);
       }
     }
     // The meniscus: its water is the state in liquid mode (the solve never overwrites it), the

@@ -1,5 +1,5 @@
 #pragma once
-// Toroidal (circular-meridian) liquid bridge between two spheres: MODEL.md section 3, paper
+// Toroidal (circular-meridian) liquid bridge between two spheres: docs/theory/capillary_bridge.md, paper
 // eqs 1, 2, 18 and Figures 3-4. A pure function library: geometry in, quantities out.
 //
 // The meridian is a circular arc of radius rho tangent to both spheres at the contact angle.
@@ -38,8 +38,12 @@ BridgeState toroidal_from_suction(const PairGeometry& geometry, double suction,
 // contact or an over-contact, finite for a quasi-contact.
 double toroidal_max_suction(const PairGeometry& geometry);
 
+// Lian et al. (1993) rupture distance, (1 + theta_c/2) V^(1/3) (docs/theory/capillary_bridge.md): the
+// one formula every integrator's rupture test and rupture_distance below use.
+double lian_rupture_distance(double volume, double contact_angle);
+
 // Rupture distance for a meniscus of `volume`: Lian et al. (1993), (1 + theta_c/2) V^(1/3)
-// (MODEL.md decision), and never beyond the largest gap at which the toroidal geometry can hold
+// (docs/theory/capillary_bridge.md), and never beyond the largest gap at which the toroidal geometry can hold
 // that volume. `governed_by_geometry`, if given, tells which of the two bounds is the smaller.
 double rupture_distance(double r1, double r2, double volume, double contact_angle = 0.0,
                         bool* governed_by_geometry = nullptr);

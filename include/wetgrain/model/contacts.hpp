@@ -1,5 +1,6 @@
 #pragma once
-// Contacts and menisci between grain pairs, and the contact law of MODEL.md section 5:
+// Contacts and menisci between grain pairs, and the contact law of docs/theory/mechanics.md
+// (its parts in contact_law.hpp):
 // normal spring K_N on virgin loading and K_D on unloading/reloading (plastic overlap), tangential
 // spring K_S with the Coulomb limit on the *mechanical* normal force (eq 15), normal and
 // tangential dashpots, global damping; the capillary force of the pair's meniscus along the normal.
@@ -8,12 +9,13 @@
 #include <vector>
 
 #include "wetgrain/geometry/neighbour_list.hpp"
+#include "wetgrain/model/contact_law.hpp"
 #include "wetgrain/model/materials.hpp"
 #include "wetgrain/model/particles.hpp"
 
 namespace wetgrain {
 
-// How much water physics a scene carries (MODEL.md section 7): each mode removes its states.
+// How much water physics a scene carries (docs/theory/integration.md): each mode removes its states.
 enum class WaterMode { dry, uniform, liquid, full };
 WaterMode water_mode_by_name(const std::string& name);
 const char* water_mode_name(WaterMode mode);
@@ -26,7 +28,7 @@ struct Contact {
   double max_overlap = 0.0;              // delta_max: largest overlap since the solids touched [m]
   bool has_meniscus = false;
   bool sliding = false;                  // at the Coulomb limit in the last evaluation
-  // Discrete modes of the implicit integrator (changed only by its events, MODEL.md section 7):
+  // Discrete modes of the implicit integrator (changed only by its events, docs/theory/integration.md):
   bool contact_mode = false;             // the solids touch
   bool unloading = false;                // normal law on K_D (else virgin loading, delta_max = delta)
   int slip_sign = 0;                     // 0 sticking; +1/-1 sliding with T = slip_sign mu N
@@ -73,14 +75,11 @@ struct ContactEvents {
   long slips = 0;  // stick -> slip transitions
 };
 
-// Normal spring force of the hysteretic law (MODEL.md section 5): K_N delta on virgin loading
-// (delta >= delta_max), else K_D (delta - delta_max (1 - K_N/K_D)), never below 0.
+// Normal spring force of the hysteretic law from the history (docs/theory/mechanics.md):
+// K_N delta on virgin loading (delta >= delta_max), else K_D (delta - delta_max (1 - K_N/K_D)),
+// never below 0. The law itself is contact_law::hysteretic_spring.
 inline double normal_spring_force(const ContactParameters& law, double overlap, double max_overlap) {
-  if (overlap <= 0.0) return 0.0;
-  if (overlap >= max_overlap) return law.normal_stiffness * overlap;
-  const double plastic = max_overlap * (1.0 - law.normal_stiffness / law.unloading_stiffness);
-  const double f = law.unloading_stiffness * (overlap - plastic);
-  return f > 0.0 ? f : 0.0;
+  return contact_law::hysteretic_spring(law, overlap, max_overlap);
 }
 
 // At rupture: the meniscus is gone. With water as state (grain_water given) its water goes to the
@@ -88,9 +87,6 @@ inline double normal_spring_force(const ContactParameters& law, double overlap, 
 // their remaining menisci (GranularModel::settle_water); its dissolved air likewise to grain_air
 // when given (full mode). Every integrator's and the neighbour list's rupture goes through here.
 void release_meniscus(Contact& c, std::vector<double>* grain_water, std::vector<double>* grain_air);
-
-// Lian et al. (1993) rupture distance, (1 + theta/2) V^(1/3) (MODEL.md decision).
-double lian_rupture_distance(double volume, double contact_angle);
 
 // The largest surface gap at which a meniscus can exist at `suction` between the largest grains:
 // the neighbour list's reach. Zero in dry mode.
