@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "water_law_checks.hpp"
+#include "wetgrain/capillary/gas_exchange.hpp"
 #include "wetgrain/capillary/psychrometry.hpp"
 
 namespace wetgrain::capillary {
@@ -109,12 +110,15 @@ MeniscusEvaporation meniscus_evaporation(double pore_vapour_pressure, double men
   require_finite(law, "meniscus_suction", meniscus_suction);
   require_non_negative(law, "interface_area", interface_area);
   require_positive(law, "parameters.vapour_kinetic", parameters.vapour_kinetic);
+  // The integrators' law (gas_exchange.hpp), checked.
+  const GasLaw gas = GasLaw::of(parameters);
   MeniscusEvaporation evaporation;
   evaporation.equilibrium_vapour_pressure =
       equilibrium_vapour_pressure(meniscus_suction, parameters);
-  const double kinetic_conductance = parameters.vapour_kinetic * interface_area;  // [kg/(Pa s)]
+  const double kinetic_conductance = gas.evaporation_conductance(interface_area);  // [kg/(Pa s)]
   const double undersaturation = evaporation.equilibrium_vapour_pressure - pore_vapour_pressure;
-  evaporation.vapour_flow_into_pore = kinetic_conductance * undersaturation;
+  evaporation.vapour_flow_into_pore =
+      gas.evaporation_flow(interface_area, evaporation.equilibrium_vapour_pressure, pore_vapour_pressure);
   evaporation.dflow_dvapour_pressure = -kinetic_conductance;
   evaporation.dflow_dsuction =
       kinetic_conductance * equilibrium_vapour_pressure_derivative(meniscus_suction, parameters);
@@ -171,14 +175,15 @@ DissolvedAirExchange dissolved_air_exchange(double dry_air_pressure, double conc
   require_non_negative(law, "concentration", concentration);
   require_non_negative(law, "interface_area", interface_area);
   require_positive(law, "parameters.henry_kinetic", parameters.henry_kinetic);
+  // The integrators' law (gas_exchange.hpp), checked.
+  const GasLaw gas = GasLaw::of(parameters);
   DissolvedAirExchange exchange;
   exchange.equilibrium_concentration = henry_equilibrium_concentration(dry_air_pressure, parameters);
-  const double kinetic_conductance = parameters.henry_kinetic * interface_area;  // [m^3/s]
+  const double kinetic_conductance = gas.dissolution_conductance(interface_area);  // [m^3/s]
   const double deficit = exchange.equilibrium_concentration - concentration;
-  exchange.air_flow_into_meniscus = kinetic_conductance * deficit;
+  exchange.air_flow_into_meniscus = gas.dissolution_flow(interface_area, dry_air_pressure, concentration);
   exchange.dflow_dconcentration = -kinetic_conductance;
-  exchange.dflow_ddry_air_pressure =
-      kinetic_conductance * henry_equilibrium_concentration_derivative(parameters);
+  exchange.dflow_ddry_air_pressure = kinetic_conductance * gas.henry_slope;
   exchange.dflow_dinterface_area = parameters.henry_kinetic * deficit;
   return exchange;
 }

@@ -114,7 +114,7 @@ void GranularModel::settle_water(double boundary_suction) {
   const int n = particles.count();
   if (grain_water.size() != particles.size()) grain_water.assign(particles.size(), 0.0);
   const bool full = settings.water_mode == WaterMode::full;
-  const double boundary_air = full ? water::boundary_dissolved_air_concentration() : 0.0;
+  const double boundary_air = full ? water::boundary_dissolved_air_concentration(settings.water_transfer) : 0.0;
   std::vector<std::vector<int>> menisci_of(n);  // contacts holding water, by grain
   for (std::size_t k = 0; k < contacts.size(); ++k) {
     const Contact& c = contacts[k];
@@ -222,7 +222,7 @@ void GranularModel::settle_water(double boundary_suction) {
 void GranularModel::water_flow_step(double dt, double boundary_suction) {
   const int n = particles.count();
   const bool full = settings.water_mode == WaterMode::full;
-  const double boundary_air = full ? water::boundary_dissolved_air_concentration() : 0.0;
+  const double boundary_air = full ? water::boundary_dissolved_air_concentration(settings.water_transfer) : 0.0;
   settle_water(boundary_suction);
   std::vector<char> on_boundary(particles.size(), 0);
   if (boundary_films) {
@@ -263,7 +263,7 @@ void GranularModel::water_flow_step(double dt, double boundary_suction) {
     }
   }
   const water::FilmStepResult r =
-      water::film_relaxation_step(grains, menisci, boundary_suction, dt, capillary::WaterTransferParameters{}, film_options);
+      water::film_relaxation_step(grains, menisci, boundary_suction, dt, settings.water_transfer, film_options);
   boundary_inflow += r.boundary_inflow;
   for (std::size_t k = 0; k < menisci.size(); ++k) contacts[contact_of[k]].meniscus_volume = menisci[k].volume;
   if (full) {

@@ -71,7 +71,7 @@ void release_to_films(const Pore& pore, double water, std::vector<double>& grain
 }  // namespace
 
 double GranularModel::pore_water() const {
-  return pore_field.water_total() + pore_field.vapour_total() / capillary::WaterTransferParameters{}.water_density;
+  return pore_field.water_total() + pore_field.vapour_total() / settings.water_transfer.water_density;
 }
 
 int GranularModel::flooded_pore_count() const {
@@ -127,7 +127,7 @@ void GranularModel::initialise_pores(double boundary_suction) {
   const bool full = settings.water_mode == WaterMode::full;
   grain_air.assign(particles.size(), 0.0);
   if (full) {
-    const double c = water::boundary_dissolved_air_concentration();
+    const double c = water::boundary_dissolved_air_concentration(settings.water_transfer);
     for (Contact& k : contacts) k.dissolved_air = k.has_meniscus ? c * k.meniscus_volume : 0.0;
   }
   pore_field = water::PoreField{};
@@ -140,7 +140,7 @@ void GranularModel::initialise_pores(double boundary_suction) {
 
 void GranularModel::pore_water_step(double dt, double boundary_suction) {
   const bool full = settings.water_mode == WaterMode::full;
-  const double rho_w = capillary::WaterTransferParameters{}.water_density;
+  const double rho_w = settings.water_transfer.water_density;
   if (grain_water.size() != particles.size()) grain_water.assign(particles.size(), 0.0);
   if (grain_air.size() != particles.size()) grain_air.assign(particles.size(), 0.0);
   const std::vector<MeniscusBridge> bridges = solve_menisci(*this);
@@ -167,9 +167,10 @@ void GranularModel::pore_water_step(double dt, double boundary_suction) {
     contact_of_bond.push_back(static_cast<int>(k));
   }
   const double t = thickness > 0.0 ? thickness : particles.mean_diameter();
-  const water::ExteriorGas exterior = water::exterior_gas(boundary_suction);
+  const water::ExteriorGas exterior = water::exterior_gas(boundary_suction, settings.water_transfer);
   const water::CarryResult carried =
-      pore_field.rebuild(particles.position, particles.radius, bonds, areas, t, full ? &exterior : nullptr);
+      pore_field.rebuild(particles.position, particles.radius, bonds, areas, t, full ? &exterior : nullptr,
+                         settings.water_transfer);
   ++pore_events.rebuilds;
   boundary_inflow += carried.water_inflow + carried.vapour_inflow / rho_w;
   air_boundary_inflow += carried.air_inflow;
@@ -280,7 +281,7 @@ void GranularModel::pore_water_step(double dt, double boundary_suction) {
     menisci.push_back(g);
     meniscus_contact.push_back(contact_of_bond[b]);
   }
-  const water::GasStepResult r = water::pore_gas_step(pores, gas.conduits, menisci, exterior, dt);
+  const water::GasStepResult r = water::pore_gas_step(pores, gas.conduits, menisci, exterior, dt, settings.water_transfer);
   boundary_inflow += r.vapour_inflow / rho_w;
   air_boundary_inflow += r.air_inflow;
   for (const Pore& pore : net.pores) {
@@ -311,7 +312,8 @@ void GranularModel::pore_water_step(double dt, double boundary_suction) {
     states.push_back(bridges[meniscus_contact[k]].bridge);
     air.push_back(c.dissolved_air);
   }
-  water::film_air_diffusion_step(grains, film, states, std::vector<char>(film.size(), 0), air, dt);
+  water::film_air_diffusion_step(grains, film, states, std::vector<char>(film.size(), 0), air, dt,
+                                 settings.water_transfer);
   for (std::size_t k = 0; k < menisci.size(); ++k) contacts[meniscus_contact[k]].dissolved_air = air[k];
 }
 

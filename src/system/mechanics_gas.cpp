@@ -17,21 +17,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "wetgrain/capillary/gas_exchange.hpp"
 #include "wetgrain/capillary/gas_transfer.hpp"
 #include "wetgrain/capillary/psychrometry.hpp"
 #include "wetgrain/system/mechanics_system.hpp"
 
 namespace wetgrain {
-
-namespace {
-
-const capillary::WaterTransferParameters kGas{};
-
-// dp / d(M / V) of vapour and of dry air (ideal gas) [Pa m^3/kg].
-double vapour_coefficient() { return kGas.gas_constant * kGas.temperature / kGas.water_molar_mass; }
-double air_coefficient() { return kGas.gas_constant * kGas.temperature / kGas.air_molar_mass; }
-
-}  // namespace
 
 void MechanicsSystem::set_pore_refresh_distance(double metres) {
   if (!(metres > 0.0) || !std::isfinite(metres)) {
@@ -48,6 +39,7 @@ void MechanicsSystem::set_pore_refresh_water_fraction(double fraction) {
 }
 
 void MechanicsSystem::refresh_gas_topology() {
+  const capillary::WaterTransferParameters& par = model_.settings.water_transfer;
   // (The exterior's flooding follows the path's suction at each t in the right-hand side.)
   const GranularModel::GasNetwork gas = model_.gas_network();
   gas_pore_of_slot_.clear();
@@ -76,10 +68,10 @@ void MechanicsSystem::refresh_gas_topology() {
     c.slot_j = slot[j];
     const double area_i = gas.pores[i].free_area;
     c.air_conductance = capillary::convective_dry_air_mass_conductance(area_i, geometry.far_free_area,
-                                                                       geometry.centroid_distance, kGas)
+                                                                       geometry.centroid_distance, par)
                             .conductance;
     c.vapour_conductance =
-        capillary::vapour_diffusion_conductance(area_i, geometry.far_free_area, geometry.centroid_distance, kGas)
+        capillary::vapour_diffusion_conductance(area_i, geometry.far_free_area, geometry.centroid_distance, par)
             .conductance;
     conduits_.push_back(c);
   }
@@ -142,31 +134,31 @@ double MechanicsSystem::pore_refresh_root(const double* y) const {
 // Henry's law (eq 11) is linear, C_eq = slope p_a: written as such, so that a trial state with a
 // slightly negative pore air (within its tolerance) is not an error.
 void MechanicsSystem::gas_rhs(double t, const double* y, double* ydot) const {
+  const capillary::WaterTransferParameters& par = model_.settings.water_transfer;
   const double s_b = boundary_suction(t);
   const bool exterior_open = s_b > model_.settings.saturation_suction;
-  const double vap_c = vapour_coefficient(), air_c = air_coefficient();
-  const double ext_pv = capillary::equilibrium_vapour_pressure(s_b, kGas);
-  const double ext_pa = kGas.atmospheric_pressure;
-  const double ext_cv = capillary::vapour_concentration(ext_pv, kGas);
-  const double rho_w = kGas.water_density;
-  const double henry_slope = capillary::henry_equilibrium_concentration_derivative(kGas);
+  const capillary::GasLaw law = capillary::GasLaw::of(par);
+  const double ext_pv = capillary::equilibrium_vapour_pressure(s_b, par);
+  const double ext_pa = par.atmospheric_pressure;
+  const double ext_cv = capillary::vapour_concentration(ext_pv, par);
+  const double rho_w = law.water_density;
   auto mv = [&](int s) { return y[gas_index(s, 0)]; };
   auto ma = [&](int s) { return y[gas_index(s, 1)]; };
   for (const GasConduit& k : conduits_) {
     const int i = k.slot_i, j = k.slot_j;
     const double vi = gas_volume_[i];
-    const double pg_i = (mv(i) * vap_c + ma(i) * air_c) / vi, cv_i = mv(i) / vi;
+    const double pg_i = law.gas_pressure(mv(i), ma(i), vi), cv_i = capillary::GasLaw::vapour_concentration(mv(i), vi);
     double pg_j, cv_j;
     if (j >= 0) {
-      pg_j = (mv(j) * vap_c + ma(j) * air_c) / gas_volume_[j];
-      cv_j = mv(j) / gas_volume_[j];
+      pg_j = law.gas_pressure(mv(j), ma(j), gas_volume_[j]);
+      cv_j = capillary::GasLaw::vapour_concentration(mv(j), gas_volume_[j]);
     } else {
       if (!exterior_open) continue;
       pg_j = ext_pv + ext_pa;
       cv_j = ext_cv;
     }
-    const double F = k.air_conductance * (pg_j - pg_i);
-    const double G = k.vapour_conductance * (cv_j - cv_i);
+    const double F = capillary::GasLaw::dry_air_flow(k.air_conductance, pg_i, pg_j);
+    const double G = capillary::GasLaw::vapour_flow(k.vapour_conductance, cv_i, cv_j);
     ydot[gas_index(i, 1)] += F;
     ydot[gas_index(i, 0)] += G;
     if (j >= 0) {
@@ -183,15 +175,15 @@ void MechanicsSystem::gas_rhs(double t, const double* y, double* ydot) const {
     const bool one_pore = sides[1] == kSamePore;
     const capillary::BridgeState& b = bridge_[q];
     const double volume = y[volume_index(q)], concentration = y[air_index(q)] / volume;
-    const double peq = capillary::equilibrium_vapour_pressure(b.suction, kGas);
+    const double peq = capillary::equilibrium_vapour_pressure(b.suction, par);
     for (int side = 0; side < (one_pore ? 1 : 2); ++side) {
       const int s = sides[side];
       if (s == kNoGas || (s == kExterior && !exterior_open)) continue;
       const double area = (one_pore ? 1.0 : 0.5) * b.interface_area;
-      const double pv = s >= 0 ? mv(s) * vap_c / gas_volume_[s] : ext_pv;
-      const double pa = s >= 0 ? ma(s) * air_c / gas_volume_[s] : ext_pa;
-      const double E = kGas.vapour_kinetic * area * (peq - pv);
-      const double H = kGas.henry_kinetic * area * (henry_slope * pa - concentration);
+      const double pv = s >= 0 ? law.vapour_pressure(mv(s), gas_volume_[s]) : ext_pv;
+      const double pa = s >= 0 ? law.dry_air_pressure(ma(s), gas_volume_[s]) : ext_pa;
+      const double E = law.evaporation_flow(area, peq, pv);
+      const double H = law.dissolution_flow(area, pa, concentration);
       ydot[volume_index(q)] -= E / rho_w;
       ydot[air_index(q)] += H;
       if (s >= 0) {
@@ -208,12 +200,12 @@ void MechanicsSystem::gas_rhs(double t, const double* y, double* ydot) const {
 // Emits every entry that the topology allows, whatever its value (a flooded exterior gives zeros):
 // build_pattern records the pattern from it.
 void MechanicsSystem::gas_jacobian(double t, const double* y, const std::function<void(int, int, double)>& add) const {
+  const capillary::WaterTransferParameters& par = model_.settings.water_transfer;
   const double s_b = boundary_suction(t);
   const double open = s_b > model_.settings.saturation_suction ? 1.0 : 0.0;  // the exterior's factor
-  const double vap_c = vapour_coefficient(), air_c = air_coefficient();
-  const double rho_w = kGas.water_density;
-  const double henry_slope = capillary::henry_equilibrium_concentration_derivative(kGas);
-  const double ext_pv = capillary::equilibrium_vapour_pressure(s_b, kGas);
+  const capillary::GasLaw law = capillary::GasLaw::of(par);
+  const double rho_w = law.water_density;
+  const double ext_pv = capillary::equilibrium_vapour_pressure(s_b, par);
   auto mv = [&](int s) { return y[gas_index(s, 0)]; };
   auto ma = [&](int s) { return y[gas_index(s, 1)]; };
   for (int s = 0; s < static_cast<int>(gas_volume_.size()); ++s) {  // stored diagonals
@@ -232,7 +224,9 @@ void MechanicsSystem::gas_jacobian(double t, const double* y, const std::functio
     const int vap_row_j = j >= 0 ? gas_index(j, 0) : inflow_index_;
     const double sign_j = j >= 0 ? -1.0 : 1.0;        // j's row gets -F (a pore) or +F (the inflow)
     const double scale_j = j >= 0 ? 1.0 : 1.0 / rho_w;  // vapour as water volume in the inflow
-    const double dF_dmai = -Ka * air_c / vi, dF_dmvi = -Ka * vap_c / vi, dG_dmvi = -Kv / vi;
+    using capillary::GasLaw;
+    const double dF_dmai = -GasLaw::sensitivity(Ka, law.air, vi), dF_dmvi = -GasLaw::sensitivity(Ka, law.vapour, vi),
+                 dG_dmvi = -GasLaw::sensitivity(Kv, 1.0, vi);
     add(air_i, air_i, dF_dmai);
     add(air_i, vap_i, dF_dmvi);
     add(vap_i, vap_i, dG_dmvi);
@@ -242,7 +236,8 @@ void MechanicsSystem::gas_jacobian(double t, const double* y, const std::functio
     if (j >= 0) {
       const double vj = gas_volume_[j];
       const int air_j = gas_index(j, 1), vap_j = gas_index(j, 0);
-      const double dF_dmaj = Ka * air_c / vj, dF_dmvj = Ka * vap_c / vj, dG_dmvj = Kv / vj;
+      const double dF_dmaj = GasLaw::sensitivity(Ka, law.air, vj), dF_dmvj = GasLaw::sensitivity(Ka, law.vapour, vj),
+                   dG_dmvj = GasLaw::sensitivity(Kv, 1.0, vj);
       add(air_i, air_j, dF_dmaj);
       add(air_i, vap_j, dF_dmvj);
       add(vap_i, vap_j, dG_dmvj);
@@ -258,9 +253,16 @@ void MechanicsSystem::gas_jacobian(double t, const double* y, const std::functio
     const bool one_pore = sides[1] == kSamePore;
     const capillary::BridgeState& b = bridge_[q];
     const capillary::BridgeDerivatives& d = bridge_d_[q];
-    const double volume = y[volume_index(q)], air = y[air_index(q)], concentration = air / volume;
-    const double peq = capillary::equilibrium_vapour_pressure(b.suction, kGas);
-    const double dpeq_ds = capillary::equilibrium_vapour_pressure_derivative(b.suction, kGas);
+    capillary::MeniscusSideInputs in;
+    in.interface_area = b.interface_area;
+    in.darea_dvolume = d.darea_dvolume;
+    in.darea_dgap = d.darea_dgap_at_volume;
+    in.dsuction_dvolume = d.dsuction_dvolume;
+    in.dsuction_dgap = d.dsuction_dgap_at_volume;
+    in.equilibrium_vapour_pressure = capillary::equilibrium_vapour_pressure(b.suction, par);
+    in.dpeq_dsuction = capillary::equilibrium_vapour_pressure_derivative(b.suction, par);
+    in.water_volume = y[volume_index(q)];
+    in.dissolved_air = y[air_index(q)];
     // The gap's gradient along x_i, y_i, x_j, y_j.
     const Vec2 l = position(y, c.j) - position(y, c.i);
     const Vec2 n = (1.0 / norm(l)) * l;
@@ -270,19 +272,13 @@ void MechanicsSystem::gas_jacobian(double t, const double* y, const std::functio
     for (int side = 0; side < (one_pore ? 1 : 2); ++side) {
       const int s = sides[side];
       if (s == kNoGas) continue;
-      const double f = (s == kExterior ? open : 1.0);
-      const double share = (one_pore ? 1.0 : 0.5);
-      const double area = share * b.interface_area;
-      const double pv = s >= 0 ? mv(s) * vap_c / gas_volume_[s] : ext_pv;
-      const double pa = s >= 0 ? ma(s) * air_c / gas_volume_[s] : kGas.atmospheric_pressure;
-      const double ceq = henry_slope * pa;
-      // E = Kvap area (peq(s) - pv); H = beta area (ceq(pa) - air / V).
-      const double Kv = f * kGas.vapour_kinetic, Kh = f * kGas.henry_kinetic;
-      const double dE_dV = Kv * (share * d.darea_dvolume * (peq - pv) + area * dpeq_ds * d.dsuction_dvolume);
-      const double dE_dgap = Kv * (share * d.darea_dgap_at_volume * (peq - pv) + area * dpeq_ds * d.dsuction_dgap_at_volume);
-      const double dH_dV = Kh * (share * d.darea_dvolume * (ceq - concentration) + area * air / (volume * volume));
-      const double dH_dgap = Kh * share * d.darea_dgap_at_volume * (ceq - concentration);
-      const double dH_dair = -Kh * area / volume;
+      in.factor = (s == kExterior ? open : 1.0);
+      in.share = (one_pore ? 1.0 : 0.5);
+      in.vapour_pressure = s >= 0 ? law.vapour_pressure(mv(s), gas_volume_[s]) : ext_pv;
+      in.dry_air_pressure = s >= 0 ? law.dry_air_pressure(ma(s), gas_volume_[s]) : par.atmospheric_pressure;
+      in.pore_volume = s >= 0 ? gas_volume_[s] : 0.0;
+      const capillary::MeniscusSideRates r = capillary::meniscus_side_rates(law, in);
+      const double dE_dV = r.dE_dV, dE_dgap = r.dE_dgap, dH_dV = r.dH_dV, dH_dgap = r.dH_dgap, dH_dair = r.dH_dair;
       const int vap_row = s >= 0 ? gas_index(s, 0) : inflow_index_;
       const int gas_air_row = s >= 0 ? gas_index(s, 1) : air_inflow_index_;
       const double vap_scale = s >= 0 ? 1.0 : -1.0 / rho_w;  // the pore gains E; the inflow loses E / rho_w
@@ -302,8 +298,7 @@ void MechanicsSystem::gas_jacobian(double t, const double* y, const std::functio
       }
       if (s >= 0) {
         // d/d(pore vapour) and d/d(pore air).
-        const double dE_dmv = -Kv * area * vap_c / gas_volume_[s];
-        const double dH_dma = Kh * area * henry_slope * air_c / gas_volume_[s];
+        const double dE_dmv = r.dE_dvapour, dH_dma = r.dH_dpore_air;
         add(v_row, gas_index(s, 0), -dE_dmv / rho_w);
         add(gas_index(s, 0), gas_index(s, 0), dE_dmv);
         add(a_row, gas_index(s, 1), dH_dma);

@@ -155,7 +155,7 @@ MechanicsSystem::MechanicsSystem(GranularModel& model, std::function<Controls(do
       ++closed;
     }
     pore_volume = closed > 0 ? pore_volume / closed : r * r * thickness;
-    const capillary::WaterTransferParameters par;
+    const capillary::WaterTransferParameters& par = model_.settings.water_transfer;
     const double relative = position_tolerance_ / r;
     vapour_tolerance_ = relative * capillary::vapour_concentration(par.saturated_vapour_pressure, par) * pore_volume;
     air_tolerance_ = relative * capillary::dry_air_density(par.atmospheric_pressure, par) * pore_volume;

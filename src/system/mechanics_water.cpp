@@ -79,8 +79,8 @@ D8 flow_dual(const Flow& f, double flow_into_a, const MeniscusView& a, const D8&
 // The law is linear in cb - ca: it is evaluated at the unit difference (0, 1) and scaled, so that
 // a trial state holding a slightly negative air mass (within its tolerance) is no error.
 capillary::FilmAirDiffusion film_air(double radius, double angle, double psi_a, double psi_b, double sa, double sb,
-                                     double ca, double cb) {
-  capillary::FilmAirDiffusion d = water::film_air_exchange(radius, angle, psi_a, psi_b, sa, sb, 0.0, 1.0);
+                                     double ca, double cb, const capillary::WaterTransferParameters& parameters) {
+  capillary::FilmAirDiffusion d = water::film_air_exchange(radius, angle, psi_a, psi_b, sa, sb, 0.0, 1.0, parameters);
   const double difference = cb - ca;
   d.air_flow_into_i *= difference;
   d.dflow_dsuction_i *= difference;
@@ -163,6 +163,7 @@ bool MechanicsSystem::solve_menisci(const double* y, bool derivatives) {
 }
 
 void MechanicsSystem::water_rhs(const double* y, double boundary_suction, double* ydot) const {
+  const capillary::WaterTransferParameters& par = model_.settings.water_transfer;
   const Particles& p = model_.particles;
   auto seen_from = [&](int q, int g, Vec2& direction, double& psi) {
     const Contact& k = model_.contacts[q];
@@ -183,7 +184,7 @@ void MechanicsSystem::water_rhs(const double* y, double boundary_suction, double
         double psi_b;
         seen_from(list[b], g, db, psi_b);
         const double ab = angle(da, db);
-        const double q = water::film_exchange_flow(p.radius[g], ab, psi_a, psi_b, sa, bridge_[list[b]].suction, false)
+        const double q = water::film_exchange_flow(p.radius[g], ab, psi_a, psi_b, sa, bridge_[list[b]].suction, false, par)
                              .water_flow_into_i;
         ydot[volume_index(list[a])] += q;
         ydot[volume_index(list[b])] -= q;
@@ -192,20 +193,20 @@ void MechanicsSystem::water_rhs(const double* y, double boundary_suction, double
           const double ca = y[air_index(list[a])] / y[volume_index(list[a])];
           const double cb = y[air_index(list[b])] / y[volume_index(list[b])];
           const double air =
-              advected_air(q, ca, cb) + film_air(p.radius[g], ab, psi_a, psi_b, sa, bridge_[list[b]].suction, ca, cb).air_flow_into_i;
+              advected_air(q, ca, cb) + film_air(p.radius[g], ab, psi_a, psi_b, sa, bridge_[list[b]].suction, ca, cb, par).air_flow_into_i;
           ydot[air_index(list[a])] += air;
           ydot[air_index(list[b])] -= air;
         }
       }
       if (on_boundary_[g]) {
         const double q = water::film_exchange_flow(p.radius[g], angle(da, position(y, g) - walk_centre_), psi_a, 0.0,
-                                                   sa, boundary_suction, true)
+                                                   sa, boundary_suction, true, par)
                              .water_flow_into_i;
         ydot[volume_index(list[a])] += q;
         ydot[inflow_index_] += q;
         if (full_) {  // boundary water brings the air of Henry's equilibrium at 1 atm; leaving, its own
           const double air = advected_air(q, y[air_index(list[a])] / y[volume_index(list[a])],
-                                          water::boundary_dissolved_air_concentration());
+                                          water::boundary_dissolved_air_concentration(par));
           ydot[air_index(list[a])] += air;
           ydot[air_inflow_index_] += air;
         }
@@ -216,6 +217,7 @@ void MechanicsSystem::water_rhs(const double* y, double boundary_suction, double
 
 void MechanicsSystem::water_jacobian(const double* y, double boundary_suction,
                                      const std::function<void(int, int, double)>& add) const {
+  const capillary::WaterTransferParameters& par = model_.settings.water_transfer;
   const Particles& p = model_.particles;
   const bool lean = water_jacobian_ == WaterJacobian::volumes;
   for (int g = 0; g < p.count(); ++g) {
@@ -239,7 +241,7 @@ void MechanicsSystem::water_jacobian(const double* y, double boundary_suction,
         const MeniscusView vb = view(bridge_[list[b]], bridge_d_[list[b]], kb.i == g, pg, pb, p.radius[g], p.radius[ob], 7);
         const D8 ang = angle_between(dax, day, pb[0] - pg[0], pb[1] - pg[1]);
         const capillary::FilmWaterFlow f = water::film_exchange_flow(p.radius[g], ang.value, va.psi.value, vb.psi.value,
-                                                                     va.suction.value, vb.suction.value, false);
+                                                                     va.suction.value, vb.suction.value, false, par);
         const D8 q = flow_dual(f, f.water_flow_into_i, va, vb.suction, vb.psi, ang);
         const int columns[kExchangeVariables] = {6 * g, 6 * g + 1, 6 * oa, 6 * oa + 1, 6 * ob, 6 * ob + 1, va_row,
                                                  volume_index(list[b])};
@@ -261,7 +263,7 @@ void MechanicsSystem::water_jacobian(const double* y, double boundary_suction,
           double d_air_a = from_b ? 0.0 : q.value / Va, d_air_b = from_b ? q.value / Vb : 0.0;
           // Eq 14 at fixed concentrations, then through them.
           const capillary::FilmAirDiffusion fd =
-              film_air(p.radius[g], ang.value, va.psi.value, vb.psi.value, va.suction.value, vb.suction.value, ca, cb);
+              film_air(p.radius[g], ang.value, va.psi.value, vb.psi.value, va.suction.value, vb.suction.value, ca, cb, par);
           const D8 diffusion = flow_dual(fd, fd.air_flow_into_i, va, vb.suction, vb.psi, ang);
           for (int v = 0; v < kExchangeVariables; ++v) air.grad[v] += diffusion.d(v);
           air.grad[6] += fd.dflow_dconcentration_i * -(Aa / (Va * Va));
@@ -283,7 +285,7 @@ void MechanicsSystem::water_jacobian(const double* y, double boundary_suction,
         const D8 ox = pg[0] - walk_centre_.x, oy = pg[1] - walk_centre_.y;
         const D8 ang = angle_between(dax, day, ox, oy);
         const capillary::FilmWaterFlow f = water::film_exchange_flow(p.radius[g], ang.value, va.psi.value, 0.0,
-                                                                     va.suction.value, boundary_suction, true);
+                                                                     va.suction.value, boundary_suction, true, par);
         const D8 q = flow_dual(f, f.water_flow_into_i, va, D8(boundary_suction), D8(0.0), ang);
         const int columns[7] = {6 * g, 6 * g + 1, 6 * oa, 6 * oa + 1, -1, -1, va_row};
         for (int v = lean ? 6 : 0; v < 7; ++v) {
@@ -294,7 +296,7 @@ void MechanicsSystem::water_jacobian(const double* y, double boundary_suction,
         if (full_) {
           const double Va = y[volume_index(list[a])], Aa = y[air_index(list[a])];
           const bool inflow = q.value > 0.0;
-          const double c_up = inflow ? water::boundary_dissolved_air_concentration() : Aa / Va;
+          const double c_up = inflow ? water::boundary_dissolved_air_concentration(par) : Aa / Va;
           const double dv = inflow ? 0.0 : q.value * -(Aa / (Va * Va)), da = inflow ? 0.0 : q.value / Va;
           for (int row : {air_index(list[a]), air_inflow_index_}) {
             for (int v = lean ? 6 : 0; v < 7; ++v) {

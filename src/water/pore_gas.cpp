@@ -10,6 +10,7 @@
 #include <string>
 
 #include "wetgrain/capillary/film.hpp"
+#include "wetgrain/capillary/gas_exchange.hpp"
 #include "wetgrain/capillary/gas_transfer.hpp"
 #include "wetgrain/capillary/psychrometry.hpp"
 
@@ -91,10 +92,10 @@ GasStepResult pore_gas_step(std::vector<GasPore>& pores, const std::vector<GasCo
       fail(m.str());
     }
   };
-  const double RT = par.gas_constant * par.temperature;
-  const double air_c = RT / par.air_molar_mass;    // dp_a / d(M_a / V)
-  const double vap_c = RT / par.water_molar_mass;  // dp_v / d(M_v / V)
-  const double henry_slope = capillary::henry_equilibrium_concentration_derivative(par);
+  const capillary::GasLaw law = capillary::GasLaw::of(par);
+  const double air_c = law.air;    // dp_a / d(M_a / V)
+  const double vap_c = law.vapour;  // dp_v / d(M_v / V)
+  const double henry_slope = law.henry_slope;
   const double exterior_vapour_concentration = capillary::vapour_concentration(exterior.vapour_pressure, par);
   const double exterior_gas_pressure = exterior.vapour_pressure + exterior.dry_air_pressure;
   GasStepResult result;
@@ -119,9 +120,9 @@ GasStepResult pore_gas_step(std::vector<GasPore>& pores, const std::vector<GasCo
     // Eqs 4-6: dry air, driven by the total gas pressure.
     {
       const double K = capillary::convective_dry_air_mass_conductance(a.free_area, area_j, distance, par).conductance;
-      const double pa = (a.air_mass * air_c + a.vapour_mass * vap_c) / a.volume;
+      const double pa = law.gas_pressure(a.vapour_mass, a.air_mass, a.volume);
       const double pb = reservoir ? exterior_gas_pressure
-                                  : (pores[j].air_mass * air_c + pores[j].vapour_mass * vap_c) / pores[j].volume;
+                                  : law.gas_pressure(pores[j].vapour_mass, pores[j].air_mass, pores[j].volume);
       const double cb = reservoir ? 0.0 : air_c / pores[j].volume;
       double amount = two_reservoir_transfer(K, pa, pb, air_c / a.volume, cb, dt);
       if (reservoir) {
@@ -135,8 +136,9 @@ GasStepResult pore_gas_step(std::vector<GasPore>& pores, const std::vector<GasCo
     // Eq 7: vapour, driven by its concentration.
     {
       const double K = capillary::vapour_diffusion_conductance(a.free_area, area_j, distance, par).conductance;
-      const double ca = a.vapour_mass / a.volume;
-      const double cb = reservoir ? exterior_vapour_concentration : pores[j].vapour_mass / pores[j].volume;
+      const double ca = capillary::GasLaw::vapour_concentration(a.vapour_mass, a.volume);
+      const double cb = reservoir ? exterior_vapour_concentration
+                                  : capillary::GasLaw::vapour_concentration(pores[j].vapour_mass, pores[j].volume);
       double amount = two_reservoir_transfer(K, ca, cb, 1.0 / a.volume, reservoir ? 0.0 : 1.0 / pores[j].volume, dt);
       if (reservoir) {
         if (amount < -a.vapour_mass) amount = -a.vapour_mass;
@@ -168,8 +170,8 @@ GasStepResult pore_gas_step(std::vector<GasPore>& pores, const std::vector<GasCo
         const double peq = capillary::equilibrium_vapour_pressure(s, par);
         const double c_men = capillary::equilibrium_vapour_pressure_derivative(s, par) * m.dsuction_dvolume /
                              par.water_density;
-        const double pv = reservoir ? exterior.vapour_pressure : pore.vapour_mass * vap_c / pore.volume;
-        const double K = par.vapour_kinetic * area;
+        const double pv = reservoir ? exterior.vapour_pressure : law.vapour_pressure(pore.vapour_mass, pore.volume);
+        const double K = law.evaporation_conductance(area);
         double amount = two_reservoir_transfer(K, pv, peq, reservoir ? 0.0 : vap_c / pore.volume,
                                                std::max(c_men, 0.0), dt);
         // The meniscus gives at most half its water; the pore at most all its vapour.
@@ -186,10 +188,10 @@ GasStepResult pore_gas_step(std::vector<GasPore>& pores, const std::vector<GasCo
       }
       // Eqs 10-11: air into the meniscus from the pore, towards Henry's C_eq(p_a).
       {
-        const double pa = reservoir ? exterior.dry_air_pressure : pore.air_mass * air_c / pore.volume;
-        const double ceq = capillary::henry_equilibrium_concentration(pa, par);
+        const double pa = reservoir ? exterior.dry_air_pressure : law.dry_air_pressure(pore.air_mass, pore.volume);
+        const double ceq = law.henry_concentration(pa);
         const double c = m.dissolved_air / m.water_volume;
-        const double K = par.henry_kinetic * area;
+        const double K = law.dissolution_conductance(area);
         double amount = two_reservoir_transfer(K, c, ceq, 1.0 / m.water_volume,
                                                reservoir ? 0.0 : henry_slope * air_c / pore.volume, dt);
         amount = std::max(amount, -m.dissolved_air);
@@ -339,11 +341,10 @@ void PoreField::build(const std::vector<Vec2>& centres, const std::vector<double
 
 void PoreField::initialise(const std::vector<Vec2>& centres, const std::vector<double>& radii,
                            const std::vector<std::pair<int, int>>& new_bonds, const std::vector<double>& meniscus_area,
-                           double thickness, const ExteriorGas* gas) {
+                           double thickness, const ExteriorGas* gas, const WaterTransferParameters& par) {
   build(centres, radii, new_bonds, meniscus_area, thickness);
   content.assign(network.pores.size(), PoreContent{});
   if (gas) {
-    const WaterTransferParameters par;
     const double cv = capillary::vapour_concentration(gas->vapour_pressure, par);
     const double ca = capillary::dry_air_density(gas->dry_air_pressure, par);
     for (const Pore& p : network.pores) {
@@ -357,10 +358,11 @@ void PoreField::initialise(const std::vector<Vec2>& centres, const std::vector<d
 
 CarryResult PoreField::rebuild(const std::vector<Vec2>& centres, const std::vector<double>& radii,
                                const std::vector<std::pair<int, int>>& new_bonds,
-                               const std::vector<double>& meniscus_area, double thickness, const ExteriorGas* gas) {
+                               const std::vector<double>& meniscus_area, double thickness, const ExteriorGas* gas,
+                               const WaterTransferParameters& par) {
   CarryResult result;
   if (!built_) {
-    initialise(centres, radii, new_bonds, meniscus_area, thickness, gas);
+    initialise(centres, radii, new_bonds, meniscus_area, thickness, gas, par);
     return result;
   }
   const PoreNetwork old_network = std::move(network);
@@ -400,7 +402,6 @@ CarryResult PoreField::rebuild(const std::vector<Vec2>& centres, const std::vect
   for (int o = 0; o < n_old; ++o) old_of[groups.find(o)].push_back(o);
   for (int p = 0; p < n_new; ++p) new_of[groups.find(n_old + p)].push_back(p);
   content.assign(static_cast<std::size_t>(n_new), PoreContent{});
-  const WaterTransferParameters par;
   for (auto& [root, olds] : old_of) {
     const std::vector<int>& news = new_of[root];
     PoreContent sum;

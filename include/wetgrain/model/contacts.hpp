@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "wetgrain/capillary/water_parameters.hpp"
 #include "wetgrain/geometry/neighbour_list.hpp"
 #include "wetgrain/model/contact_law.hpp"
 #include "wetgrain/model/materials.hpp"
@@ -63,6 +64,9 @@ struct ForceSettings {
   double contact_angle = 0.0;       // [rad]
   double surface_tension = constants::surface_tension;
   double friction = 0.5;            // current mu
+  // The water-transfer laws' parameters (Table II): the scene's one set, which every water and
+  // gas law of both integrators takes from here.
+  capillary::WaterTransferParameters water_transfer;
   // Liquid mode: the film water of each grain (from ruptured menisci), owned by the model.
   std::vector<double>* grain_water = nullptr;
   // Full mode: the dissolved air of each grain's film (from ruptured menisci) [kg].

@@ -173,12 +173,15 @@ class PoreField {
   // For checkpoints: a field whose members were put back as they were saved.
   void mark_restored(bool built) { built_ = built; }
   // First build: closed pores hold the exterior gas when `gas` is given (else no gas at all).
+  // `parameters`: the scene's transfer parameters (ForceSettings::water_transfer).
   void initialise(const std::vector<Vec2>& centres, const std::vector<double>& radii,
                   const std::vector<std::pair<int, int>>& new_bonds, const std::vector<double>& meniscus_area,
-                  double thickness, const ExteriorGas* gas);
+                  double thickness, const ExteriorGas* gas,
+                  const capillary::WaterTransferParameters& parameters = {});
   CarryResult rebuild(const std::vector<Vec2>& centres, const std::vector<double>& radii,
                       const std::vector<std::pair<int, int>>& new_bonds, const std::vector<double>& meniscus_area,
-                      double thickness, const ExteriorGas* gas);
+                      double thickness, const ExteriorGas* gas,
+                      const capillary::WaterTransferParameters& parameters = {});
   double vapour_total() const;  // [kg]
   double air_total() const;     // [kg]
   double water_total() const;   // flooded pore water [m^3]
