@@ -253,20 +253,13 @@ void MechanicsSystem::gas_jacobian(double t, const double* y, const std::functio
     const bool one_pore = sides[1] == kSamePore;
     const capillary::BridgeState& b = bridge_[q];
     const capillary::BridgeDerivatives& d = bridge_d_[q];
-    capillary::MeniscusSideInputs in;
-    in.interface_area = b.interface_area;
-    in.darea_dvolume = d.darea_dvolume;
-    in.darea_dgap = d.darea_dgap_at_volume;
-    in.dsuction_dvolume = d.dsuction_dvolume;
-    in.dsuction_dgap = d.dsuction_dgap_at_volume;
-    in.equilibrium_vapour_pressure = capillary::equilibrium_vapour_pressure(b.suction, par);
-    in.dpeq_dsuction = capillary::equilibrium_vapour_pressure_derivative(b.suction, par);
+    capillary::MeniscusSideInputs in = capillary::meniscus_inputs(b, d, par);
     in.water_volume = y[volume_index(q)];
     in.dissolved_air = y[air_index(q)];
     // The gap's gradient along x_i, y_i, x_j, y_j.
     const Vec2 l = position(y, c.j) - position(y, c.i);
     const Vec2 n = (1.0 / norm(l)) * l;
-    const int position_columns[4] = {6 * c.i, 6 * c.i + 1, 6 * c.j, 6 * c.j + 1};
+    const int position_columns[4] = {grains_.index(c.i), grains_.index(c.i, 1), grains_.index(c.j), grains_.index(c.j, 1)};
     const double dgap[4] = {-n.x, -n.y, n.x, n.y};
     const int v_row = volume_index(q), a_row = air_index(q);
     for (int side = 0; side < (one_pore ? 1 : 2); ++side) {

@@ -204,13 +204,16 @@ void MechanicsSystem::build_layout() {
   const Particles& p = model_.particles;
   layout_ = StateLayout();
   const double vel_tol = position_tolerance_ * 1e6;  // m/s: positions over a ~1 us mechanical time
+  // Each component lays out its blocks, one per member, and gets its slices back.
+  int first = layout_.size();
   for (std::size_t k = 0; k < p.size(); ++k) {
     const double r = p.radius[k];
     layout_.add("grain " + std::to_string(k), {"x", "y", "theta", "vx", "vy", "omega"},
                 {"m", "m", "rad", "m/s", "m/s", "rad/s"},
                 {position_tolerance_, position_tolerance_, position_tolerance_ / r, vel_tol, vel_tol, vel_tol / r});
   }
-  pair_offset_ = layout_.size();
+  grains_ = layout_.slices_since(first, kGrainEntries);
+  first = layout_.size();
   for (const Contact& c : model_.contacts) {
     const std::string owner = "pair " + std::to_string(c.i) + "-" + std::to_string(c.j);
     if (full_) {
@@ -223,10 +226,12 @@ void MechanicsSystem::build_layout() {
       layout_.add(owner, {"xi", "delta_max"}, {"m", "m"}, {position_tolerance_, position_tolerance_});
     }
   }
-  gas_offset_ = layout_.size();
+  pairs_ = layout_.slices_since(first, pair_entries_);
+  first = layout_.size();
   for (int pore : gas_pore_of_slot_) {
     layout_.add("pore " + std::to_string(pore), {"vapour", "dry_air"}, {"kg", "kg"}, {vapour_tolerance_, air_tolerance_});
   }
+  pores_ = layout_.slices_since(first, 2);
   inflow_index_ = -1;
   air_inflow_index_ = -1;
   if (liquid_) {
@@ -241,7 +246,7 @@ void MechanicsSystem::build_layout() {
   const int n = layout_.size();
   saved_state_.assign(n, 0.0);
   for (std::size_t g = 0; g < p.size(); ++g) {
-    double* s = &saved_state_[kGrainEntries * g];
+    double* s = &saved_state_[grains_.index(g)];
     // Positions are states as displacements from the neighbour list's reference positions, so
     // that CVODE's error weights rtol |y| + atol see the displacement (~ overlaps), not the
     // distance from an arbitrary origin (which would make rtol |x| larger than the overlaps).
@@ -254,8 +259,8 @@ void MechanicsSystem::build_layout() {
   }
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
     const Contact& c = model_.contacts[q];
-    saved_state_[pair_offset_ + pair_entries_ * q] = c.tangential_displacement;
-    saved_state_[pair_offset_ + pair_entries_ * q + 1] = c.max_overlap;
+    saved_state_[pairs_.index(q)] = c.tangential_displacement;
+    saved_state_[pairs_.index(q, 1)] = c.max_overlap;
     if (liquid_) saved_state_[volume_index(q)] = c.has_meniscus ? c.meniscus_volume : 0.0;
   }
   if (liquid_) saved_state_[inflow_index_] = model_.boundary_inflow;
@@ -270,20 +275,19 @@ void MechanicsSystem::build_pattern() {
   // the pair's 12 variables. Boundary tractions couple walk neighbours, which are bonded pairs.
   const int n = layout_.size();
   std::vector<std::vector<std::int64_t>> rows(n);
-  auto grain_column = [](int g, int e) { return static_cast<std::int64_t>(kGrainEntries * g + e); };
+  auto grain_column = [this](int g, int e) { return static_cast<std::int64_t>(grains_.index(g, e)); };
   for (std::size_t g = 0; g < p.size(); ++g) {
-    for (int e = 0; e < kGrainEntries; ++e) {
-      for (int f = 0; f < kGrainEntries; ++f) rows[kGrainEntries * g + e].push_back(grain_column(static_cast<int>(g), f));
+    for (int e = 0; e < grains_.entries(); ++e) {
+      for (int f = 0; f < grains_.entries(); ++f) rows[grains_.index(g, e)].push_back(grain_column(static_cast<int>(g), f));
     }
   }
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
     const Contact& c = model_.contacts[q];
     std::vector<std::int64_t> cols;
     for (int g : {c.i, c.j}) {
-      for (int e = 0; e < kGrainEntries; ++e) cols.push_back(grain_column(g, e));
+      for (int e = 0; e < grains_.entries(); ++e) cols.push_back(grain_column(g, e));
     }
-    const std::int64_t pair = pair_offset_ + pair_entries_ * static_cast<std::int64_t>(q);
-    for (int e = 0; e < pair_entries_; ++e) cols.push_back(pair + e);
+    for (int e = 0; e < pairs_.entries(); ++e) cols.push_back(pairs_.index(q, e));
     std::vector<std::int64_t> pair_rows(cols);  // the same entries' rows
     for (std::int64_t r : pair_rows) rows[r].insert(rows[r].end(), cols.begin(), cols.end());
   }
@@ -342,23 +346,21 @@ double MechanicsSystem::max_suction(double r1, double r2, double gap) {
   return std::exp(lower->second + w * (upper->second - lower->second));
 }
 
-int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
+// The pairs' part of the right-hand side: each pair's contact and capillary forces on its grains
+// and its history rates. False where a trial state has no bridge (past rupture).
+bool MechanicsSystem::pair_rhs(const Controls& c, const double* y, double* ydot, std::vector<Vec2>& force,
+                               std::vector<double>& torque) const {
   const Particles& p = model_.particles;
   const ContactParameters& law = model_.settings.law;
-  const Controls c = controls_(t);
-  const int n = p.count();
-  std::fill(ydot, ydot + layout_.size(), 0.0);
-  std::vector<Vec2> force(n);
-  std::vector<double> torque(n, 0.0);
   capillary::PairGeometry geometry;
   geometry.contact_angle = model_.settings.contact_angle;
   geometry.surface_tension = model_.settings.surface_tension;
-  bool no_bridge = liquid_ && !solve_menisci(y, false);
+  bool no_bridge = false;
   for (std::size_t q = 0; q < model_.contacts.size() && !no_bridge; ++q) {
     const Contact& k = model_.contacts[q];
-    const double* gi = y + kGrainEntries * k.i;
-    const double* gj = y + kGrainEntries * k.j;
-    const double* s = y + pair_offset_ + pair_entries_ * q;
+    const double* gi = grains_.of(y, k.i);
+    const double* gj = grains_.of(y, k.j);
+    const double* s = pairs_.of(y, q);
     const Vec2 ri = reference_[k.i], rj = reference_[k.j];
     const double v[kPairVariables] = {gi[0] + ri.x, gi[1] + ri.y, gj[0] + rj.x, gj[1] + rj.y, gi[3], gi[4], gj[3], gj[4], gi[5], gj[5], s[0], s[1], liquid_ ? s[2] : 0.0};
     geometry.r1 = p.radius[k.i];
@@ -378,24 +380,33 @@ int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
     force[k.j] -= Vec2{out.fx_i, out.fy_i};
     torque[k.i] += out.torque_i;
     torque[k.j] += out.torque_j;
-    ydot[pair_offset_ + pair_entries_ * q] = out.xi_rate;
-    ydot[pair_offset_ + pair_entries_ * q + 1] = out.max_overlap_rate;
+    ydot[pairs_.index(q)] = out.xi_rate;
+    ydot[pairs_.index(q, 1)] = out.max_overlap_rate;
   }
-  if (no_bridge) return 1;
-  if (liquid_) water_rhs(y, c.suction, ydot);
-  if (full_) gas_rhs(t, y, ydot);
+  return !no_bridge;
+}
+
+// The external forces and the boundary's tractions on the grains.
+void MechanicsSystem::boundary_forces(const Controls& c, const double* y, std::vector<Vec2>& force) const {
+  const int n = model_.particles.count();
   for (std::size_t g = 0; g < model_.external_force.size() && g < force.size(); ++g) force[g] += model_.external_force[g];
   if (model_.apply_boundary_stress && c.p != 0.0) {
     std::vector<Vec2> position(n);
-    for (int g = 0; g < n; ++g) position[g] = {y[kGrainEntries * g] + reference_[g].x, y[kGrainEntries * g + 1] + reference_[g].y};
+    for (int g = 0; g < n; ++g) position[g] = {y[grains_.index(g)] + reference_[g].x, y[grains_.index(g, 1)] + reference_[g].y};
     StressControl stress{c.p, c.phi_mob};
     add_boundary_tractions(model_.boundary, position, stress.sigma_horizontal(), stress.sigma_vertical(),
                            model_.thickness, force);
   }
-  const contact_law::GlobalDamping damping = contact_law::GlobalDamping::of(law);
-  for (int g = 0; g < n; ++g) {
-    const double* s = y + kGrainEntries * g;
-    double* d = ydot + kGrainEntries * g;
+}
+
+// The grains' part: kinematics, and Newton's law with global damping under the summed forces.
+void MechanicsSystem::grain_rhs(const double* y, const std::vector<Vec2>& force, const std::vector<double>& torque,
+                                double* ydot) const {
+  const Particles& p = model_.particles;
+  const contact_law::GlobalDamping damping = contact_law::GlobalDamping::of(model_.settings.law);
+  for (int g = 0; g < p.count(); ++g) {
+    const double* s = grains_.of(y, g);
+    double* d = grains_.of(ydot, g);
     d[0] = s[3];
     d[1] = s[4];
     d[2] = s[5];
@@ -403,42 +414,55 @@ int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
     d[4] = (force[g].y + damping.force(s[4])) / p.mass[g];
     d[5] = (torque[g] + damping.torque(s[5])) / p.inertia[g];
   }
+}
+
+// The assembler: the components' right-hand sides, summed.
+int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
+  const Controls c = controls_(t);
+  const int n = model_.particles.count();
+  std::fill(ydot, ydot + layout_.size(), 0.0);
+  std::vector<Vec2> force(n);
+  std::vector<double> torque(n, 0.0);
+  if (liquid_ && !solve_menisci(y, false)) return 1;
+  if (!pair_rhs(c, y, ydot, force, torque)) return 1;
+  if (liquid_) water_rhs(y, c.suction, ydot);
+  if (full_) gas_rhs(t, y, ydot);
+  boundary_forces(c, y, force);
+  grain_rhs(y, force, torque, ydot);
   return 0;
 }
 
-int MechanicsSystem::jacobian(double t, const double* y, double* values) {
+// The grains' Jacobian entries: kinematics and global damping (diagonal always stored).
+void MechanicsSystem::grain_jacobian(const EntryAdder& add) const {
   const Particles& p = model_.particles;
   const ContactParameters& law = model_.settings.law;
-  const Controls c = controls_(t);
-  std::fill(values, values + pattern_.nonzeros(), 0.0);
-  auto add = [&](int row, int column, double value) {
-    const std::int64_t at = pattern_.find(row, column);
-    if (at < 0) throw std::logic_error("MechanicsSystem: Jacobian entry outside the pattern");
-    values[at] += value;
-  };
-  if (liquid_ && !solve_menisci(y, true)) return 1;
   const int n = p.count();
   const contact_law::GlobalDamping damping = contact_law::GlobalDamping::of(law);
   for (int g = 0; g < n; ++g) {
-    const int o = kGrainEntries * g;
-    add(o + 0, o + 3, 1.0);
-    add(o + 1, o + 4, 1.0);
-    add(o + 2, o + 5, 1.0);
-    add(o + 3, o + 3, damping.dforce_dvelocity() / p.mass[g]);
-    add(o + 4, o + 4, damping.dforce_dvelocity() / p.mass[g]);
-    add(o + 5, o + 5, damping.dtorque_dspin() / p.inertia[g]);
-    for (int e = 0; e < 3; ++e) add(o + e, o + e, 0.0);  // stored diagonal
+    add(grains_.index(g, 0), grains_.index(g, 3), 1.0);
+    add(grains_.index(g, 1), grains_.index(g, 4), 1.0);
+    add(grains_.index(g, 2), grains_.index(g, 5), 1.0);
+    add(grains_.index(g, 3), grains_.index(g, 3), damping.dforce_dvelocity() / p.mass[g]);
+    add(grains_.index(g, 4), grains_.index(g, 4), damping.dforce_dvelocity() / p.mass[g]);
+    add(grains_.index(g, 5), grains_.index(g, 5), damping.dtorque_dspin() / p.inertia[g]);
+    for (int e = 0; e < 3; ++e) add(grains_.index(g, e), grains_.index(g, e), 0.0);  // stored diagonal
   }
+}
+
+// The pairs' entries: each pair's block of the contact law in its 13 variables (exact, by duals).
+void MechanicsSystem::pair_jacobian(const Controls& c, const double* y, const EntryAdder& add) const {
+  const Particles& p = model_.particles;
+  const ContactParameters& law = model_.settings.law;
   capillary::PairGeometry geometry;
   geometry.contact_angle = model_.settings.contact_angle;
   geometry.surface_tension = model_.settings.surface_tension;
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
     const Contact& k = model_.contacts[q];
-    const double* gi = y + kGrainEntries * k.i;
-    const double* gj = y + kGrainEntries * k.j;
-    const int pair = pair_offset_ + pair_entries_ * static_cast<int>(q);
+    const double* gi = y + grains_.index(k.i);
+    const double* gj = y + grains_.index(k.j);
+    const int xi_entry = pairs_.index(q, 0), dmax_entry = pairs_.index(q, 1), volume_entry = pairs_.index(q, 2);
     const Vec2 ri = reference_[k.i], rj = reference_[k.j];
-    const double raw[kPairVariables] = {gi[0] + ri.x, gi[1] + ri.y, gj[0] + rj.x, gj[1] + rj.y, gi[3], gi[4], gj[3], gj[4], gi[5], gj[5], y[pair], y[pair + 1], liquid_ ? y[pair + 2] : 0.0};
+    const double raw[kPairVariables] = {gi[0] + ri.x, gi[1] + ri.y, gj[0] + rj.x, gj[1] + rj.y, gi[3], gi[4], gj[3], gj[4], gi[5], gj[5], y[xi_entry], y[dmax_entry], liquid_ ? y[volume_entry] : 0.0};
     D12 v[kPairVariables];
     for (int a = 0; a < kPairVariables; ++a) v[a] = D12::variable(raw[a], a);
     geometry.r1 = p.radius[k.i];
@@ -461,25 +485,29 @@ int MechanicsSystem::jacobian(double t, const double* y, double* values) {
     };
     const PairOutput<D12> out = pair_dynamics(k, geometry.r1, geometry.r2, law, c.friction, friction_relaxation_, plastic_relaxation_, v, capillary_force);
     // Columns of the 12 variables in the state.
-    const int column[kPairVariables] = {kGrainEntries * k.i, kGrainEntries * k.i + 1, kGrainEntries * k.j,
-                                        kGrainEntries * k.j + 1, kGrainEntries * k.i + 3, kGrainEntries * k.i + 4,
-                                        kGrainEntries * k.j + 3, kGrainEntries * k.j + 4, kGrainEntries * k.i + 5,
-                                        kGrainEntries * k.j + 5, pair, pair + 1, pair + 2};
+    const int column[kPairVariables] = {grains_.index(k.i), grains_.index(k.i, 1), grains_.index(k.j),
+                                        grains_.index(k.j, 1), grains_.index(k.i, 3), grains_.index(k.i, 4),
+                                        grains_.index(k.j, 3), grains_.index(k.j, 4), grains_.index(k.i, 5),
+                                        grains_.index(k.j, 5), xi_entry, dmax_entry, volume_entry};
     const double mi = p.mass[k.i], mj = p.mass[k.j];
     for (int a = 0; a < (liquid_ ? kPairVariables : kPairVariables - 1); ++a) {
       const int col = column[a];
-      add(kGrainEntries * k.i + 3, col, out.fx_i.d(a) / mi);
-      add(kGrainEntries * k.i + 4, col, out.fy_i.d(a) / mi);
-      add(kGrainEntries * k.j + 3, col, -out.fx_i.d(a) / mj);
-      add(kGrainEntries * k.j + 4, col, -out.fy_i.d(a) / mj);
-      add(kGrainEntries * k.i + 5, col, out.torque_i.d(a) / p.inertia[k.i]);
-      add(kGrainEntries * k.j + 5, col, out.torque_j.d(a) / p.inertia[k.j]);
-      add(pair, col, out.xi_rate.d(a));
-      add(pair + 1, col, out.max_overlap_rate.d(a));
+      add(grains_.index(k.i, 3), col, out.fx_i.d(a) / mi);
+      add(grains_.index(k.i, 4), col, out.fy_i.d(a) / mi);
+      add(grains_.index(k.j, 3), col, -out.fx_i.d(a) / mj);
+      add(grains_.index(k.j, 4), col, -out.fy_i.d(a) / mj);
+      add(grains_.index(k.i, 5), col, out.torque_i.d(a) / p.inertia[k.i]);
+      add(grains_.index(k.j, 5), col, out.torque_j.d(a) / p.inertia[k.j]);
+      add(xi_entry, col, out.xi_rate.d(a));
+      add(dmax_entry, col, out.max_overlap_rate.d(a));
     }
   }
-  // Boundary tractions: linear in the walk's positions (segment e = x_c - x_a carries
-  // (-sigma_h e_y t, sigma_v e_x t) / 2 to each end).
+}
+
+// The boundary tractions' entries: linear in the walk's positions (segment e = x_c - x_a carries
+// (-sigma_h e_y t, sigma_v e_x t) / 2 to each end).
+void MechanicsSystem::boundary_jacobian(const Controls& c, const EntryAdder& add) const {
+  const Particles& p = model_.particles;
   if (model_.apply_boundary_stress && c.p != 0.0) {
     const StressControl stress{c.p, c.phi_mob};
     const double sh = stress.sigma_horizontal() * model_.thickness, sv = stress.sigma_vertical() * model_.thickness;
@@ -489,13 +517,30 @@ int MechanicsSystem::jacobian(double t, const double* y, double* values) {
       for (int end : {a, b}) {
         const double m = p.mass[end];
         // d F_x / d e_y = -sh/2, d F_y / d e_x = +sv/2; de/dx_b = +1, de/dx_a = -1
-        add(kGrainEntries * end + 3, kGrainEntries * b + 1, -0.5 * sh / m);
-        add(kGrainEntries * end + 3, kGrainEntries * a + 1, 0.5 * sh / m);
-        add(kGrainEntries * end + 4, kGrainEntries * b + 0, 0.5 * sv / m);
-        add(kGrainEntries * end + 4, kGrainEntries * a + 0, -0.5 * sv / m);
+        add(grains_.index(end, 3), grains_.index(b, 1), -0.5 * sh / m);
+        add(grains_.index(end, 3), grains_.index(a, 1), 0.5 * sh / m);
+        add(grains_.index(end, 4), grains_.index(b, 0), 0.5 * sv / m);
+        add(grains_.index(end, 4), grains_.index(a, 0), -0.5 * sv / m);
       }
     }
   }
+}
+
+void MechanicsSystem::EntryAdder::operator()(int row, int column, double value) const {
+  const std::int64_t at = pattern.find(row, column);
+  if (at < 0) throw std::logic_error("MechanicsSystem: Jacobian entry outside the pattern");
+  values[at] += value;
+}
+
+// The assembler: the components' Jacobian entries, summed.
+int MechanicsSystem::jacobian(double t, const double* y, double* values) {
+  const Controls c = controls_(t);
+  std::fill(values, values + pattern_.nonzeros(), 0.0);
+  const EntryAdder add{pattern_, values};
+  if (liquid_ && !solve_menisci(y, true)) return 1;
+  grain_jacobian(add);
+  pair_jacobian(c, y, add);
+  boundary_jacobian(c, add);
   if (liquid_) {
     add(inflow_index_, inflow_index_, 0.0);  // stored diagonal
     water_jacobian(y, c.suction, add);
@@ -518,9 +563,9 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
   const Controls c = controls_(t);
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
     const Contact& k = model_.contacts[q];
-    const double* gi = y + kGrainEntries * k.i;
-    const double* gj = y + kGrainEntries * k.j;
-    const double* s = y + pair_offset_ + pair_entries_ * q;
+    const double* gi = y + grains_.index(k.i);
+    const double* gj = y + grains_.index(k.j);
+    const double* s = y + pairs_.index(q);
     const Vec2 l{gj[0] + reference_[k.j].x - gi[0] - reference_[k.i].x, gj[1] + reference_[k.j].y - gi[1] - reference_[k.i].y};
     const contact_law::PairKinematics kin =
         contact_law::pair_kinematics(l, {gj[3] - gi[3], gj[4] - gi[4]}, gi[5], gj[5], p.radius[k.i], p.radius[k.j]);
@@ -603,7 +648,7 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
   // Neighbour-list expiry: some grain has moved half the skin since the last build.
   double largest = 0.0;
   for (int k = 0; k < p.count(); ++k) {
-    const double dx = y[kGrainEntries * k], dy = y[kGrainEntries * k + 1];  // displacements
+    const double dx = y[grains_.index(k)], dy = y[grains_.index(k, 1)];  // displacements
     largest = std::max(largest, dx * dx + dy * dy);
   }
   const double half_skin = 0.5 * model_.neighbours.skin();
@@ -620,13 +665,13 @@ void MechanicsSystem::sync_model(double t, const double* y) {
     model_.force.assign(p.size(), Vec2{});
     const contact_law::GlobalDamping damping = contact_law::GlobalDamping::of(model_.settings.law);
     for (int g = 0; g < p.count(); ++g) {
-      const double* s = y + kGrainEntries * g;
-      const double* d = ydot.data() + kGrainEntries * g;
+      const double* s = y + grains_.index(g);
+      const double* d = ydot.data() + grains_.index(g);
       model_.force[g] = {p.mass[g] * d[3] - damping.force(s[3]), p.mass[g] * d[4] - damping.force(s[4])};
     }
   }
   for (int g = 0; g < p.count(); ++g) {
-    const double* s = y + kGrainEntries * g;
+    const double* s = y + grains_.index(g);
     p.position[g] = {s[0] + reference_[g].x, s[1] + reference_[g].y};
     p.angle[g] = s[2];
     p.velocity[g] = {s[3], s[4]};
@@ -639,8 +684,8 @@ void MechanicsSystem::sync_model(double t, const double* y) {
   geometry.surface_tension = model_.settings.surface_tension;
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
     Contact& k = model_.contacts[q];
-    k.tangential_displacement = y[pair_offset_ + pair_entries_ * q];
-    k.max_overlap = y[pair_offset_ + pair_entries_ * q + 1];
+    k.tangential_displacement = y[pairs_.index(q)];
+    k.max_overlap = y[pairs_.index(q, 1)];
     const contact_law::PairKinematics kin =
         contact_law::pair_kinematics(p.position[k.j] - p.position[k.i], p.velocity[k.j] - p.velocity[k.i],
                                      p.spin[k.i], p.spin[k.j], p.radius[k.i], p.radius[k.j]);
@@ -687,7 +732,7 @@ void MechanicsSystem::observe(double t, const double* y) { sync_model(t, y); }
 std::vector<std::pair<int, int>> MechanicsSystem::kinematic_pairs() const {
   std::vector<std::pair<int, int>> pairs;
   for (int g = 0; g < model_.particles.count(); ++g) {
-    for (int e = 0; e < 3; ++e) pairs.emplace_back(kGrainEntries * g + e, kGrainEntries * g + 3 + e);
+    for (int e = 0; e < 3; ++e) pairs.emplace_back(grains_.index(g, e), grains_.index(g, 3 + e));
   }
   return pairs;
 }
@@ -707,8 +752,8 @@ void MechanicsSystem::set_continue_after_switches(bool carry_on) { continue_afte
 
 void MechanicsSystem::store_histories(const std::vector<double>& state) {
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
-    model_.contacts[q].tangential_displacement = state[pair_offset_ + pair_entries_ * q];
-    model_.contacts[q].max_overlap = state[pair_offset_ + pair_entries_ * q + 1];
+    model_.contacts[q].tangential_displacement = state[pairs_.index(q)];
+    model_.contacts[q].max_overlap = state[pairs_.index(q, 1)];
   }
 }
 
@@ -741,10 +786,10 @@ long MechanicsSystem::refresh_friction_modes(double t) {
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
     Contact& k = model_.contacts[q];
     if (!k.contact_mode || k.slip_sign != 0) continue;
-    double& xi = saved_state_[pair_offset_ + pair_entries_ * q];
-    const double dmax = saved_state_[pair_offset_ + pair_entries_ * q + 1];
-    const Vec2 xi_pos = {saved_state_[kGrainEntries * k.i] + reference_[k.i].x, saved_state_[kGrainEntries * k.i + 1] + reference_[k.i].y};
-    const Vec2 xj_pos = {saved_state_[kGrainEntries * k.j] + reference_[k.j].x, saved_state_[kGrainEntries * k.j + 1] + reference_[k.j].y};
+    double& xi = saved_state_[pairs_.index(q)];
+    const double dmax = saved_state_[pairs_.index(q, 1)];
+    const Vec2 xi_pos = {saved_state_[grains_.index(k.i)] + reference_[k.i].x, saved_state_[grains_.index(k.i, 1)] + reference_[k.i].y};
+    const Vec2 xj_pos = {saved_state_[grains_.index(k.j)] + reference_[k.j].x, saved_state_[grains_.index(k.j, 1)] + reference_[k.j].y};
     const double overlap = p.radius[k.i] + p.radius[k.j] - norm(xj_pos - xi_pos);
     const double limit = c.friction * normal_spring_force(law, overlap, k.unloading ? dmax : overlap);
     if (std::fabs(law.tangential_stiffness * xi) <= limit && c.friction != 0.0) continue;
@@ -763,215 +808,218 @@ void MechanicsSystem::set_state(double t, const std::vector<double>& y) {
   sync_model(t, y.data());
 }
 
-EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int* found) {
-  EventOutcome out;
+// Which roots fired, by kind (see roots()).
+MechanicsSystem::FiredRoots MechanicsSystem::classify_roots(const int* found) const {
+  const std::size_t pairs = model_.contacts.size();
+  FiredRoots fired;
+  fired.neighbours = found[kPairRoots * pairs] != 0;
+  fired.pores = found[kPairRoots * pairs + 1] != 0;
   // Only closest approaches fired: nothing changes, CVODE carries on without a restart.
-  {
-    bool other = found[kPairRoots * model_.contacts.size()] != 0 || found[kPairRoots * model_.contacts.size() + 1] != 0;
-    for (std::size_t q = 0; q < model_.contacts.size() && !other; ++q) {
-      const int* f = found + kPairRoots * q;
-      other = f[0] != 0 || f[2] != 0 || f[3] != 0 || (f[1] != 0 && model_.contacts[q].contact_mode);
-    }
-    if (!other) {
-      ++counts_.closest_approaches;
-      return out;
-    }
+  bool other = fired.neighbours || fired.pores;
+  for (std::size_t q = 0; q < pairs && !other; ++q) {
+    const int* f = found + kPairRoots * q;
+    other = f[0] != 0 || f[2] != 0 || f[3] != 0 || (f[1] != 0 && model_.contacts[q].contact_mode);
   }
-  out.modes_changed = true;
-  long closest_approaches = 0;
+  fired.only_closest_approaches = !other;
   // Only switches of friction and of the normal law's branch (no contact, meniscus, neighbour
   // or pore event)?
-  bool only_switches = found[kPairRoots * model_.contacts.size()] == 0 && found[kPairRoots * model_.contacts.size() + 1] == 0;
-  for (std::size_t q = 0; q < model_.contacts.size() && only_switches; ++q) {
+  fired.only_switches = !fired.neighbours && !fired.pores;
+  for (std::size_t q = 0; q < pairs && fired.only_switches; ++q) {
     const int* f = found + kPairRoots * q;
-    only_switches = f[0] == 0 && f[3] == 0;
+    fired.only_switches = f[0] == 0 && f[3] == 0;
   }
-  // The whole model is brought to y, even for the switches alone (which read only the gaps):
-  // that also refreshes each meniscus's filling-angle warm start. A gaps-only update was tried
-  // and reverted: with normal_branch = error_control it took 1681 Newton failures on 6.1 and
-  // moved its porosity by 1e-4 (docs/develop/next-steps.md).
-  sync_model(t, y);
-  const double water_total_before = liquid_ ? model_.total_water() : 0.0;
-  const double air_total_before = full_ ? model_.total_air() : 0.0;
-  const double water_before = water_total_before - (liquid_ ? model_.boundary_inflow : 0.0);
-  const double air_before = air_total_before - (full_ ? model_.air_boundary_inflow : 0.0);
-  std::vector<double> state(y, y + layout_.size());
+  return fired;
+}
+
+// Contact onset or loss (root 0), decided by the mode, not by the sign of the gap: at a located
+// root the gap is zero to within CVODE's root tolerance, of either sign.
+void MechanicsSystem::contact_event(double t, std::size_t q, bool capillarity, std::vector<double>& state) {
+  Contact& k = model_.contacts[q];
+  double& xi = state[pairs_.index(q)];
+  double& dmax = state[pairs_.index(q, 1)];
+  if (!k.contact_mode) {  // onset: a new contact, virgin loading
+    k.contact_mode = true;
+    k.unloading = false;
+    k.slip_sign = 0;
+    xi = 0.0;
+    dmax = std::max(0.0, -k.gap);
+    ++counts_.contact_onsets;
+    counts_.last_onset = t;
+    if (capillarity && !k.has_meniscus && !k.submerged) {
+      k.has_meniscus = true;
+      ++counts_.menisci_formed;
+    }
+  } else {  // loss: the history goes with it
+    if (liquid_ && k.has_meniscus && !(state[volume_index(q)] > 0.0)) k.has_meniscus = false;  // never got water
+    k.submerged = false;  // separated: a new contact may form a meniscus again
+    k.contact_mode = false;
+    k.unloading = false;
+    k.slip_sign = 0;
+    xi = 0.0;
+    dmax = 0.0;
+    ++counts_.contact_losses;
+    counts_.last_loss = t;
+  }
+}
+
+// The normal law's branch (root 1 of a contact): loading -> unloading, or reloading past delta_max.
+void MechanicsSystem::branch_event(double t, std::size_t q, std::vector<double>& state) {
+  Contact& k = model_.contacts[q];
+  double& dmax = state[pairs_.index(q, 1)];
+  if (!k.unloading) {
+    k.unloading = true;
+    ++counts_.unloadings;
+    counts_.last_unloading = t;
+  } else {
+    k.unloading = false;
+    dmax = std::max(dmax, -k.gap);
+    ++counts_.reloadings;
+    counts_.last_reloading = t;
+  }
+}
+
+// Stick -> slip (xi put on the Coulomb limit) or slip -> stick (root 2 of a contact).
+void MechanicsSystem::friction_event(double t, std::size_t q, double friction, std::vector<double>& state) {
+  Contact& k = model_.contacts[q];
   const ContactParameters& law = model_.settings.law;
-  const Controls c = controls_(t);
-  const bool capillarity = model_.settings.water_mode != WaterMode::dry &&
-                           (liquid_ || c.suction > model_.settings.saturation_suction);
+  double& xi = state[pairs_.index(q)];
+  const double dmax = state[pairs_.index(q, 1)];
+  if (k.slip_sign == 0) {
+    k.slip_sign = xi > 0.0 ? 1 : -1;
+    const double spring = normal_spring_force(law, -k.gap, (k.unloading || plastic_relaxation_ > 0.0) ? dmax : -k.gap);
+    xi = k.slip_sign * friction * spring / law.tangential_stiffness;
+    ++counts_.slips;
+    counts_.last_slip = t;
+  } else {
+    k.slip_sign = 0;
+    ++counts_.sticks;
+    counts_.last_stick = t;
+  }
+}
+
+// Root 3 of a meniscus: its rupture (or, in liquid mode, its suction reaching s_sat: then no
+// rupture). Returns whether it ruptured.
+bool MechanicsSystem::rupture_event(double t, std::size_t q, std::vector<double>& state) {
+  Contact& k = model_.contacts[q];
+  bool ruptures = k.has_meniscus;
+  if (ruptures && liquid_) {
+    // The root is also the flooding one (s reaching s_sat): a rupture only where the rupture
+    // margin is the one at zero.
+    const double v = state[volume_index(q)];
+    ruptures = k.gap > 0.0 && v > 0.0 && liquid_rupture_margin(k, k.gap, v) < 1e-6;
+  }
+  if (!ruptures) return false;
+  if (liquid_) {
+    // The water goes to the two grains' films, and from there (settle_water) to their
+    // remaining menisci.
+    k.meniscus_volume = state[volume_index(q)];
+    if (full_) k.dissolved_air = state[air_index(q)];
+    release_meniscus(k, &model_.grain_water, full_ ? &model_.grain_air : nullptr);
+    state[volume_index(q)] = 0.0;
+    if (full_) state[air_index(q)] = 0.0;
+  }
+  k.has_meniscus = false;
+  k.psi_hint = 0.0;
+  ++counts_.menisci_ruptured;
+  counts_.last_rupture = t;
+  counts_.last_rupture_gap = k.gap;
+  return true;
+}
+
+// Every pair's fired roots, in the order onset/loss, branch, friction, rupture. Returns whether a
+// bond (a contact or a meniscus) came or went.
+bool MechanicsSystem::pair_events(double t, const int* found, double friction, bool capillarity,
+                                  std::vector<double>& state) {
   bool bonds_changed = false;
+  long closest_approaches = 0;
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
-    Contact& k = model_.contacts[q];
     const int* f = found + kPairRoots * q;
-    double& xi = state[pair_offset_ + pair_entries_ * q];
-    double& dmax = state[pair_offset_ + pair_entries_ * q + 1];
     if (f[0] != 0) {
-      // Decided by the mode, not by the sign of the gap: at a located root the gap is zero to
-      // within CVODE's root tolerance, of either sign.
-      if (!k.contact_mode) {  // onset: a new contact, virgin loading
-        k.contact_mode = true;
-        k.unloading = false;
-        k.slip_sign = 0;
-        xi = 0.0;
-        dmax = std::max(0.0, -k.gap);
-        ++counts_.contact_onsets;
-        counts_.last_onset = t;
-        if (capillarity && !k.has_meniscus && !k.submerged) {
-          k.has_meniscus = true;
-          ++counts_.menisci_formed;
-        }
-        bonds_changed = true;
-      } else {  // loss: the history goes with it
-        if (liquid_ && k.has_meniscus && !(state[volume_index(q)] > 0.0)) k.has_meniscus = false;  // never got water
-        k.submerged = false;  // separated: a new contact may form a meniscus again
-        k.contact_mode = false;
-        k.unloading = false;
-        k.slip_sign = 0;
-        xi = 0.0;
-        dmax = 0.0;
-        ++counts_.contact_losses;
-        counts_.last_loss = t;
-        bonds_changed = true;
-      }
-    }
-    if (!k.contact_mode && f[1] != 0) ++closest_approaches;  // nothing to switch
-    if (k.contact_mode && f[1] != 0) {
-      if (!k.unloading) {
-        k.unloading = true;
-        ++counts_.unloadings;
-        counts_.last_unloading = t;
-      } else {
-        k.unloading = false;
-        dmax = std::max(dmax, -k.gap);
-        ++counts_.reloadings;
-        counts_.last_reloading = t;
-      }
-    }
-    if (k.contact_mode && f[2] != 0) {
-      if (k.slip_sign == 0) {
-        k.slip_sign = xi > 0.0 ? 1 : -1;
-        const double spring = normal_spring_force(law, -k.gap, (k.unloading || plastic_relaxation_ > 0.0) ? dmax : -k.gap);
-        xi = k.slip_sign * c.friction * spring / law.tangential_stiffness;
-        ++counts_.slips;
-        counts_.last_slip = t;
-      } else {
-        k.slip_sign = 0;
-        ++counts_.sticks;
-        counts_.last_stick = t;
-      }
-    }
-    bool ruptures = k.has_meniscus && f[3] != 0;
-    if (ruptures && liquid_) {
-      // The root is also the flooding one (s reaching s_sat): a rupture only where the rupture
-      // margin is the one at zero.
-      const double v = state[volume_index(q)];
-      ruptures = k.gap > 0.0 && v > 0.0 && liquid_rupture_margin(k, k.gap, v) < 1e-6;
-    }
-    if (ruptures) {
-      if (liquid_) {
-        // The water goes to the two grains' films, and from there (settle_water below) to their
-        // remaining menisci.
-        k.meniscus_volume = state[volume_index(q)];
-        if (full_) k.dissolved_air = state[air_index(q)];
-        release_meniscus(k, &model_.grain_water, full_ ? &model_.grain_air : nullptr);
-        state[volume_index(q)] = 0.0;
-        if (full_) state[air_index(q)] = 0.0;
-      }
-      k.has_meniscus = false;
-      k.psi_hint = 0.0;
-      ++counts_.menisci_ruptured;
-      counts_.last_rupture = t;
-      counts_.last_rupture_gap = k.gap;
+      contact_event(t, q, capillarity, state);
       bonds_changed = true;
     }
+    const bool touching = model_.contacts[q].contact_mode;
+    if (!touching && f[1] != 0) ++closest_approaches;  // nothing to switch
+    if (touching && f[1] != 0) branch_event(t, q, state);
+    if (touching && f[2] != 0) friction_event(t, q, friction, state);
+    if (f[3] != 0 && rupture_event(t, q, state)) bonds_changed = true;
   }
   counts_.closest_approaches += closest_approaches > 0 ? 1 : 0;
-  if (continue_after_switches_ && only_switches) {
-    // Stick <-> slip and loading <-> unloading only: the state is continuous through them (xi is
-    // at the Coulomb limit, delta_max at delta, to the root's accuracy) and is left untouched;
-    // the new modes take over and CVODE keeps its history (EventOutcome::keep_history).
-    saved_state_.assign(y, y + layout_.size());
-    out.keep_history = true;
-    ++counts_.switches_without_restart;
-    return out;
+  return bonds_changed;
+}
+
+// Carries the water over exactly through the events: the volumes into the contacts, the life
+// cycle (pending menisci, grain films, and with a pore field the flooding and draining of the
+// pores), and back into the state.
+void MechanicsSystem::carry_water(double suction, bool bonds_changed, std::vector<double>& state) {
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    Contact& k = model_.contacts[q];
+    k.meniscus_volume = k.has_meniscus ? state[volume_index(q)] : 0.0;
   }
-  out.state_changed = true;
-  // Full mode: a switch of friction or of the normal law's branch changes no bond and no water,
-  // so the pores keep their field and their frozen geometry (a refresh would start a fast gas
-  // transient at every such event); the liquid mode checks its pores at every event.
-  const bool water_unchanged = full_ && only_switches;
-  if (liquid_ && !water_unchanged) {
-    // Carry the water over exactly: the volumes into the contacts, the life cycle (pending
-    // menisci and grain films), and back into the state.
+  model_.boundary_inflow = state[inflow_index_];
+  if (full_) read_gas_state(state.data());  // dissolved air, pore contents, air inflow
+  if (bonds_changed) model_.update_boundary();
+  model_.settle_water(suction);
+  if (flooding_) {
+    // Pores flood, menisci are submerged or form again as the pores drain (the explicit
+    // scheme's pore step, without time: GranularModel::pore_water_step), at every event; the
+    // flooding root makes the crossing of s_sat one.
     for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
       Contact& k = model_.contacts[q];
-      k.meniscus_volume = k.has_meniscus ? state[volume_index(q)] : 0.0;
-    }
-    model_.boundary_inflow = state[inflow_index_];
-    if (full_) read_gas_state(state.data());  // dissolved air, pore contents, air inflow
-    if (bonds_changed) model_.update_boundary();
-    model_.settle_water(c.suction);
-    if (flooding_) {
-      // Pores flood, menisci are submerged or form again as the pores drain (the explicit
-      // scheme's pore step, without time: GranularModel::pore_water_step), at every event; the
-      // flooding root above makes the crossing of s_sat one.
-      for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
-        Contact& k = model_.contacts[q];
-        if (k.has_meniscus && k.meniscus_volume > 0.0) {
-          capillary::PairGeometry geometry{model_.particles.radius[k.i], model_.particles.radius[k.j], k.gap,
-                                           model_.settings.contact_angle, model_.settings.surface_tension};
-          try {
-            k.suction = capillary::toroidal_from_volume(geometry, k.meniscus_volume, nullptr, k.psi_hint).suction;
-          } catch (const capillary::NoBridge&) {
-          }
+      if (k.has_meniscus && k.meniscus_volume > 0.0) {
+        capillary::PairGeometry geometry{model_.particles.radius[k.i], model_.particles.radius[k.j], k.gap,
+                                         model_.settings.contact_angle, model_.settings.surface_tension};
+        try {
+          k.suction = capillary::toroidal_from_volume(geometry, k.meniscus_volume, nullptr, k.psi_hint).suction;
+        } catch (const capillary::NoBridge&) {
         }
       }
-      const long before = model_.pore_events.floods + model_.pore_events.drains + model_.pore_events.submerged;
-      model_.pore_water_step(0.0, c.suction);
-      for (Contact& k : model_.contacts) {
-        if (k.contact_mode && !k.has_meniscus && !k.submerged) k.has_meniscus = true;  // forms again (pending)
-      }
-      model_.settle_water(c.suction);
-      counts_.pore_changes += model_.pore_events.floods + model_.pore_events.drains + model_.pore_events.submerged - before;
     }
-    bool moved = false;
-    for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
-      const double v = model_.contacts[q].has_meniscus ? model_.contacts[q].meniscus_volume : 0.0;
-      moved = moved || v != state[volume_index(q)];
-      state[volume_index(q)] = v;
+    const long before = model_.pore_events.floods + model_.pore_events.drains + model_.pore_events.submerged;
+    model_.pore_water_step(0.0, suction);
+    for (Contact& k : model_.contacts) {
+      if (k.contact_mode && !k.has_meniscus && !k.submerged) k.has_meniscus = true;  // forms again (pending)
     }
-    state[inflow_index_] = model_.boundary_inflow;
-    if (moved) ++counts_.water_settlements;
+    model_.settle_water(suction);
+    counts_.pore_changes += model_.pore_events.floods + model_.pore_events.drains + model_.pore_events.submerged - before;
   }
-  saved_state_ = state;
-  if (found[kPairRoots * model_.contacts.size()] != 0) {
-    // Neighbour list expired: rebuild, carry the histories over, and lay the state out anew.
-    store_histories(state);
-    model_.update_neighbours(true);
-    reference_ = model_.particles.position;
-    for (Contact& k : model_.contacts) {  // pairs new to the list start apart
-      const double gap = norm(model_.particles.position[k.j] - model_.particles.position[k.i]) -
-                         model_.particles.radius[k.i] - model_.particles.radius[k.j];
-      if (!k.contact_mode && gap < 0.0) {
-        throw std::runtime_error("MechanicsSystem: a pair entered the neighbour list already overlapping");
-      }
-      k.gap = gap;
-    }
-    ++counts_.neighbour_rebuilds;
-    if (liquid_) {
-      model_.update_boundary();
-      refresh_water_topology();
-    }
-    if (full_) refresh_gas_topology();
-    const SparsityPattern old = pattern_;
-    build_layout();
-    out.layout_changed = true;
-    out.pattern_changed = !(old == pattern_);
-    bonds_changed = true;
+  bool moved = false;
+  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+    const double v = model_.contacts[q].has_meniscus ? model_.contacts[q].meniscus_volume : 0.0;
+    moved = moved || v != state[volume_index(q)];
+    state[volume_index(q)] = v;
   }
-  if (bonds_changed) model_.update_boundary();
-  if (found[kPairRoots * model_.contacts.size() + 1] != 0) ++pore_refreshes_;
+  state[inflow_index_] = model_.boundary_inflow;
+  if (moved) ++counts_.water_settlements;
+}
+
+// Neighbour list expired: rebuild, carry the histories over, and lay the state out anew.
+void MechanicsSystem::rebuild_neighbours(const std::vector<double>& state, EventOutcome& out) {
+  store_histories(state);
+  model_.update_neighbours(true);
+  reference_ = model_.particles.position;
+  for (Contact& k : model_.contacts) {  // pairs new to the list start apart
+    const double gap = norm(model_.particles.position[k.j] - model_.particles.position[k.i]) -
+                       model_.particles.radius[k.i] - model_.particles.radius[k.j];
+    if (!k.contact_mode && gap < 0.0) {
+      throw std::runtime_error("MechanicsSystem: a pair entered the neighbour list already overlapping");
+    }
+    k.gap = gap;
+  }
+  ++counts_.neighbour_rebuilds;
+  if (liquid_) {
+    model_.update_boundary();
+    refresh_water_topology();
+  }
+  if (full_) refresh_gas_topology();
+  const SparsityPattern old = pattern_;
+  build_layout();
+  out.layout_changed = true;
+  out.pattern_changed = !(old == pattern_);
+}
+
+// The water's and the pores' topology after the events, and the layout and pattern that follow.
+void MechanicsSystem::refresh_topology(const std::vector<double>& state, bool water_unchanged, EventOutcome& out) {
   if (water_unchanged) {
     // Nothing of the water or the pores changed: the layout and the pattern stand.
   } else if (full_ && !out.layout_changed) {
@@ -996,6 +1044,53 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
       out.pattern_changed = !(old == pattern_);
     }
   }
+}
+
+EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int* found) {
+  EventOutcome out;
+  const FiredRoots fired = classify_roots(found);
+  if (fired.only_closest_approaches) {
+    ++counts_.closest_approaches;
+    return out;
+  }
+  out.modes_changed = true;
+  // The whole model is brought to y, even for the switches alone (which read only the gaps):
+  // that also refreshes each meniscus's filling-angle warm start. A gaps-only update was tried
+  // and reverted: with normal_branch = error_control it took 1681 Newton failures on 6.1 and
+  // moved its porosity by 1e-4 (docs/develop/next-steps.md).
+  sync_model(t, y);
+  const double water_total_before = liquid_ ? model_.total_water() : 0.0;
+  const double air_total_before = full_ ? model_.total_air() : 0.0;
+  const double water_before = water_total_before - (liquid_ ? model_.boundary_inflow : 0.0);
+  const double air_before = air_total_before - (full_ ? model_.air_boundary_inflow : 0.0);
+  std::vector<double> state(y, y + layout_.size());
+  const Controls c = controls_(t);
+  const bool capillarity = model_.settings.water_mode != WaterMode::dry &&
+                           (liquid_ || c.suction > model_.settings.saturation_suction);
+  bool bonds_changed = pair_events(t, found, c.friction, capillarity, state);
+  if (continue_after_switches_ && fired.only_switches) {
+    // Stick <-> slip and loading <-> unloading only: the state is continuous through them (xi is
+    // at the Coulomb limit, delta_max at delta, to the root's accuracy) and is left untouched;
+    // the new modes take over and CVODE keeps its history (EventOutcome::keep_history).
+    saved_state_.assign(y, y + layout_.size());
+    out.keep_history = true;
+    ++counts_.switches_without_restart;
+    return out;
+  }
+  out.state_changed = true;
+  // Full mode: a switch of friction or of the normal law's branch changes no bond and no water,
+  // so the pores keep their field and their frozen geometry (a refresh would start a fast gas
+  // transient at every such event); the liquid mode checks its pores at every event.
+  const bool water_unchanged = full_ && fired.only_switches;
+  if (liquid_ && !water_unchanged) carry_water(c.suction, bonds_changed, state);
+  saved_state_ = state;
+  if (fired.neighbours) {
+    rebuild_neighbours(state, out);
+    bonds_changed = true;
+  }
+  if (bonds_changed) model_.update_boundary();
+  if (fired.pores) ++pore_refreshes_;
+  refresh_topology(state, water_unchanged, out);
   // What the event did to the balances (each carry should move one double from one store to
   // another): reported in stats.json, relative to the larger of the totals before and after.
   auto record = [](double& worst, double total_before, double balance_before, double total, double inflow) {

@@ -103,7 +103,7 @@ void MechanicsSystem::set_water_jacobian(WaterJacobian choice) {
 }
 
 Vec2 MechanicsSystem::position(const double* y, int grain) const {
-  return {y[6 * grain] + reference_[grain].x, y[6 * grain + 1] + reference_[grain].y};
+  return {y[grains_.index(grain)] + reference_[grain].x, y[grains_.index(grain, 1)] + reference_[grain].y};
 }
 
 void MechanicsSystem::refresh_water_topology() {
@@ -243,7 +243,7 @@ void MechanicsSystem::water_jacobian(const double* y, double boundary_suction,
         const capillary::FilmWaterFlow f = water::film_exchange_flow(p.radius[g], ang.value, va.psi.value, vb.psi.value,
                                                                      va.suction.value, vb.suction.value, false, par);
         const D8 q = flow_dual(f, f.water_flow_into_i, va, vb.suction, vb.psi, ang);
-        const int columns[kExchangeVariables] = {6 * g, 6 * g + 1, 6 * oa, 6 * oa + 1, 6 * ob, 6 * ob + 1, va_row,
+        const int columns[kExchangeVariables] = {grains_.index(g), grains_.index(g, 1), grains_.index(oa), grains_.index(oa, 1), grains_.index(ob), grains_.index(ob, 1), va_row,
                                                  volume_index(list[b])};
         for (int v = lean ? 6 : 0; v < kExchangeVariables; ++v) {
           add(va_row, columns[v], q.d(v));
@@ -287,7 +287,7 @@ void MechanicsSystem::water_jacobian(const double* y, double boundary_suction,
         const capillary::FilmWaterFlow f = water::film_exchange_flow(p.radius[g], ang.value, va.psi.value, 0.0,
                                                                      va.suction.value, boundary_suction, true, par);
         const D8 q = flow_dual(f, f.water_flow_into_i, va, D8(boundary_suction), D8(0.0), ang);
-        const int columns[7] = {6 * g, 6 * g + 1, 6 * oa, 6 * oa + 1, -1, -1, va_row};
+        const int columns[7] = {grains_.index(g), grains_.index(g, 1), grains_.index(oa), grains_.index(oa, 1), -1, -1, va_row};
         for (int v = lean ? 6 : 0; v < 7; ++v) {
           if (columns[v] < 0) continue;
           add(va_row, columns[v], q.d(v));
@@ -324,8 +324,8 @@ void MechanicsSystem::water_pattern(std::vector<std::vector<std::int64_t>>& rows
       for (std::size_t b = a + 1; b < list.size(); ++b) {
         const int ob = other(list[b]);
         const std::int64_t vb = volume_index(list[b]);
-        const std::int64_t columns[] = {static_cast<std::int64_t>(6 * g), static_cast<std::int64_t>(6 * g + 1), 6 * oa,
-                                        6 * oa + 1, 6 * ob, 6 * ob + 1, va, vb};
+        const std::int64_t columns[] = {static_cast<std::int64_t>(grains_.index(g)), static_cast<std::int64_t>(grains_.index(g, 1)), grains_.index(oa),
+                                        grains_.index(oa, 1), grains_.index(ob), grains_.index(ob, 1), va, vb};
         for (std::int64_t r : {va, vb}) rows[r].insert(rows[r].end(), std::begin(columns) + first, std::end(columns));
         if (full_) {  // the dissolved air: the same columns and both menisci's air
           const std::int64_t aa = air_index(list[a]), ab = air_index(list[b]);
@@ -337,8 +337,8 @@ void MechanicsSystem::water_pattern(std::vector<std::vector<std::int64_t>>& rows
         }
       }
       if (on_boundary_[g]) {
-        const std::int64_t columns[] = {static_cast<std::int64_t>(6 * g), static_cast<std::int64_t>(6 * g + 1), 6 * oa,
-                                        6 * oa + 1, va};
+        const std::int64_t columns[] = {static_cast<std::int64_t>(grains_.index(g)), static_cast<std::int64_t>(grains_.index(g, 1)), grains_.index(oa),
+                                        grains_.index(oa, 1), va};
         for (std::int64_t r : {va, static_cast<std::int64_t>(inflow_index_)}) {
           rows[r].insert(rows[r].end(), std::begin(columns) + (first ? 4 : 0), std::end(columns));
         }

@@ -17,6 +17,23 @@ int StateLayout::add(const std::string& owner, const std::vector<std::string>& n
   return blocks_.back().offset;
 }
 
+StateLayout::Slices StateLayout::slices_since(int size_before, int entries) const {
+  Slices s;
+  s.offset_ = size_before;
+  s.entries_ = entries;
+  for (auto b = blocks_.rbegin(); b != blocks_.rend() && b->offset >= size_before; ++b) ++s.count_;
+  for (int k = 0; k < s.count_; ++k) {
+    const Block& b = blocks_[blocks_.size() - static_cast<std::size_t>(s.count_) + static_cast<std::size_t>(k)];
+    if (static_cast<int>(b.names.size()) != entries || b.offset != s.index(k)) {
+      throw std::logic_error("StateLayout::slices_since: block " + b.owner + " is not one of the component's slices");
+    }
+  }
+  if (size_before + entries * s.count_ != size_) {
+    throw std::logic_error("StateLayout::slices_since: the blocks since do not form one component");
+  }
+  return s;
+}
+
 std::string StateLayout::name(int entry) const {
   const Block& b = blocks_.at(block_of_.at(entry));
   const std::size_t k = static_cast<std::size_t>(entry - b.offset);

@@ -54,15 +54,8 @@ TEST_CASE("gas law: a meniscus side's partial derivatives match finite differenc
     gg.gap = x[1];
     capillary::BridgeDerivatives d;
     const capillary::BridgeState b = capillary::toroidal_from_volume(gg, x[0], &d);
-    capillary::MeniscusSideInputs in;
+    capillary::MeniscusSideInputs in = capillary::meniscus_inputs(b, d, par);
     in.share = 0.5;
-    in.interface_area = b.interface_area;
-    in.darea_dvolume = d.darea_dvolume;
-    in.darea_dgap = d.darea_dgap_at_volume;
-    in.dsuction_dvolume = d.dsuction_dvolume;
-    in.dsuction_dgap = d.dsuction_dgap_at_volume;
-    in.equilibrium_vapour_pressure = capillary::equilibrium_vapour_pressure(b.suction, par);
-    in.dpeq_dsuction = capillary::equilibrium_vapour_pressure_derivative(b.suction, par);
     in.water_volume = x[0];
     in.dissolved_air = x[2];
     in.vapour_pressure = law.vapour_pressure(x[3], pore_volume);

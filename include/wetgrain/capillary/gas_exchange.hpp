@@ -13,6 +13,7 @@
 // Every exchange has eq 3's form, rate into i = K (p_j - p_i); a species' potential p is linear in
 // the masses, p = coefficient M / V, so that d(rate)/dM_i = -K coefficient_i / V_i (the
 // "sensitivity" below) and its capacity dp/dM = coefficient / V.
+#include "wetgrain/capillary/bridge.hpp"
 #include "wetgrain/capillary/psychrometry.hpp"
 #include "wetgrain/capillary/water_parameters.hpp"
 
@@ -98,6 +99,21 @@ struct MeniscusSideInputs {
   double water_volume = 0.0, dissolved_air = 0.0;       // the meniscus's V, M
   double pore_volume = 0.0;  // the pore's gas volume; 0 for the exterior (no pore derivatives)
 };
+// The meniscus's own inputs from its bridge (solved from its volume V with derivatives): the
+// interface area and suction and their sensitivities, and eq 8's p_v,eq at that suction. The
+// side's share, factor and the pore's (or exterior's) pressures are the caller's.
+inline MeniscusSideInputs meniscus_inputs(const BridgeState& bridge, const BridgeDerivatives& d,
+                                          const WaterTransferParameters& parameters) {
+  MeniscusSideInputs in;
+  in.interface_area = bridge.interface_area;
+  in.darea_dvolume = d.darea_dvolume;
+  in.darea_dgap = d.darea_dgap_at_volume;
+  in.dsuction_dvolume = d.dsuction_dvolume;
+  in.dsuction_dgap = d.dsuction_dgap_at_volume;
+  in.equilibrium_vapour_pressure = equilibrium_vapour_pressure(bridge.suction, parameters);
+  in.dpeq_dsuction = equilibrium_vapour_pressure_derivative(bridge.suction, parameters);
+  return in;
+}
 inline MeniscusSideRates meniscus_side_rates(const GasLaw& law, const MeniscusSideInputs& in) {
   MeniscusSideRates r;
   const double area = in.share * in.interface_area;

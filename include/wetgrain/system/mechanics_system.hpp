@@ -113,6 +113,37 @@ class MechanicsSystem : public System {
   // new layout is laid out from the model.
   void store_histories(const std::vector<double>& state);
   void initialise_modes();
+  // Adds a Jacobian entry at (row, column) of the pattern (a logic error outside it).
+  struct EntryAdder {
+    const SparsityPattern& pattern;
+    double* values;
+    void operator()(int row, int column, double value) const;
+  };
+  // The components' Jacobian entries (jacobian sums them).
+  void grain_jacobian(const EntryAdder& add) const;
+  void pair_jacobian(const Controls& c, const double* y, const EntryAdder& add) const;
+  void boundary_jacobian(const Controls& c, const EntryAdder& add) const;
+  // The components' parts of the right-hand side (rhs sums them).
+  bool pair_rhs(const Controls& c, const double* y, double* ydot, std::vector<Vec2>& force,
+                std::vector<double>& torque) const;
+  void boundary_forces(const Controls& c, const double* y, std::vector<Vec2>& force) const;
+  void grain_rhs(const double* y, const std::vector<Vec2>& force, const std::vector<double>& torque,
+                 double* ydot) const;
+  // Event handling (handle_events), by responsibility.
+  struct FiredRoots {
+    bool neighbours = false, pores = false;  // the neighbour-list expiry, the pore refresh
+    bool only_closest_approaches = false;    // nothing changes
+    bool only_switches = false;              // friction and normal-branch switches only
+  };
+  FiredRoots classify_roots(const int* found) const;
+  bool pair_events(double t, const int* found, double friction, bool capillarity, std::vector<double>& state);
+  void contact_event(double t, std::size_t pair, bool capillarity, std::vector<double>& state);
+  void branch_event(double t, std::size_t pair, std::vector<double>& state);
+  void friction_event(double t, std::size_t pair, double friction, std::vector<double>& state);
+  bool rupture_event(double t, std::size_t pair, std::vector<double>& state);
+  void carry_water(double suction, bool bonds_changed, std::vector<double>& state);
+  void rebuild_neighbours(const std::vector<double>& state, EventOutcome& out);
+  void refresh_topology(const std::vector<double>& state, bool water_unchanged, EventOutcome& out);
   // Liquid mode (mechanics_water.cpp). The menisci holding water, per grain, the boundary
   // grains and the walk's centre are modes, refreshed at events.
   void refresh_water_topology();
@@ -122,10 +153,10 @@ class MechanicsSystem : public System {
   void water_rhs(const double* y, double boundary_suction, double* ydot) const;
   void water_jacobian(const double* y, double boundary_suction, const std::function<void(int, int, double)>& add) const;
   void water_pattern(std::vector<std::vector<std::int64_t>>& rows) const;
-  int volume_index(std::size_t pair) const { return pair_offset_ + pair_entries_ * static_cast<int>(pair) + 2; }
+  int volume_index(std::size_t pair) const { return pairs_.index(pair, 2); }
   // Full mode (mechanics_gas.cpp).
-  int air_index(std::size_t pair) const { return volume_index(pair) + 1; }
-  int gas_index(int slot, int species) const { return gas_offset_ + 2 * slot + species; }  // 0 vapour, 1 air
+  int air_index(std::size_t pair) const { return pairs_.index(pair, 3); }
+  int gas_index(int slot, int species) const { return pores_.index(slot, species); }  // 0 vapour, 1 air
   // The gas slots, conduits and meniscus sides of the model's pore field (after pore_water_step).
   void refresh_gas_topology();
   // State <-> model for the full mode's entries: dissolved air, pore contents, air inflow.
@@ -150,8 +181,11 @@ class MechanicsSystem : public System {
   double position_tolerance_;
   StateLayout layout_;
   SparsityPattern pattern_;
-  int pair_offset_ = 0;
-  int pair_entries_ = 2;   // xi, delta_max (+ V in liquid mode)
+  // The components' slices of the state: per grain x, y, theta, vx, vy, omega; per pair xi,
+  // delta_max (+ V in liquid mode, + its dissolved air in full mode); per closed pore holding gas
+  // its vapour and dry air.
+  StateLayout::Slices grains_, pairs_, pores_;
+  int pair_entries_ = 2;   // the pair's block size: xi, delta_max (+ V in liquid mode, + air in full)
   bool liquid_ = false;
   bool flooding_ = false;  // liquid mode with the model's pore field built (initialise_pores)
   double friction_relaxation_ = 0.0;
@@ -161,7 +195,6 @@ class MechanicsSystem : public System {
   int inflow_index_ = -1;  // liquid mode: the cumulative boundary inflow entry
   // Full mode.
   bool full_ = false;
-  int gas_offset_ = 0;
   int air_inflow_index_ = -1;
   struct GasConduit {
     int slot_i = 0, slot_j = -1;  // slot_j = -1: the exterior
