@@ -36,7 +36,7 @@ struct PairOutput {
   T xi_rate, max_overlap_rate;
 };
 
-// The contact law of MODEL.md section 5 in its mode form. Variables v (13): x_i, y_i, x_j, y_j,
+// The contact law of docs/theory/mechanics.md in its mode form (its parts: model/contact_law.hpp). Variables v (13): x_i, y_i, x_j, y_j,
 // vx_i, vy_i, vx_j, vy_j, omega_i, omega_j, xi, delta_max, V (the meniscus volume in liquid
 // mode, else unused). Templated on double (right-hand side) and on a 13-direction dual number
 // (the pair's Jacobian block, exact to rounding). capillary(gap, V) is the meniscus force.
@@ -458,8 +458,8 @@ void MechanicsSystem::pair_jacobian(const Controls& c, const double* y, const En
   geometry.surface_tension = model_.settings.surface_tension;
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
     const Contact& k = model_.contacts[q];
-    const double* gi = y + grains_.index(k.i);
-    const double* gj = y + grains_.index(k.j);
+    const double* gi = grains_.of(y, k.i);
+    const double* gj = grains_.of(y, k.j);
     const int xi_entry = pairs_.index(q, 0), dmax_entry = pairs_.index(q, 1), volume_entry = pairs_.index(q, 2);
     const Vec2 ri = reference_[k.i], rj = reference_[k.j];
     const double raw[kPairVariables] = {gi[0] + ri.x, gi[1] + ri.y, gj[0] + rj.x, gj[1] + rj.y, gi[3], gi[4], gj[3], gj[4], gi[5], gj[5], y[xi_entry], y[dmax_entry], liquid_ ? y[volume_entry] : 0.0};
@@ -556,16 +556,16 @@ void MechanicsSystem::root_directions(int* direction) const {
   for (int k = 0; k < root_count(); ++k) direction[k] = -1;
 }
 
-void MechanicsSystem::roots(double t, const double* y, double* g) {
+// The pairs' root functions, kPairRoots each from g.
+void MechanicsSystem::pair_roots(const Controls& c, const double* y, double* g) {
   const Particles& p = model_.particles;
   const double velocity_tolerance = position_tolerance_ * 1e6;  // as in the layout
   const ContactParameters& law = model_.settings.law;
-  const Controls c = controls_(t);
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
     const Contact& k = model_.contacts[q];
-    const double* gi = y + grains_.index(k.i);
-    const double* gj = y + grains_.index(k.j);
-    const double* s = y + pairs_.index(q);
+    const double* gi = grains_.of(y, k.i);
+    const double* gj = grains_.of(y, k.j);
+    const double* s = pairs_.of(y, q);
     const Vec2 l{gj[0] + reference_[k.j].x - gi[0] - reference_[k.i].x, gj[1] + reference_[k.j].y - gi[1] - reference_[k.i].y};
     const contact_law::PairKinematics kin =
         contact_law::pair_kinematics(l, {gj[3] - gi[3], gj[4] - gi[4]}, gi[5], gj[5], p.radius[k.i], p.radius[k.j]);
@@ -645,14 +645,23 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
       r[3] = margin;
     }
   }
-  // Neighbour-list expiry: some grain has moved half the skin since the last build.
+}
+
+// Neighbour-list expiry: some grain has moved half the skin since the last build.
+double MechanicsSystem::neighbour_root(const double* y) const {
   double largest = 0.0;
-  for (int k = 0; k < p.count(); ++k) {
+  for (int k = 0; k < model_.particles.count(); ++k) {
     const double dx = y[grains_.index(k)], dy = y[grains_.index(k, 1)];  // displacements
     largest = std::max(largest, dx * dx + dy * dy);
   }
   const double half_skin = 0.5 * model_.neighbours.skin();
-  g[kPairRoots * model_.contacts.size()] = half_skin * half_skin - largest;
+  return half_skin * half_skin - largest;
+}
+
+// The assembler: the pairs' roots, then the neighbour list's and the pores'.
+void MechanicsSystem::roots(double t, const double* y, double* g) {
+  pair_roots(controls_(t), y, g);
+  g[kPairRoots * model_.contacts.size()] = neighbour_root(y);
   g[kPairRoots * model_.contacts.size() + 1] = full_ ? pore_refresh_root(y) : 1.0;
 }
 
@@ -665,13 +674,13 @@ void MechanicsSystem::sync_model(double t, const double* y) {
     model_.force.assign(p.size(), Vec2{});
     const contact_law::GlobalDamping damping = contact_law::GlobalDamping::of(model_.settings.law);
     for (int g = 0; g < p.count(); ++g) {
-      const double* s = y + grains_.index(g);
+      const double* s = grains_.of(y, g);
       const double* d = ydot.data() + grains_.index(g);
       model_.force[g] = {p.mass[g] * d[3] - damping.force(s[3]), p.mass[g] * d[4] - damping.force(s[4])};
     }
   }
   for (int g = 0; g < p.count(); ++g) {
-    const double* s = y + grains_.index(g);
+    const double* s = grains_.of(y, g);
     p.position[g] = {s[0] + reference_[g].x, s[1] + reference_[g].y};
     p.angle[g] = s[2];
     p.velocity[g] = {s[3], s[4]};

@@ -1,6 +1,6 @@
 // Liquid water in the implicit system (water.mode = liquid): every meniscus's volume V is a state,
 // and film flow by eq 13 moves water between the menisci of each grain and between a boundary
-// grain's menisci and its exposed film at the imposed suction (MODEL.md section 4). The exchange
+// grain's menisci and its exposed film at the imposed suction (docs/theory/water_laws.md). The exchange
 // law is the explicit scheme's own (water::film_exchange_flow), here as a continuous right-hand
 // side:
 //   dV_a/dt = sum over grains g of a, over the other wet menisci b on g:  q_g(a, b)

@@ -1,6 +1,6 @@
 #pragma once
 // The grains, their contacts and their menisci as one ODE system for the implicit integrator
-// (MODEL.md section 7), in water modes dry, uniform (menisci at the path's suction) and liquid
+// (docs/theory/integration.md), in water modes dry, uniform (menisci at the path's suction) and liquid
 // (every meniscus's water volume a state, film flow by eq 13 between the menisci of each grain
 // and with the boundary grains' films):
 //   state: per grain (x, y, theta, vx, vy, omega); per neighbour-list pair (xi, delta_max), the
@@ -123,6 +123,9 @@ class MechanicsSystem : public System {
   void grain_jacobian(const EntryAdder& add) const;
   void pair_jacobian(const Controls& c, const double* y, const EntryAdder& add) const;
   void boundary_jacobian(const Controls& c, const EntryAdder& add) const;
+  // The components' root functions (roots assembles them).
+  void pair_roots(const Controls& c, const double* y, double* g);
+  double neighbour_root(const double* y) const;
   // The components' parts of the right-hand side (rhs sums them).
   bool pair_rhs(const Controls& c, const double* y, double* ydot, std::vector<Vec2>& force,
                 std::vector<double>& torque) const;

@@ -1,13 +1,13 @@
 #pragma once
 // The gas of the pores and the dissolved air of the menisci (water.mode = full), and the pores'
-// contents carried across the rebuilds of the pore network (MODEL.md sections 1 and 4;
+// contents carried across the rebuilds of the pore network (docs/theory/pores.md;
 // docs/theory/water_laws.md section 9).
 //
 // State: each closed pore holds a vapour mass and a dry-air mass (its pressures follow from the
 // ideal-gas law at its gas volume, the free area times the out-of-plane thickness); each meniscus
 // holds its dissolved-air mass (its concentration is that over its water volume). The exterior
 // (pores[0] of the network, the single open region) is a reservoir of the exterior gas: dry air
-// at 1 atm and vapour at p_v,eq(s_boundary) (MODEL.md section 4, boundary decision).
+// at 1 atm and vapour at p_v,eq(s_boundary) (docs/theory/water_laws.md section 9).
 //
 // The paper's explicit relaxation "point" scheme, as for the films (film_network.hpp): one step
 // visits every exchange pair once, in a fixed order, each pair independent of the others; the
