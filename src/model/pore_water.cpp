@@ -71,7 +71,7 @@ void release_to_films(const Pore& pore, double water, std::vector<double>& grain
 }  // namespace
 
 double GranularModel::pore_water() const {
-  return pore_field.water_total() + pore_field.vapour_total() / capillary::WaterTransferParameters{}.water_density;
+  return pore_field.water_total() + pore_field.vapour_total() / settings.water_transfer.water_density;
 }
 
 int GranularModel::flooded_pore_count() const {
@@ -127,7 +127,7 @@ void GranularModel::initialise_pores(double boundary_suction) {
   const bool full = settings.water_mode == WaterMode::full;
   grain_air.assign(particles.size(), 0.0);
   if (full) {
-    const double c = water::boundary_dissolved_air_concentration();
+    const double c = water::boundary_dissolved_air_concentration(settings.water_transfer);
     for (Contact& k : contacts) k.dissolved_air = k.has_meniscus ? c * k.meniscus_volume : 0.0;
   }
   pore_field = water::PoreField{};
@@ -172,7 +172,8 @@ PoreBonds rebuild_pore_network(GranularModel& m, const std::vector<MeniscusBridg
   }
   const double t = m.thickness > 0.0 ? m.thickness : particles.mean_diameter();
   const water::CarryResult carried =
-      m.pore_field.rebuild(particles.position, particles.radius, out.bonds, areas, t, full ? &exterior : nullptr);
+      m.pore_field.rebuild(particles.position, particles.radius, out.bonds, areas, t, full ? &exterior : nullptr,
+                           m.settings.water_transfer);
   ++m.pore_events.rebuilds;
   m.boundary_inflow += carried.water_inflow + carried.vapour_inflow / rho_w;
   m.air_boundary_inflow += carried.air_inflow;
@@ -298,7 +299,8 @@ void diffuse_film_air(GranularModel& m, const std::vector<MeniscusBridge>& bridg
     states.push_back(bridges[k].bridge);
     air.push_back(c.dissolved_air);
   }
-  water::film_air_diffusion_step(grains, film, states, std::vector<char>(film.size(), 0), air, dt);
+  water::film_air_diffusion_step(grains, film, states, std::vector<char>(film.size(), 0), air, dt,
+                                 m.settings.water_transfer);
   for (std::size_t k = 0; k < meniscus_contact.size(); ++k) m.contacts[meniscus_contact[k]].dissolved_air = air[k];
 }
 
@@ -326,7 +328,7 @@ void exchange_pore_gas(GranularModel& m, const std::vector<MeniscusBridge>& brid
     menisci.push_back(g);
     meniscus_contact.push_back(pb.contact_of_bond[b]);
   }
-  const water::GasStepResult r = water::pore_gas_step(pores, gas.conduits, menisci, exterior, dt);
+  const water::GasStepResult r = water::pore_gas_step(pores, gas.conduits, menisci, exterior, dt, m.settings.water_transfer);
   m.boundary_inflow += r.vapour_inflow / rho_w;
   m.air_boundary_inflow += r.air_inflow;
   for (const Pore& pore : net.pores) {
@@ -345,11 +347,11 @@ void exchange_pore_gas(GranularModel& m, const std::vector<MeniscusBridge>& brid
 
 void GranularModel::pore_water_step(double dt, double boundary_suction) {
   const bool full = settings.water_mode == WaterMode::full;
-  const double rho_w = capillary::WaterTransferParameters{}.water_density;
+  const double rho_w = settings.water_transfer.water_density;
   if (grain_water.size() != particles.size()) grain_water.assign(particles.size(), 0.0);
   if (grain_air.size() != particles.size()) grain_air.assign(particles.size(), 0.0);
   const std::vector<MeniscusBridge> bridges = solve_menisci(*this);
-  const water::ExteriorGas exterior = water::exterior_gas(boundary_suction);
+  const water::ExteriorGas exterior = water::exterior_gas(boundary_suction, settings.water_transfer);
   const PoreBonds pb = rebuild_pore_network(*this, bridges, exterior, rho_w);
   flood_pores(*this, pb);
   // DECISION: the exterior counts as flooded while the boundary suction is at or below s_sat (the
