@@ -146,7 +146,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     capillary::BridgeDerivatives d;
     try {
       const capillary::BridgeState b = capillary::toroidal_from_suction(g, load.suction, &d, c.psi_hint);
-      if (gap > lian_rupture_distance(b.volume, g.contact_angle)) return false;
+      if (gap > capillary::lian_rupture_distance(b.volume, g.contact_angle)) return false;
       force = b.force;
       dforce = d.dforce_dgap_at_suction;
       if (volume != nullptr) volume[0] = b.volume, volume[1] = b.psi1;

@@ -40,7 +40,7 @@ bool meniscus(double r1, double r2, double gap, double& force, double& slope) {
     const capillary::BridgeState b = capillary::toroidal_from_suction(g, kSuction, &d);
     force = b.force;
     slope = d.dforce_dgap_at_suction;
-    return gap <= lian_rupture_distance(b.volume, 0.0);
+    return gap <= capillary::lian_rupture_distance(b.volume, 0.0);
   } catch (const capillary::NoBridge&) {
     return false;
   }
