@@ -63,7 +63,7 @@ std::string pattern_defect(const SparsityPattern& pattern, int n) {
       has_diagonal = has_diagonal || c == i;
     }
     if (!has_diagonal) {
-      // NUMERICS.md: SUNDIALS 6.4.1 adds the identity in O(M N) when a diagonal is missing.
+      // docs/theory/integration.md, "SUNDIALS 6.4.1 and KLU: what the driver relies on", item 4: SUNDIALS 6.4.1 adds the identity in O(M N) when a diagonal is missing.
       msg << "row " << i << " does not store its diagonal entry (store it even where it is zero)";
       return msg.str();
     }

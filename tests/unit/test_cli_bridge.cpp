@@ -56,7 +56,7 @@ int lines(const std::string& s) {
 
 }  // namespace
 
-TEST_CASE("bridge --json: the issue's acceptance point (MODEL.md scales)", "[cli][bridge]") {
+TEST_CASE("bridge --json: the issue's acceptance point (capillary_bridge.md scales)", "[cli][bridge]") {
   const Result r = run("bridge --r1 20um --r2 20um --gap 0 --suction 90kPa --json");
   REQUIRE(r.exit_code == 0);
   CHECK(lines(r.out) == 1);

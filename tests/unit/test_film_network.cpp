@@ -1,4 +1,4 @@
-// Liquid film flow between menisci (MODEL.md section 4 item 3, boundary film): the paper's
+// Liquid film flow between menisci (docs/theory/water_laws.md §4: eq 13 and "The boundary condition"): the paper's
 // explicit relaxation scheme with exponential flow and immediate updating (film_network.hpp).
 #include <catch2/catch.hpp>
 
@@ -16,7 +16,7 @@ using wetgrain::capillary::BridgeDerivatives;
 using wetgrain::capillary::PairGeometry;
 
 namespace {
-constexpr double R = 20e-6;  // 40 um grains, MODEL.md's scale
+constexpr double R = 20e-6;  // 40 um grains, the scale of docs/theory/water_laws.md §7
 const double kPi = std::acos(-1.0);
 
 Vec2 polar(double radius, double degrees) {
@@ -104,7 +104,7 @@ TEST_CASE("two menisci on one grain relax toward equal suction like two linear r
   TwoMenisci t = two_menisci(32e3, 38e3);
   const double tau = 1.0 / t.rate;
   INFO("relaxation time tau = 1/(K (c1 + c2)) = " << tau << " s");
-  // MODEL.md section 4 scale: a meniscus relaxes in roughly 1e-4 s. Measured: 2.76e-5 s
+  // docs/theory/water_laws.md §7 scale: a meniscus relaxes in roughly 1e-4 s. Measured: 2.76e-5 s
   // (K = 1.16e-16 m^3/(Pa s)).
   CHECK(tau > 1e-5);
   CHECK(tau < 1e-4);

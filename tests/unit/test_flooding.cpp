@@ -1,5 +1,4 @@
-// Flooding at s_sat and draining (MODEL.md section 3, Saturation decision; docs/theory/water_laws.md
-// section 10), in the liquid and full water modes: a hexagonal cluster of seven touching grains
+// Flooding at s_sat and draining (docs/theory/capillary_bridge.md, "Saturation"; docs/theory/water_laws.md §10), in the liquid and full water modes: a hexagonal cluster of seven touching grains
 // (six triangular closed pores) wetted from its boundary floods, its menisci are submerged and stop
 // pulling, and it drains again on drying; water is conserved throughout.
 #include <catch2/catch.hpp>

@@ -1,5 +1,5 @@
 // Water as state (water.mode = liquid) in the explicit scheme: the meniscus life cycle and the
-// water balance (MODEL.md section 4, "Meniscus life cycle"; issue: pores and water).
+// water balance (docs/theory/water_laws.md §4, "Meniscus life cycle"; issue: pores and water).
 #include <catch2/catch.hpp>
 
 #include <cmath>

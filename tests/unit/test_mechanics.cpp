@@ -1,4 +1,4 @@
-// The contact law and the explicit scheme against analytic solutions (MODEL.md section 5).
+// The contact law and the explicit scheme against analytic solutions (docs/theory/mechanics.md, "The contact law" and "The explicit scheme").
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -200,7 +200,7 @@ TEST_CASE("linear momentum is conserved without global damping or boundary", "[m
 TEST_CASE("the critical step: springs alone, and the dashpots that govern Table III", "[mechanics]") {
   const ContactParameters law = ContactParameters::stiff();
   GranularModel m = two_grains(15e-6, -1e-7, 0.0, law);
-  // Springs alone: MODEL.md's ~6e-8 s for a 30 um pair on K_D (reduced mass m/2); the bound adds
+  // Springs alone: the ~6e-8 s of docs/theory/mechanics.md, "The explicit scheme" (Critical step), for a 30 um pair on K_D (reduced mass m/2); the bound adds
   // K_S, so a little below.
   const double springs = critical_time_step(m.particles, m.contacts, undamped(law));
   CHECK(springs == Approx(6e-8).epsilon(0.15));

@@ -231,7 +231,7 @@ TEST_CASE("CVODE: a brief glancing contact inside one would-be step is not misse
 TEST_CASE("CVODE: a meniscus held at 90 kPa ruptures where the gap can no longer hold it", "[cvode]") {
   // Two grains in contact with a meniscus fly apart at 3 m/s (no global damping): contact loss at
   // gap 0, then rupture where the largest suction the gap can hold falls to the imposed one
-  // (MODEL.md: the bridge ceases where the toroidal geometry has no solution, here well before
+  // (docs/theory/capillary_bridge.md, "Rupture": the bridge ceases where the toroidal geometry has no solution, here well before
   // Lian's distance). The rupture root fires 0.1 % early in suction, and its table interpolates
   // to ~1e-4: the gap at rupture within 0.5 % of the exact one.
   ContactParameters law = ContactParameters::stiff();

@@ -1,7 +1,7 @@
 // The pores' gas and the menisci's dissolved air (water.mode = full; water/pore_gas.hpp): each
 // exchange of the explicit relaxation against its analytic single- or two-reservoir solution
 // (eqs 4-11), and exact conservation of water, vapour and air through forced splits and merges of
-// pores (MODEL.md sections 1 and 4).
+// pores (docs/theory/pores.md, "Pores split and merge"; docs/theory/water_laws.md §9).
 #include <catch2/catch.hpp>
 
 #include <cmath>

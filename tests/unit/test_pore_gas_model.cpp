@@ -1,6 +1,6 @@
 // The full water mode in a granular model (GranularModel::pore_water_step): water and air are
 // conserved at every step through meniscus formation and rupture, pore rebuilds and the gas
-// exchanges (MODEL.md section 4; issue: pores and water).
+// exchanges (docs/theory/water_laws.md §§4 and 9; issue: pores and water).
 #include <catch2/catch.hpp>
 
 #include <cmath>

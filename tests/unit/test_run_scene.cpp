@@ -360,8 +360,7 @@ TEST_CASE("full mode on 592 grains: CVODE keeps the water and air balances to ro
 
 TEST_CASE("liquid water: both integrators flood the same pores on wetting to s = 0", "[scene][run][cvode][water]") {
   // The 40-grain sample wetted 90 -> 10 -> 1 kPa, then s = 0 at the boundary: pores flood as
-  // their menisci reach s_sat, and the menisci between flooded pores are submerged (MODEL.md,
-  // Saturation). CVODE finds the crossings by a root on each meniscus's suction.
+  // their menisci reach s_sat, and the menisci between flooded pores are submerged (docs/theory/water_laws.md §10; docs/theory/capillary_bridge.md, "Saturation"). CVODE finds the crossings by a root on each meniscus's suction.
   const BothRuns both =
       run_both(scene + " --set water.mode=liquid --set path.segment=\"ramp 20us s=10kPa\""
                        " --set path.segment=\"hold 40us min=40us\" --set path.segment=\"ramp 20us s=1kPa\""

@@ -1,4 +1,4 @@
-// Sample files and the point-A generator (MODEL.md section 2).
+// Sample files and the point-A generator (docs/theory/model.md §2; docs/theory/mechanics.md, "Point A").
 #include <catch2/catch.hpp>
 
 #include "wetgrain/model/sample.hpp"
@@ -33,7 +33,7 @@ TEST_CASE("the generator is deterministic for a seed and differs between seeds",
   const std::string c = format_sample(generate_sample(small_settings(6), law));
   CHECK(a == b);
   CHECK(a != c);
-  // Equal numbers of each diameter (MODEL.md section 2), and a bonded cluster.
+  // Equal numbers of each diameter (docs/theory/model.md §2), and a bonded cluster.
   const SampleFile s = parse_sample(a, "generated", law.density);
   int counts[3] = {0, 0, 0};
   for (double r : s.particles.radius) counts[r < 17e-6 ? 0 : (r < 22e-6 ? 1 : 2)]++;

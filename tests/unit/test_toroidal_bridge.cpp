@@ -1,4 +1,4 @@
-// Toroidal capillary bridge (MODEL.md section 3): limits, symmetry, inversion, derivatives.
+// Toroidal capillary bridge (docs/theory/capillary_bridge.md; limits: "Limits the model reproduces"): limits, symmetry, inversion, derivatives.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -61,14 +61,14 @@ TEST_CASE("unequal spheres in contact: F -> 4 pi sigma R1 R2 / (R1 + R2)", "[bri
   CHECK(rel(over.force, limit) < 0.05);
 }
 
-TEST_CASE("MODEL.md scales: R = 20 um strict contact", "[bridge][toroidal]") {
+TEST_CASE("capillary_bridge.md scales: R = 20 um strict contact", "[bridge][toroidal]") {
   const BridgeState b90 = toroidal_from_suction(pair(20e-6, 20e-6, 0.0), 90e3);
   CHECK(b90.psi1 == Approx(0.26).epsilon(0.05));
   CHECK(b90.volume == Approx(4e-17).epsilon(0.1));
   CHECK(b90.force == Approx(8.1e-6).epsilon(0.02));
   const BridgeState b10 = toroidal_from_suction(pair(20e-6, 20e-6, 0.0), 10e3);
   CHECK(b10.psi1 == Approx(0.6).epsilon(0.05));
-  // F / 2 pi sigma R: about 0.89 at 90 kPa, 0.77 at 10 kPa (MODEL.md, Saturation).
+  // F / 2 pi sigma R: about 0.89 at 90 kPa, 0.77 at 10 kPa (docs/theory/capillary_bridge.md, "Scales" and "Saturation").
   const double f0 = 2.0 * pi * surface_tension * 20e-6;
   CHECK(b90.force / f0 == Approx(0.89).margin(0.01));
   CHECK(b10.force / f0 == Approx(0.77).margin(0.01));

@@ -1,5 +1,5 @@
-// Unit tests of the water-transfer laws (paper eqs 3-14; MODEL.md section 4):
-// psychrometry.hpp, film.hpp, gas_transfer.hpp. Real physics at MODEL.md's scales, each
+// Unit tests of the water-transfer laws (paper eqs 3-14; docs/theory/water_laws.md):
+// psychrometry.hpp, film.hpp, gas_transfer.hpp. Real physics at the scales of docs/theory/water_laws.md §7, each
 // tolerance stated with its reason; every analytic derivative against a central difference.
 #include <catch2/catch.hpp>
 
@@ -20,7 +20,7 @@ using namespace wetgrain::capillary;
 namespace constants = wetgrain::constants;
 using constants::pi;
 
-constexpr double grain_radius = 20e-6;  // a 40 um grain, MODEL.md's scale [m]
+constexpr double grain_radius = 20e-6;  // a 40 um grain, the scale of docs/theory/water_laws.md §7 [m]
 constexpr double epsilon = std::numeric_limits<double>::epsilon();
 
 // Filling angle and dV/ds of a strict-contact toroidal bridge between two R = 20 um spheres
@@ -56,10 +56,10 @@ void require_rejects(const std::function<void()>& call, const std::string& argum
 // Eq 12, Kovacs
 // ------------------------------------------------------------------------------------------------
 
-TEST_CASE("Kovacs film thickness has MODEL.md's scales for 40 um grains", "[water][film]") {
+TEST_CASE("Kovacs film thickness has the scales of water_laws.md section 7 for 40 um grains", "[water][film]") {
   const double at_90kPa = film_thickness(90e3, grain_radius);
   const double at_10kPa = film_thickness(10e3, grain_radius);
-  // MODEL.md section 4: delta ~ 0.7 um at 90 kPa and ~ 1.0 um at 10 kPa; 5% on a rounded scale.
+  // docs/theory/water_laws.md §7: delta ~ 0.7 um at 90 kPa and ~ 1.0 um at 10 kPa; 5% on a rounded scale.
   CHECK(at_90kPa == Approx(0.7e-6).epsilon(0.05));
   CHECK(at_10kPa == Approx(1.0e-6).epsilon(0.05));
 
@@ -74,7 +74,7 @@ TEST_CASE("Kovacs film thickness has MODEL.md's scales for 40 um grains", "[wate
   CHECK(at_90kPa == kovacs_film_thickness(90e3, grain_radius));
 }
 
-TEST_CASE("film thickness is capped at 0.1 R as s -> 0 (MODEL.md decision)", "[water][film]") {
+TEST_CASE("film thickness is capped at 0.1 R as s -> 0 (water_laws.md section 4)", "[water][film]") {
   const double cap = 0.1 * grain_radius;
   CHECK(film_thickness(0.0, grain_radius) == cap);
   CHECK(film_thickness(-5e3, grain_radius) == cap);  // saturated or wetter: still the cap
@@ -83,7 +83,7 @@ TEST_CASE("film thickness is capped at 0.1 R as s -> 0 (MODEL.md decision)", "[w
   CHECK(film_thickness_derivative(-5e3, grain_radius) == 0.0);
 
   const double cap_suction = film_cap_suction(grain_radius);
-  // About 166 Pa for R = 20 um: the cap only acts below MODEL.md's s_sat = 1 kPa.
+  // About 166 Pa for R = 20 um: the cap only acts below s_sat = 1 kPa (docs/theory/water_laws.md §10).
   CHECK(cap_suction == Approx(166.3).epsilon(1e-3));
   CHECK(cap_suction < 1e3);
   // Continuity at the cap: eq 12 meets 0.1 R there (rounding of the sixth power, 1e-12).
@@ -110,10 +110,10 @@ TEST_CASE("film thickness derivative matches central differences", "[water][film
 // Eq 8, psychrometric law; ideal gas; eq 11, Henry
 // ------------------------------------------------------------------------------------------------
 
-TEST_CASE("psychrometric law (eq 8) has MODEL.md's scales", "[water][psychrometry]") {
+TEST_CASE("psychrometric law (eq 8) has the scales of water_laws.md section 7", "[water][psychrometry]") {
   CHECK(equilibrium_vapour_pressure(0.0) == constants::saturated_vapour_pressure);  // exact
   const double difference = equilibrium_vapour_pressure(0.0) - equilibrium_vapour_pressure(90e3);
-  // MODEL.md: "the equilibrium vapour pressures at 0 and 90 kPa differ by about 1.5 Pa" (1.496).
+  // docs/theory/water_laws.md §7: the equilibrium vapour pressures at 0 and 90 kPa differ by about 1.5 Pa (1.496).
   CHECK(difference == Approx(1.5).epsilon(0.05));
   // The exponent's scale rho_w R T / M_w = 1.353e8 Pa, by hand: p_v0 (1 - e^(-s/scale)).
   const double kelvin_scale = 1000.0 * 8.314 * 293.16 / 0.018015;
@@ -167,7 +167,7 @@ TEST_CASE("ideal-gas concentrations of vapour and dry air", "[water][psychrometr
 
 TEST_CASE("Henry's law (eq 11) gives the solubility of air in water", "[water][psychrometry]") {
   const double at_one_atmosphere = henry_equilibrium_concentration(101325.0);
-  // MODEL.md: with C_H = 6.5e9 Pa, ~0.024-0.025 kg/m^3 at 1 atm (computed: 0.02494).
+  // docs/theory/water_laws.md §§5 and 7: with C_H = 6.5e9 Pa, ~0.024-0.025 kg/m^3 at 1 atm (computed: 0.02494).
   CHECK(at_one_atmosphere >= 0.024);
   CHECK(at_one_atmosphere <= 0.025);
   CHECK(at_one_atmosphere == Approx(1.6 * 101325.0 * 1000.0 / 6.5e9).epsilon(1e-14));
@@ -179,7 +179,7 @@ TEST_CASE("Henry's law (eq 11) gives the solubility of air in water", "[water][p
 }
 
 // ------------------------------------------------------------------------------------------------
-// Film geometry (MODEL.md decision) and eqs 13-14
+// Film geometry (docs/theory/water_laws.md §4, "Film geometry") and eqs 13-14
 // ------------------------------------------------------------------------------------------------
 
 TEST_CASE("film geometry: free length between contact lines and band width", "[water][film]") {
@@ -245,7 +245,7 @@ TEST_CASE("film water flow (eq 13): conductance, sign and symmetry", "[water][fi
   const double suction_j = 3e4;
   const FilmWaterFlow flow = film_water_flow(geometry, suction_i, suction_j);
 
-  const double delta = film_thickness(6e4, grain_radius);  // the mean suction (MODEL.md)
+  const double delta = film_thickness(6e4, grain_radius);  // the mean suction (docs/theory/water_laws.md §4, eq 13)
   CHECK(flow.thickness == delta);
   const double conductance =
       geometry.width * delta * delta * delta / (3.0 * constants::water_viscosity * geometry.free_length);
@@ -434,7 +434,7 @@ TEST_CASE("vapour diffusion between pores (eq 7)", "[water][gas]") {
   const double distance = 40e-6;
   const PoreConductance diffusion = vapour_diffusion_conductance(area_i, area_j, distance);
   const PoreConduit conduit = pore_conduit(area_i, area_j, distance);
-  // The paper's D_vap pi R_eq^2 / l_eq, with D_vap = 2.39e-5 m^2/s (MODEL.md correction).
+  // The paper's D_vap pi R_eq^2 / l_eq, with D_vap = 2.39e-5 m^2/s (docs/theory/water_laws.md §5, corrections).
   CHECK(diffusion.conductance == Approx(2.39e-5 * pi * conduit.equivalent_radius *
                                         conduit.equivalent_radius / conduit.length)
                                      .epsilon(1e-14));
@@ -491,7 +491,7 @@ TEST_CASE("two-reservoir consistency: eq 3 exchanges conserve mass exactly", "[w
 // Eq 13's time scale: a meniscus pair on one 20 um-radius grain
 // ------------------------------------------------------------------------------------------------
 
-TEST_CASE("film flow relaxes a 20 um meniscus pair in ~1e-5 to 1e-4 s (MODEL.md)", "[water][film]") {
+TEST_CASE("film flow relaxes a 20 um meniscus pair in ~1e-5 to 1e-4 s (water_laws.md section 7)", "[water][film]") {
   // Time constant of one meniscus against a neighbour held at its suction: |dV/ds| / K; of a
   // pair of equal menisci exchanging with each other: half of it (Delta s decays at 2K/|dV/ds|).
   // dV/ds and psi from the toroidal bridge at 90 and 10 kPa (constants above).
@@ -572,7 +572,7 @@ TEST_CASE("film flow between two menisci: exact water conservation and exponenti
 // ------------------------------------------------------------------------------------------------
 
 TEST_CASE("evaporation and condensation (eq 9)", "[water][gas]") {
-  const double area = 0.5 * interface_area_90kPa;  // half faces this pore (MODEL.md)
+  const double area = 0.5 * interface_area_90kPa;  // half faces this pore (docs/theory/water_laws.md §3)
   const double suction = 9e4;
   const double equilibrium = equilibrium_vapour_pressure(suction);
   CHECK(meniscus_evaporation(equilibrium, suction, area).vapour_flow_into_pore == 0.0);
@@ -606,7 +606,7 @@ TEST_CASE("evaporation and condensation (eq 9)", "[water][gas]") {
             .epsilon(1e-8));
 }
 
-TEST_CASE("vapour exchange is very slow next to film flow (MODEL.md scale)", "[water][gas][film]") {
+TEST_CASE("vapour exchange is very slow next to film flow (water_laws.md section 7)", "[water][gas][film]") {
   // A wet pore (p_v = p_v0) against a 90 kPa meniscus: condensation driven by ~1.5 Pa, against
   // the film flow between a 90 kPa and a 10 kPa meniscus on one grain. Computed ratio ~4e10.
   const double condensation = -meniscus_evaporation(equilibrium_vapour_pressure(0.0), 9e4,

@@ -176,7 +176,7 @@ TEST_CASE("Young-Laplace: strict contact at high suction, F -> 2 pi sigma R (eq 
   }
   CHECK(previous < 4e-3);  // psi = 0.0085 at 1e8 Pa
 
-  // Unequal spheres: 4 pi sigma R1 R2/(R1 + R2) (MODEL.md section 3), same first-order approach
+  // Unequal spheres: 4 pi sigma R1 R2/(R1 + R2) (docs/theory/capillary_bridge.md, "Limits the model reproduces"), same first-order approach
   // (measured 0.31 max(psi1, psi2)).
   const double r1 = 15e-6, r2 = 25e-6;
   const double limit2 = 4.0 * pi * surface_tension * r1 * r2 / (r1 + r2);
@@ -268,7 +268,7 @@ TEST_CASE("Young-Laplace: a quasi-contact returns the larger of the two menisci 
           "[bridge][young_laplace]") {
   // 20 um spheres 1 um apart: the family of bridges has a largest suction (~83 kPa) and two
   // bridges below it. A small volume lies on the small-neck branch; at its suction the
-  // suction-given solve must return the other, larger-volume bridge (MODEL.md section 3).
+  // suction-given solve must return the other, larger-volume bridge (docs/theory/capillary_bridge.md, "Where a bridge exists").
   const PairGeometry g = pair(20e-6, 20e-6, 1e-6);
   const BridgeState small = young_laplace_from_volume(g, 3e-18);
   CHECK(small.suction > 0.0);
@@ -353,7 +353,7 @@ TEST_CASE("Young-Laplace: the mean curvature is constant along the computed meri
 
 TEST_CASE("Young-Laplace: volume and area agree with quadrature of the sampled meridian",
           "[bridge][young_laplace]") {
-  // An independent assembly of the liquid volume (MODEL.md section 3): Simpson quadrature of
+  // An independent assembly of the liquid volume (docs/theory/capillary_bridge.md, "Geometry", the volume row): Simpson quadrature of
   // pi y^2 dx and 2 pi y ds over 2001 samples, minus both caps, plus the lens. Simpson's error
   // ~(h/rho)^4 ~ 1e-12 relative; the caps subtract a comparable volume (measured agreement
   // 1e-11): tolerance 1e-9.
@@ -406,7 +406,7 @@ TEST_CASE("Young-Laplace: the discretisation is converged", "[bridge][young_lapl
 
 TEST_CASE("Young-Laplace vs toroidal: force within a few percent at small filling angles",
           "[bridge][young_laplace][toroidal]") {
-  // Equal 20 um spheres in contact (MODEL.md scales). Measured: the toroidal force is low by
+  // Equal 20 um spheres in contact (docs/theory/capillary_bridge.md, "Scales"). Measured: the toroidal force is low by
   // 0.28% (psi 0.027), 0.81% (0.084), 1.3% (0.15), 2.0% (0.26): about 0.08-0.11 psi; its volume
   // is low by about 0.2 psi. Bands: force 0.15 psi, volume 0.25 psi.
   const PairGeometry contact = pair(20e-6, 20e-6, 0.0);

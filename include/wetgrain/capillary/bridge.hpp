@@ -1,7 +1,7 @@
 #pragma once
 // Common vocabulary of the capillary-bridge models (toroidal and exact Young-Laplace).
 //
-// Geometry (MODEL.md section 3): sphere 1 (radius r1) centred at the origin, sphere 2 (radius r2)
+// Geometry (docs/theory/capillary_bridge.md, "Geometry"): sphere 1 (radius r1) centred at the origin, sphere 2 (radius r2)
 // at x = r1 + r2 + gap on the x axis. gap > 0 is a quasi-contact, gap = 0 a strict contact and
 // gap < 0 an over-contact (the solids overlap). Filling angles psi1, psi2 are measured at each
 // sphere's centre from the line of centres to the contact line. All quantities SI.

@@ -1,8 +1,7 @@
 #pragma once
 // The adsorbed water film on a particle, which carries water and dissolved air between the
 // menisci of that particle (Table I, case 3): Kovacs' film thickness (paper eq 12), liquid flow
-// along the film (eq 13) and diffusion of dissolved air along it (eq 14), with MODEL.md
-// section 4's decisions on the film geometry. Pure functions, SI in and SI out;
+// along the film (eq 13) and diffusion of dissolved air along it (eq 14), with the decisions of docs/theory/water_laws.md §4 on the film geometry. Pure functions, SI in and SI out;
 // docs/theory/water_laws.md.
 //
 // Sign convention (shared with gas_transfer.hpp): every returned flow is eq 3's Delta M_ij/Delta t,
@@ -27,7 +26,7 @@ namespace wetgrain::capillary {
 double kovacs_film_thickness(double suction, double particle_radius,
                              const WaterTransferParameters& parameters = {});
 
-// The film thickness the model uses (MODEL.md decision): eq 12 capped at
+// The film thickness the model uses (docs/theory/water_laws.md §4, "Film thickness, eq 12 (Kovacs), with the cap"): eq 12 capped at
 // film_cap_fraction x R (0.1 R), which it reaches as s -> 0; any s <= 0 gives the cap.
 // suction [Pa], any finite value; particle_radius [m], > 0 -> delta [m], in (0, 0.1 R].
 // Callers evaluate it at the mean suction of the two menisci (film_water_flow does).
@@ -40,7 +39,7 @@ double film_thickness_derivative(double suction, double particle_radius,
                                  const WaterTransferParameters& parameters = {});
 
 // The suction at which eq 12 reaches the cap: below it, film_thickness is the cap [Pa]
-// (about 167 Pa for R = 20 um, below MODEL.md's saturation suction s_sat = 1 kPa).
+// (about 167 Pa for R = 20 um, below the saturation suction s_sat = 1 kPa, docs/theory/water_laws.md §10).
 double film_cap_suction(double particle_radius, const WaterTransferParameters& parameters = {});
 
 // Thrown by film_geometry when the free film between two menisci has no positive length.
@@ -49,8 +48,7 @@ class MenisciOverlap : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-// Geometry of the film band between menisci i and j on one particle (MODEL.md decision, paper
-// Figure 7), with its derivatives.
+// Geometry of the film band between menisci i and j on one particle (docs/theory/water_laws.md §4, "Film geometry"; paper Figure 7), with its derivatives.
 struct FilmGeometry {
   double particle_radius = 0.0;  // R [m]
   // l_C, the free film length along the particle's surface between the two contact lines:

@@ -2,7 +2,7 @@
 // Transfers through the gas phase (Table I, cases 1 and 2): pore-pore convective gas flow
 // (paper eqs 4-6), pore-pore vapour diffusion (eq 7), pore-meniscus evaporation and condensation
 // (eq 9, driven by the psychrometric law eq 8) and pore-meniscus dissolution of air (eqs 10-11).
-// MODEL.md section 4; docs/theory/water_laws.md. Pure functions, SI in and SI out.
+// docs/theory/water_laws.md §§2-3. Pure functions, SI in and SI out.
 //
 // Every exchange has eq 3's form Delta M_ij / Delta t = K_ij (p_j - p_i): the rate at which a
 // species ENTERS entity i FROM entity j, with K >= 0 symmetric in (i, j) and p the driving
@@ -61,7 +61,7 @@ PoreConductance convective_dry_air_mass_conductance(double free_area_i, double f
 // Eq 7, Fick diffusion of vapour through the conduit:
 //   dM_vap/dt = -D_vap (Delta C_vap / l_eq) pi R_eq^2 = K (C_vap,j - C_vap,i),
 //   K = D_vap A_eq / l_eq  [m^3/s],
-// with D_vap = 2.39e-5 m^2/s (MODEL.md correction). C_vap from vapour_concentration()
+// with D_vap = 2.39e-5 m^2/s (docs/theory/water_laws.md §5, corrections). C_vap from vapour_concentration()
 // (psychrometry.hpp); to drive it by vapour pressure multiply K by M_w/(R T).
 PoreConductance vapour_diffusion_conductance(double free_area_i, double free_area_j,
                                              double centroid_distance,
@@ -72,7 +72,7 @@ PoreConductance vapour_diffusion_conductance(double free_area_i, double free_are
 // positive when the meniscus evaporates (p_v < p_v,eq), negative when vapour condenses. The
 // meniscus loses it: its water volume changes by -vapour_flow_into_pore / rho_w. In eq 3's terms
 // the pore is i, the meniscus j with potential p_v,eq(s) (eq 8), K = K_vap A_LAT.
-// A_LAT is the interface area facing this pore (MODEL.md: half of each bordering meniscus's).
+// A_LAT is the interface area facing this pore (a decision, docs/theory/water_laws.md §3: half of each bordering meniscus's).
 struct MeniscusEvaporation {
   double equilibrium_vapour_pressure = 0.0;  // p_v,eq(s) [Pa]
   double vapour_flow_into_pore = 0.0;        // [kg/s]

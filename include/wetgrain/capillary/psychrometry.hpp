@@ -1,7 +1,7 @@
 #pragma once
 // Thermodynamic equilibria of the water transfer: the psychrometric law (paper eq 8), the
 // ideal-gas law for vapour and dry air in the pores, and Henry's law for dissolved air (eq 11).
-// MODEL.md section 4; docs/theory/water_laws.md. Pure functions, SI in and SI out.
+// docs/theory/water_laws.md §3 (eq 8, ideal gas, eq 11). Pure functions, SI in and SI out.
 //
 // Pressures are absolute partial pressures [Pa]; suction s = p_a - p_w [Pa] is a pressure
 // difference and may be negative (water above air pressure). Every function throws
@@ -14,7 +14,7 @@ namespace wetgrain::capillary {
 // Eq 8, psychrometric (Kelvin) law: the vapour pressure in equilibrium with water at suction s,
 //   p_v,eq(s) = p_v0 exp(-s M_w / (rho_w R T)).
 // The paper writes the exponent as -g s/(R_g T) with s as a head; with s in Pa it is the form
-// above (MODEL.md). suction [Pa], any finite value -> p_v,eq [Pa], > 0.
+// above (docs/theory/water_laws.md §3, "Psychrometric law, eq 8"). suction [Pa], any finite value -> p_v,eq [Pa], > 0.
 // Uses temperature, gas_constant, water_molar_mass, water_density, saturated_vapour_pressure.
 double equilibrium_vapour_pressure(double suction, const WaterTransferParameters& parameters = {});
 
@@ -50,7 +50,7 @@ double dry_air_pressure_from_density(double density,
 // at partial pressure p_a,
 //   C_air,eq = 1.6 (p_a / C_H) rho_w.
 // p_a/C_H is the mole fraction of air in the water (C_H is Henry's constant in the pressure /
-// mole-fraction form, 6.5e9 Pa, MODEL.md correction), and 1.6 ~ M_a/M_w = 1.608 turns it into
+// mole-fraction form, 6.5e9 Pa, docs/theory/water_laws.md §5, corrections), and 1.6 ~ M_a/M_w = 1.608 turns it into
 // a mass ratio. At p_a = 1 atm: 0.0249 kg/m^3, the known solubility of air in water.
 // dry_air_pressure [Pa], >= 0 -> C_air,eq [kg/m^3].
 // Uses henry_mass_ratio, henry_constant, water_density.

@@ -1,8 +1,8 @@
 #pragma once
-// Parameters of the water-transfer laws (paper eqs 3-14, Table II; MODEL.md section 4).
+// Parameters of the water-transfer laws (paper eqs 3-14, Table II; docs/theory/water_laws.md §5).
 //
 // One aggregate so that a scene file can change any entry in one place; every default is the
-// Table II value (with MODEL.md's corrections, see physics/constants.hpp) or a MODEL.md decision.
+// Table II value (with the corrections of docs/theory/water_laws.md §5, see physics/constants.hpp) or a decision listed there.
 // SI units throughout. The laws in psychrometry.hpp, film.hpp and gas_transfer.hpp take it as
 // their last argument, defaulted to these values, and reject (std::invalid_argument) the entries
 // they use when those are not admissible.
@@ -43,7 +43,7 @@ struct WaterTransferParameters {
   double water_viscosity = constants::water_viscosity;  // eta_w [Pa s]
   double kovacs_constant = constants::kovacs_constant;  // C_K [-] (the law works in cm)
   double kovacs_shape = constants::kovacs_shape;        // alpha [-], 6 for spheres
-  // MODEL.md decision: delta <= film_cap_fraction x R, so that delta stays finite as s -> 0.
+  // Decision (docs/theory/water_laws.md §4): delta <= film_cap_fraction x R, so that delta stays finite as s -> 0.
   double film_cap_fraction = 0.1;  // [-]
 
   double water_unit_weight() const { return water_density * gravity; }  // gamma_w [N/m^3]

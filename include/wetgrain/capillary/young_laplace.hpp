@@ -1,6 +1,6 @@
 #pragma once
 // Exact axisymmetric Young-Laplace liquid bridge between two spheres: the accuracy reference for
-// the toroidal model (MODEL.md section 3, last bullet; paper eqs 1 and 18). Theory, numerical
+// the toroidal model (docs/theory/young_laplace.md, introduction and "How far the toroidal model is off"; paper eqs 1 and 18). Theory, numerical
 // method, tolerances and verification: docs/theory/young_laplace.md.
 //
 // The air-water interface is a surface of revolution of constant mean curvature,

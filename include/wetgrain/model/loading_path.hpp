@@ -1,6 +1,6 @@
 #pragma once
 // The loading path of an experiment: a piecewise-linear program in time of the four controls the
-// paper varies (MODEL.md sections 5-6): net mean stress p, mobilised friction angle phi_mob
+// paper varies (docs/theory/model.md §6; docs/theory/mechanics.md, "The boundary and the applied stress"): net mean stress p, mobilised friction angle phi_mob
 // (eq 19), boundary suction s and contact friction mu. Each segment is one line of text, the
 // value of a `path.segment` key in a scene file:
 //
@@ -26,7 +26,7 @@ struct Controls {
   double friction = 0.0; // Coulomb coefficient mu of every contact [-]
 
   // Eq 19: sigma1 = p (1 + sin phi_mob) acts vertically, sigma2 = p (1 - sin phi_mob)
-  // horizontally (MODEL.md section 5, Decision (stress)).
+  // horizontally (docs/theory/mechanics.md, "The boundary and the applied stress").
   double vertical_stress() const;
   double horizontal_stress() const;
 };

@@ -1,5 +1,5 @@
 #pragma once
-// Contact parameters of the grains: Table III of the paper (MODEL.md section 5).
+// Contact parameters of the grains: Table III of the paper (docs/theory/mechanics.md, "Table III: the two materials").
 #include <string>
 
 namespace wetgrain {
@@ -29,7 +29,7 @@ struct ContactParameters {
   // steps chatter then: the contact dashpots acting on the spin bound the step; measured in
   // docs/develop/decisions.md, "The explicit step").
   double explicit_time_step = 0.0;
-  double density = 2650.0;           // solid density [kg/m^3] (MODEL.md decision: quartz)
+  double density = 2650.0;           // solid density [kg/m^3] (quartz: docs/theory/mechanics.md, "Grains")
 
   static ContactParameters stiff();
   static ContactParameters soft();

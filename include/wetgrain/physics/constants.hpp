@@ -1,6 +1,6 @@
 #pragma once
 // Physical constants of the model, SI units throughout.
-// Table II of Gili & Alonso (2002), with MODEL.md's three corrections (marked CORRECTED),
+// Table II of Gili & Alonso (2002), with the three corrections of docs/theory/water_laws.md §5 (marked CORRECTED),
 // and the mechanical constants that the paper leaves implicit.
 namespace wetgrain::constants {
 
@@ -32,6 +32,6 @@ constexpr double water_unit_weight = water_density * gravity;  // gamma_w [N/m^3
 constexpr double water_molar_mass = 0.018015;     // M_w [kg/mol], eq 8
 constexpr double air_molar_mass = 0.028965;       // M_a [kg/mol], gas law for dry air
 constexpr double atmospheric_pressure = 101325.0; // p_atm [Pa]
-constexpr double solid_density = 2650.0;          // quartz [kg/m^3] (MODEL.md section 2)
+constexpr double solid_density = 2650.0;          // quartz [kg/m^3] (docs/theory/mechanics.md, "Grains"; docs/theory/model.md §2)
 
 }  // namespace wetgrain::constants

@@ -1,5 +1,5 @@
 #pragma once
-// The finite-difference twin of every analytic Jacobian (ARCHITECTURE.md principle 5): a central-
+// The finite-difference twin of every analytic Jacobian (docs/develop/architecture.md, rule 5): a central-
 // difference d(ydot)/dy of a System, compared entry by entry with System::jacobian, with the
 // finite difference's own error estimated (steps h and h/2) so that the comparison does not
 // blame the analytic derivative for truncation or rounding in its twin. Every component's

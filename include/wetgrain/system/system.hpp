@@ -1,5 +1,5 @@
 #pragma once
-// What an integrator sees of a model (ARCHITECTURE.md principle 2): a state vector, its
+// What an integrator sees of a model (docs/develop/architecture.md, rule 2): a state vector, its
 // right-hand side, a sparse Jacobian with a fixed pattern, root functions for events, and the
 // event handler. Integrators never see physics; only cvode_integrator.cpp includes SUNDIALS.
 #include <cstdint>
@@ -10,7 +10,7 @@
 namespace wetgrain {
 
 // Compressed sparse row structure of the Jacobian d(ydot)/dy. Every diagonal entry is stored,
-// even where it is zero (NUMERICS.md: SUNDIALS 6.4.1 is O(M N) without it). Columns sorted.
+// even where it is zero (SUNDIALS 6.4.1 is O(M N) without it: docs/theory/integration.md, "SUNDIALS 6.4.1 and KLU: what the driver relies on", item 4). Columns sorted.
 struct SparsityPattern {
   std::vector<std::int64_t> row_start;  // size n + 1
   std::vector<std::int64_t> columns;    // size nnz
