@@ -1,5 +1,5 @@
 // Benchmark: throughput of the paper's explicit scheme (particle-steps per second) on a sample at
-// point A, dry and with menisci at the uniform suction (90 kPa), at the paper's stiff step.
+// point A, dry and with menisci at the uniform suction (90 kPa), at the stiff material's default explicit step (ContactParameters::explicit_time_step).
 // Run: build/bench/bench_explicit models/samples/point_a_stiff.sample [steps]
 #include <chrono>
 #include <cstdio>
@@ -11,7 +11,7 @@
 using namespace wetgrain;
 
 namespace {
-double run(const SampleFile& sample, WaterMode mode, long steps, double* per_step_us) {
+double run(const SampleFile& sample, WaterMode mode, long steps, double* per_step_us, double* dt) {
   GranularModel m;
   m.particles = sample.particles;
   m.contacts = sample.contacts;
@@ -24,6 +24,7 @@ double run(const SampleFile& sample, WaterMode mode, long steps, double* per_ste
   m.update_neighbours(true);
   m.update_boundary();
   ExplicitScheme scheme(m, m.settings.law.explicit_time_step);
+  *dt = scheme.time_step();
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < steps; ++k) scheme.step(static_cast<double>(k) * scheme.time_step());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -39,10 +40,10 @@ int main(int argc, char** argv) {
   }
   const long steps = argc > 2 ? std::atol(argv[2]) : 20000;
   const SampleFile sample = read_sample(argv[1], ContactParameters::stiff().density);
-  double dry_us = 0, wet_us = 0;
-  const double dry = run(sample, WaterMode::dry, steps, &dry_us);
-  const double wet = run(sample, WaterMode::uniform, steps, &wet_us);
-  std::printf("explicit scheme, %zu grains, %ld steps of 5e-9 s each\n", sample.particles.size(), steps);
+  double dry_us = 0, wet_us = 0, dt = 0;
+  const double dry = run(sample, WaterMode::dry, steps, &dry_us, &dt);
+  const double wet = run(sample, WaterMode::uniform, steps, &wet_us, &dt);
+  std::printf("explicit scheme, %zu grains, %ld steps of %g s each\n", sample.particles.size(), steps, dt);
   std::printf("dry:                 %.3g particle-steps/s (%.1f us/step)\n", dry, dry_us);
   std::printf("uniform s = 90 kPa:  %.3g particle-steps/s (%.1f us/step)\n", wet, wet_us);
   return 0;
