@@ -56,7 +56,7 @@ enable_testing()
 file(GLOB_RECURSE WETGRAIN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)
 add_executable(wetgrain_tests ${WETGRAIN_TEST_SOURCES})
 target_compile_options(wetgrain_tests PRIVATE ${WETGRAIN_WARNINGS})
-# Eigen is used by one test only (dense reference solutions for the CVODE driver's tests).
+# Eigen is used by two tests only (dense reference solutions: the CVODE driver's tests and the quasi-static tangent's spectrum).
 target_link_libraries(wetgrain_tests PRIVATE wetgrain_core Catch2::Catch2 Eigen3::Eigen)
 target_compile_definitions(wetgrain_tests PRIVATE
   WETGRAIN_BINARY="$<TARGET_FILE:wetgrain>" WETGRAIN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -2,8 +2,8 @@
 // A square nonlinear system F(u) = 0 with a fixed sparse pattern and an analytic Jacobian, solved
 // by SUNDIALS' KINSOL (Newton's method with a line search) and SUNDIALS' KLU linear solver. The
 // building block of the quasi-static integrator: each load increment is one such solve (the
-// grains' force and moment balance). Like the CVODE driver, this knows no physics, and it is the
-// only file besides cvode_integrator.cpp that includes SUNDIALS.
+// grains' force and moment balance). Like the CVODE driver, this knows no physics; SUNDIALS is
+// included only by src/integrators/ (this file's source, cvode_integrator.cpp, klu_schur_solver.*).
 #include <memory>
 #include <string>
 #include <vector>

@@ -15,6 +15,7 @@
 
 #include "wetgrain/geometry/vec2.hpp"
 #include "wetgrain/math/dual.hpp"
+#include "wetgrain/model/contact_law.hpp"
 #include "wetgrain/model/materials.hpp"
 
 namespace wetgrain::quasistatic {
@@ -67,13 +68,12 @@ PairTrial<T> pair_trial(const PairHistory& h, double ri, double rj, Vec2 branch,
   if (value_of(overlap) > 0.0) {
     out.touching = true;
     if (value_of(overlap) >= h.max_overlap) {
-      out.spring = law.normal_stiffness * overlap;  // virgin loading: delta_max follows delta
+      out.spring = contact_law::virgin_spring(law, overlap);  // virgin loading: delta_max follows delta
       out.max_overlap = overlap;
     } else {
       out.unloading = true;
       out.max_overlap = T(h.max_overlap);
-      const double plastic = h.max_overlap * (1.0 - law.normal_stiffness / law.unloading_stiffness);
-      out.spring = law.unloading_stiffness * (overlap - plastic);
+      out.spring = contact_law::unloading_spring(law, overlap, T(h.max_overlap));
       if (value_of(out.spring) < 0.0) {
         out.spring = T(0.0);  // slack below the plastic overlap, the contact kept
         out.slack = true;
@@ -82,8 +82,8 @@ PairTrial<T> pair_trial(const PairHistory& h, double ri, double rj, Vec2 branch,
     // Relative tangential displacement of j's contact point on i's over the increment.
     const T ds = dlx * tx + dly * ty - du[2] * ri - du[5] * rj;
     const T trial = h.xi + ds;
-    const T spring_t = law.tangential_stiffness * trial;
-    const T limit = friction * out.spring;
+    const T spring_t = contact_law::tangential_spring(law, trial);
+    const T limit = contact_law::coulomb_limit(friction, out.spring);
     if (std::fabs(value_of(spring_t)) > value_of(limit)) {
       out.sliding = true;
       out.tangential = value_of(spring_t) >= 0.0 ? limit : -limit;
@@ -101,11 +101,11 @@ PairTrial<T> pair_trial(const PairHistory& h, double ri, double rj, Vec2 branch,
       out.capillary = f;
     }
   }
-  const T normal_on_i = out.capillary - out.spring;
-  out.fx_i = normal_on_i * nx + out.tangential * tx;
-  out.fy_i = normal_on_i * ny + out.tangential * ty;
-  out.torque_i = ri * out.tangential;
-  out.torque_j = rj * out.tangential;
+  const contact_law::PairForce<T> force = contact_law::pair_force(nx, ny, out.spring, out.capillary, out.tangential, ri, rj);
+  out.fx_i = force.fx_i;
+  out.fy_i = force.fy_i;
+  out.torque_i = force.torque_i;
+  out.torque_j = force.torque_j;
   return out;
 }
 

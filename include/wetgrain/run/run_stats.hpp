@@ -10,8 +10,9 @@
 
 namespace wetgrain::run {
 
-// The counts of MechanicsEventCounts and of CvodeStats, in one order (a checkpoint's): what sums
-// them, saves them and restores them goes through these lists.
+// The counts of MechanicsEventCounts and of CvodeStats, in one order (a checkpoint's): the event
+// counts are summed, saved and restored through the first list; the CVODE counts are saved and
+// restored through the second (CvodeStats::operator+= sums them).
 const std::array<long MechanicsEventCounts::*, 13>& event_count_fields();
 const std::array<long CvodeStats::*, 16>& cvode_count_fields();
 
