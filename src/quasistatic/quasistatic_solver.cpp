@@ -163,12 +163,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     auto cap = [&](const T& gap, T& f) {
       double value = 0.0, slope = 0.0;
       if (!bridge(c, math::value_of(gap), value, slope, nullptr)) return false;
-      if constexpr (std::is_same_v<T, double>) {
-        f = value;
-      } else {
-        f = T(value);
-        for (int a = 0; a < 6; ++a) f.grad[static_cast<std::size_t>(a)] = slope * gap.grad[static_cast<std::size_t>(a)];
-      }
+      f = math::function_of(gap, value, slope);
       return true;
     };
     return pair_trial(history[k], m.particles.radius[c.i], m.particles.radius[c.j], branch, m.settings.law,

@@ -68,9 +68,11 @@ GranularModel pair_model(double overlap, bool wet) {
 
 Controls pair_controls(bool wet) { return Controls{0.0, 0.0, wet ? kSuction : 0.0, 0.5}; }
 
-GranularModel sample_model() {
+// A sample of the repository (a path below its root) at point A: stiff grains, menisci at the
+// uniform suction, p = 2 kPa, the forces and the boundary of its state.
+GranularModel model_of(const std::string& sample_path) {
   const ContactParameters law = ContactParameters::stiff();
-  const SampleFile sample = read_sample(std::string(WETGRAIN_SOURCE_DIR) + "/tests/data/small_40.sample", law.density);
+  const SampleFile sample = read_sample(std::string(WETGRAIN_SOURCE_DIR) + "/" + sample_path, law.density);
   GranularModel m;
   m.particles = sample.particles;
   m.contacts = sample.contacts;
@@ -87,6 +89,8 @@ GranularModel sample_model() {
   m.update_boundary();
   return m;
 }
+
+GranularModel sample_model() { return model_of("tests/data/small_40.sample"); }
 
 LoadingPath first_ramp() {
   return LoadingPath::parse(Controls{2e3, 0.0, kSuction, 0.5}, {"ramp 10us p=6kPa", "hold 60us min=5us"});
@@ -116,15 +120,9 @@ TEST_CASE("pair law: the Jacobian of the return mapping matches finite differenc
   for (const Case& c : cases) {
     INFO(c.name);
     auto cap = [&](const auto& gap, auto& f) {
-      using T = std::decay_t<decltype(gap)>;
       double value = 0.0, slope = 0.0;
       if (!meniscus(r, r, math::value_of(gap), value, slope)) return false;
-      if constexpr (std::is_same_v<T, double>) {
-        f = value;
-      } else {
-        f = T(value);
-        for (int a = 0; a < 6; ++a) f.grad[static_cast<std::size_t>(a)] = slope * gap.grad[static_cast<std::size_t>(a)];
-      }
+      f = math::function_of(gap, value, slope);
       return true;
     };
     math::Dual<6> dd[6];
@@ -676,22 +674,7 @@ TEST_CASE("pair, dry: a contact that closes within an increment (decided per ite
 // quasi-statically, for the measurements in the session report: increments, iterations, wall time,
 // porosity at 10 kPa and after unloading against the explicit scheme's 0.17720 and 0.17721.
 TEST_CASE("6.1 quasi-statically (measurement)", "[.][quasistatic_61]") {
-  const ContactParameters law = ContactParameters::stiff();
-  const SampleFile sample = read_sample(std::string(WETGRAIN_SOURCE_DIR) + "/models/samples/point_a_stiff.sample", law.density);
-  GranularModel m;
-  m.particles = sample.particles;
-  m.contacts = sample.contacts;
-  m.settings.law = law;
-  m.settings.water_mode = WaterMode::uniform;
-  m.settings.saturation_suction = 1e3;
-  m.thickness = m.particles.mean_diameter();
-  m.settings.suction = kSuction;
-  m.settings.friction = law.friction;
-  m.stress.p = 2e3;
-  m.update_neighbours(true);
-  m.update_boundary();
-  m.evaluate_explicit_forces(0.0);
-  m.update_boundary();
+  GranularModel m = model_of("models/samples/point_a_stiff.sample");
   WARN("at A (as read): porosity " << std::setprecision(6) << m.measure().boundary.porosity);
   LoadingPath path = LoadingPath::parse(Controls{2e3, 0.0, kSuction, 0.5},
                                         {"hold 20us min=2us", "ramp 100us p=10kPa", "hold 1ms min=5us", "ramp 100us p=2kPa",

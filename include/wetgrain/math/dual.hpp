@@ -93,5 +93,11 @@ template <int N> inline Dual<N> atan2(const Dual<N>& y, const Dual<N>& x) {
 
 inline double value_of(double x) { return x; }
 template <int N> inline double value_of(const Dual<N>& x) { return x.value; }
+// f(x) for a function known by its value and slope at value_of(x) (a law solved on doubles, such
+// as a bridge), on doubles or carrying x's gradient through the chain rule.
+inline double function_of(double /*x*/, double value, double /*slope*/) { return value; }
+template <int N> inline Dual<N> function_of(const Dual<N>& x, double value, double slope) {
+  return detail::chain(x, value, slope);
+}
 
 }  // namespace wetgrain::math
