@@ -44,16 +44,12 @@ template <typename T, typename Capillary>
 PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const ContactParameters& law,
                             double friction, double friction_relaxation, double plastic_relaxation, const T* v,
                             Capillary&& capillary) {
-  using math::sqrt;
-  using std::sqrt;
-  const T lx = v[2] - v[0], ly = v[3] - v[1];
-  const T d = sqrt(lx * lx + ly * ly);
-  const T nx = lx / d, ny = ly / d;
-  const T tx = -ny, ty = nx;
-  const T overlap = (ri + rj) - d;
-  const T dvx = v[6] - v[4], dvy = v[7] - v[5];
-  const T vn = dvx * nx + dvy * ny;                            // > 0: separating
-  const T vt = dvx * tx + dvy * ty - v[8] * ri - v[9] * rj;    // sliding velocity of j on i
+  const contact_law::PairMotion<T> k =
+      contact_law::pair_motion(v[2] - v[0], v[3] - v[1], v[6] - v[4], v[7] - v[5], v[8], v[9], ri, rj);
+  const T nx = k.nx, ny = k.ny;
+  const T overlap = -k.gap;
+  const T vn = k.normal_velocity;   // > 0: separating
+  const T vt = k.sliding_velocity;  // sliding velocity of j on i
   PairOutput<T> out{T(0.0), T(0.0), T(0.0), T(0.0), T(0.0), T(0.0)};
   T normal(0.0), tangential(0.0);
   if (mode.contact_mode) {

@@ -81,6 +81,13 @@ template <int N> inline Dual<N> sqrt(const Dual<N>& x) {
   const double r = std::sqrt(x.value);
   return detail::chain(x, r, 0.5 / r);
 }
+// sqrt(x^2 + y^2) without overflow or underflow in the value (std::hypot), as Vec2's norm has it.
+template <int N> inline Dual<N> hypot(const Dual<N>& x, const Dual<N>& y) {
+  const double r = std::hypot(x.value, y.value);
+  Dual<N> out(r);
+  for (int i = 0; i < N; ++i) out.grad[i] = (x.value * x.grad[i] + y.value * y.grad[i]) / r;
+  return out;
+}
 template <int N> inline Dual<N> asin(const Dual<N>& x) {
   return detail::chain(x, std::asin(x.value), 1.0 / std::sqrt(1.0 - x.value * x.value));
 }

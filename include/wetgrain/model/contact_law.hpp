@@ -10,8 +10,10 @@
 // Each function keeps one floating-point operation order, so the integrators' results do not
 // depend on which of them calls it. Templated on the number type where a Jacobian needs it.
 #include <algorithm>
+#include <cmath>
 
 #include "wetgrain/geometry/vec2.hpp"
+#include "wetgrain/math/dual.hpp"
 #include "wetgrain/model/materials.hpp"
 
 namespace wetgrain::contact_law {
@@ -83,16 +85,39 @@ struct PairKinematics {
   double normal_velocity = 0.0;   // v_n of j relative to i, > 0 separating [m/s]
   double sliding_velocity = 0.0;  // v_t of j's contact point relative to i's along the tangent [m/s]
 };
+// The same on any number type, by components: (lx, ly) = x_j - x_i, (dvx, dvy) = v_j - v_i. The
+// implicit system differentiates it on duals; on doubles it is pair_kinematics.
+template <typename T>
+struct PairMotion {
+  T distance, nx, ny, gap, normal_velocity, sliding_velocity;  // tangent (-ny, nx)
+};
+template <typename T>
+PairMotion<T> pair_motion(const T& lx, const T& ly, const T& dvx, const T& dvy, const T& spin_i, const T& spin_j,
+                          double radius_i, double radius_j) {
+  using math::hypot;
+  using std::hypot;
+  PairMotion<T> k;
+  k.distance = hypot(lx, ly);
+  const T inverse = 1.0 / k.distance;
+  k.nx = inverse * lx;
+  k.ny = inverse * ly;
+  k.gap = k.distance - radius_i - radius_j;
+  k.normal_velocity = dvx * k.nx + dvy * k.ny;
+  k.sliding_velocity = dvx * (-k.ny) + dvy * k.nx - spin_i * radius_i - spin_j * radius_j;
+  return k;
+}
 // branch = x_j - x_i, relative_velocity = v_j - v_i.
 inline PairKinematics pair_kinematics(Vec2 branch, Vec2 relative_velocity, double spin_i, double spin_j,
                                       double radius_i, double radius_j) {
+  const PairMotion<double> m = pair_motion(branch.x, branch.y, relative_velocity.x, relative_velocity.y, spin_i,
+                                           spin_j, radius_i, radius_j);
   PairKinematics k;
-  k.distance = norm(branch);
-  k.normal = (1.0 / k.distance) * branch;
+  k.distance = m.distance;
+  k.normal = {m.nx, m.ny};
   k.tangent = perp(k.normal);
-  k.gap = k.distance - radius_i - radius_j;
-  k.normal_velocity = dot(relative_velocity, k.normal);
-  k.sliding_velocity = dot(relative_velocity, k.tangent) - spin_i * radius_i - spin_j * radius_j;
+  k.gap = m.gap;
+  k.normal_velocity = m.normal_velocity;
+  k.sliding_velocity = m.sliding_velocity;
   return k;
 }
 
