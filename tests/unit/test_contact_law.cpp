@@ -112,6 +112,45 @@ TEST_CASE("contact law: pair kinematics of a rolling and approaching pair") {
   CHECK(k.sliding_velocity == Approx(-(ri + rj)).epsilon(1e-15));
 }
 
+TEST_CASE("contact law: pair_motion's dual derivatives (the CVODE Jacobian's kinematics) match finite differences") {
+  // Variables: lx, ly, dvx, dvy, spin_i, spin_j; a pair 41 um apart (radii 20 and 25 um, 4 um
+  // overlap), moving and spinning. The kinematics are smooth away from d = 0, so a central
+  // difference with a step of 1e-6 of each variable's size is accurate to ~1e-10 relative (its
+  // truncation error, h^2 times the third derivative); the bound 1e-7 leaves room for rounding.
+  using D6 = math::Dual<6>;
+  const double ri = 20e-6, rj = 25e-6;
+  const double x0[6] = {30e-6, 28e-6, 1e-3, -2e-3, 5.0, -3.0};
+  const double scale[6] = {40e-6, 40e-6, 1e-3, 1e-3, 5.0, 5.0};
+  D6 v[6];
+  for (int a = 0; a < 6; ++a) v[a] = D6::variable(x0[a], a);
+  const law_::PairMotion<D6> k = law_::pair_motion(v[0], v[1], v[2], v[3], v[4], v[5], ri, rj);
+  auto at = [&](int a, double x) {
+    double w[6];
+    for (int b = 0; b < 6; ++b) w[b] = x0[b];
+    w[a] = x;
+    return law_::pair_motion(w[0], w[1], w[2], w[3], w[4], w[5], ri, rj);
+  };
+  CHECK(k.gap.value == Approx(std::hypot(x0[0], x0[1]) - ri - rj).epsilon(1e-15));
+  for (int a = 0; a < 6; ++a) {
+    const double h = 1e-6 * scale[a];
+    auto diff = [&](double law_::PairMotion<double>::*member) {
+      return (at(a, x0[a] + h).*member - at(a, x0[a] - h).*member) / (2.0 * h);
+    };
+    using M = law_::PairMotion<double>;
+    CHECK(k.gap.d(a) == Approx(diff(&M::gap)).epsilon(1e-7).margin(1e-9));
+    CHECK(k.nx.d(a) == Approx(diff(&M::nx)).epsilon(1e-7).margin(1e-9 / scale[0]));
+    CHECK(k.ny.d(a) == Approx(diff(&M::ny)).epsilon(1e-7).margin(1e-9 / scale[0]));
+    CHECK(k.normal_velocity.d(a) == Approx(diff(&M::normal_velocity)).epsilon(1e-7).margin(1e-9));
+    CHECK(k.sliding_velocity.d(a) == Approx(diff(&M::sliding_velocity)).epsilon(1e-7).margin(1e-9));
+  }
+  // On doubles it is the explicit scheme's pair_kinematics, to the bit.
+  const law_::PairKinematics e = law_::pair_kinematics({x0[0], x0[1]}, {x0[2], x0[3]}, x0[4], x0[5], ri, rj);
+  const law_::PairMotion<double> m = at(0, x0[0]);
+  CHECK(e.gap == m.gap);
+  CHECK(e.normal.x == m.nx);
+  CHECK(e.sliding_velocity == m.sliding_velocity);
+}
+
 TEST_CASE("contact law: global damping's centred update") {
   const ContactParameters law = ContactParameters::stiff();
   const law_::GlobalDamping d = law_::GlobalDamping::of(law);
