@@ -13,11 +13,9 @@
 # Each scene runs once, as written (minutes each: CTest runs it under the label `slow`, which the
 # default suite leaves out: `ctest -C slow -L slow`). Exit 0 when every check holds, 1 otherwise.
 #
-# Scenes with Check lines: those that run in about a minute (the values their runs gave, with the
-# explicit scheme, on 2026-12-17). isotropic_loading.ini (6.1, ~7 minutes) carries the figures of
-# its full run from scripts/same-outputs.sh full; collapse.ini (~8 minutes) and
-# wetting_AC_liquid.ini (~3 minutes) have none yet: run the scene and add the lines from its
-# stats.json when it is next run to the end.
+# Scenes with Check lines: every models/*.ini (the values their runs gave, with the explicit
+# scheme, on 2026-12-17; isotropic_loading.ini's from its full run in scripts/same-outputs.sh full,
+# collapse.ini's (~6-8 minutes) and wetting_AC_liquid.ini's from session 5's runs).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 bin=$(readlink -f "${1:?usage: scripts/check-headers.sh BINARY [SCENE.ini ...]}")
