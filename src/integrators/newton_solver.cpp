@@ -66,7 +66,10 @@ struct NewtonSolver::Impl {
   void* kinsol = nullptr;
   int n = 0;
   std::exception_ptr callback_error;
-  std::vector<double> f_work;
+  // The last residual KINSOL asked for and where (its accepted iterate's, as a rule), so that the
+  // result's norm does not cost a second evaluation at the same point.
+  std::vector<double> last_u, last_f;
+  bool last_ok = false;
 
   Impl(NonlinearSystem& s, const NewtonOptions& o) : system(s), options(o) {}
   ~Impl() { release(); }
@@ -97,7 +100,15 @@ struct NewtonSolver::Impl {
     auto* self = static_cast<Impl*>(data);
     try {
       ++self->stats.residual_evaluations;
-      return self->system.residual(N_VGetArrayPointer(uu), N_VGetArrayPointer(fu));
+      const double* u = N_VGetArrayPointer(uu);
+      double* f = N_VGetArrayPointer(fu);
+      const int rc = self->system.residual(u, f);
+      self->last_ok = rc == 0;
+      if (self->last_ok) {
+        std::copy(u, u + self->n, self->last_u.begin());
+        std::copy(f, f + self->n, self->last_f.begin());
+      }
+      return rc;
     } catch (...) {
       self->callback_error = std::current_exception();
       return -1;
@@ -162,7 +173,8 @@ void NewtonSolver::Impl::setup() {
   check(KINSetNumMaxIters(kinsol, options.max_iterations), "KINSetNumMaxIters");
   check(KINSetMaxSetupCalls(kinsol, options.jacobian_refresh), "KINSetMaxSetupCalls");
   check(KINSetMaxNewtonStep(kinsol, options.max_step > 0 ? options.max_step : 1e300), "KINSetMaxNewtonStep");
-  f_work.assign(static_cast<std::size_t>(n), 0.0);
+  last_u.assign(static_cast<std::size_t>(n), 0.0);
+  last_f.assign(static_cast<std::size_t>(n), 0.0);
 }
 
 NewtonSolver::NewtonSolver(NonlinearSystem& system, const NewtonOptions& options)
@@ -213,15 +225,17 @@ NewtonResult NewtonSolver::solve(std::vector<double>& guess) {
   std::copy(u, u + s.n, guess.begin());
   // The scaled max norm at the returned iterate, the quantity the tolerance is stated on.
   double norm = HUGE_VAL;
-  {
-    N_Vector f = N_VMake_Serial(s.n, s.f_work.data(), s.context);
-    if (f != nullptr) {
-      if (Impl::residual_callback(s.u, f, &s) == 0) {
-        norm = 0;
-        for (int i = 0; i < s.n; ++i) norm = std::max(norm, std::fabs(s.f_work[i]) * fs[i]);
-      }
-      N_VDestroy(f);
+  if (!(s.last_ok && std::equal(u, u + s.n, s.last_u.begin()))) {
+    ++s.stats.residual_evaluations;
+    try {
+      s.last_ok = s.system.residual(u, s.last_f.data()) == 0;
+    } catch (...) {
+      s.callback_error = std::current_exception();
     }
+  }
+  if (!s.callback_error && s.last_ok) {
+    norm = 0;
+    for (int i = 0; i < s.n; ++i) norm = std::max(norm, std::fabs(s.last_f[i]) * fs[i]);
   }
   if (s.callback_error) std::rethrow_exception(s.callback_error);
   result.residual_norm = norm;
