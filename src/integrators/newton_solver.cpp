@@ -4,6 +4,8 @@
 // afterwards; pattern_changed() asks it to analyse again.
 #include "wetgrain/integrators/newton_solver.hpp"
 
+#include "klu_schur_solver.hpp"
+
 #include <kinsol/kinsol.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -32,6 +34,8 @@ std::string NewtonStats::to_json() const {
     << ", \"failed\": " << failed << ", \"iterations\": " << iterations
     << ", \"residual_evaluations\": " << residual_evaluations
     << ", \"jacobian_evaluations\": " << jacobian_evaluations << ", \"backtracks\": " << backtracks
+    << ", \"klu_analyses\": " << klu_analyses << ", \"klu_factorisations\": " << klu_factorisations
+    << ", \"klu_full_factorisations\": " << klu_full_factorisations
     << ", \"wall_seconds\": " << wall_seconds << "}";
   return o.str();
 }
@@ -63,6 +67,13 @@ struct NewtonSolver::Impl {
   N_Vector u = nullptr, u_scale = nullptr, f_scale = nullptr;
   SUNMatrix matrix = nullptr;
   SUNLinearSolver klu = nullptr;
+  // KINSOL initialises its linear solver at every KINSol call, and SUNDIALS' KLU then analyses
+  // and factors afresh; the counting wrapper (klu_schur_solver.hpp) keeps the analysis and pivot
+  // order while the pattern is unchanged, and refactors (redone with a pivot search when the
+  // pivot growth is poor).
+  KluCounters counters;
+  SUNLinearSolver counting = nullptr;
+  bool pattern_dirty = false;
   void* kinsol = nullptr;
   int n = 0;
   std::exception_ptr callback_error;
@@ -70,11 +81,23 @@ struct NewtonSolver::Impl {
   // result's norm does not cost a second evaluation at the same point.
   std::vector<double> last_u, last_f;
   bool last_ok = false;
+  // KINSOL and KLU work on scaled variables u' = u / su and f' = f / sf (the system's scales()),
+  // so that the matrix KLU factorises is J' = diag(1/sf) J diag(su): rows of forces and moments,
+  // columns of lengths and angles, all of one order. (Left unscaled, a matrix with moment rows
+  // K R^2 ~ 1e-6 against force rows K ~ 1e4 has a condition number above SUNDIALS KLU's limit,
+  // 1/uround^(2/3), and every setup becomes a full factorisation.) The iteration is the same:
+  // KINSOL's own scalings were these, and are 1 on the scaled variables.
+  std::vector<double> su, sf, physical_u;
+  void to_physical(const double* scaled) {
+    for (int i = 0; i < n; ++i) physical_u[static_cast<std::size_t>(i)] = scaled[i] * su[static_cast<std::size_t>(i)];
+  }
 
   Impl(NonlinearSystem& s, const NewtonOptions& o) : system(s), options(o) {}
   ~Impl() { release(); }
   void release() {
     if (kinsol != nullptr) KINFree(&kinsol);
+    if (counting != nullptr) SUNLinSolFree(counting);
+    counting = nullptr;
     if (klu != nullptr) SUNLinSolFree(klu);
     if (matrix != nullptr) SUNMatDestroy(matrix);
     for (N_Vector* v : {&u, &u_scale, &f_scale})
@@ -102,7 +125,9 @@ struct NewtonSolver::Impl {
       ++self->stats.residual_evaluations;
       const double* u = N_VGetArrayPointer(uu);
       double* f = N_VGetArrayPointer(fu);
-      const int rc = self->system.residual(u, f);
+      self->to_physical(u);
+      const int rc = self->system.residual(self->physical_u.data(), f);
+      for (int i = 0; i < self->n; ++i) f[i] /= self->sf[static_cast<std::size_t>(i)];
       self->last_ok = rc == 0;
       if (self->last_ok) {
         std::copy(u, u + self->n, self->last_u.begin());
@@ -119,7 +144,16 @@ struct NewtonSolver::Impl {
     try {
       ++self->stats.jacobian_evaluations;
       self->fill_structure();
-      return self->system.jacobian(N_VGetArrayPointer(uu), SUNSparseMatrix_Data(J));
+      self->to_physical(N_VGetArrayPointer(uu));
+      double* values = SUNSparseMatrix_Data(J);
+      const int rc = self->system.jacobian(self->physical_u.data(), values);
+      const SparsityPattern& p = self->system.pattern();
+      for (int r = 0; r < self->n; ++r) {
+        const double row = 1.0 / self->sf[static_cast<std::size_t>(r)];
+        for (std::int64_t e = p.row_start[static_cast<std::size_t>(r)]; e < p.row_start[static_cast<std::size_t>(r) + 1]; ++e)
+          values[e] *= row * self->su[static_cast<std::size_t>(p.columns[static_cast<std::size_t>(e)])];
+      }
+      return rc;
     } catch (...) {
       self->callback_error = std::current_exception();
       return -1;
@@ -161,12 +195,17 @@ void NewtonSolver::Impl::setup() {
   fill_structure();
   klu = SUNLinSol_KLU(u, matrix, context);
   if (klu == nullptr) throw std::runtime_error("NewtonSolver: SUNLinSol_KLU failed");
+  counters.klu = klu;
+  counters.min_rgrowth = 1e-8;  // as CVODE's driver (cvode_integrator.hpp, klu_min_rgrowth)
+  configure_schur(counters.schur, {}, n, false, SUNLinSol_KLUGetCommon(klu)->tol);
+  counting = make_counting_solver(context, counters);
+  if (counting == nullptr) throw std::runtime_error("NewtonSolver: the counting linear solver failed");
   kinsol = KINCreate(context);
   if (kinsol == nullptr) throw std::runtime_error("NewtonSolver: KINCreate failed");
   check(KINInit(kinsol, &Impl::residual_callback, u), "KINInit");
   check(KINSetUserData(kinsol, this), "KINSetUserData");
   check(KINSetErrHandlerFn(kinsol, &Impl::error_callback, nullptr), "KINSetErrHandlerFn");
-  check(KINSetLinearSolver(kinsol, klu, matrix), "KINSetLinearSolver");
+  check(KINSetLinearSolver(kinsol, counting, matrix), "KINSetLinearSolver");
   check(KINSetJacFn(kinsol, &Impl::jacobian_callback), "KINSetJacFn");
   check(KINSetFuncNormTol(kinsol, options.residual_tolerance), "KINSetFuncNormTol");
   check(KINSetScaledStepTol(kinsol, options.step_tolerance), "KINSetScaledStepTol");
@@ -175,6 +214,9 @@ void NewtonSolver::Impl::setup() {
   check(KINSetMaxNewtonStep(kinsol, options.max_step > 0 ? options.max_step : 1e300), "KINSetMaxNewtonStep");
   last_u.assign(static_cast<std::size_t>(n), 0.0);
   last_f.assign(static_cast<std::size_t>(n), 0.0);
+  su.assign(static_cast<std::size_t>(n), 1.0);
+  sf.assign(static_cast<std::size_t>(n), 1.0);
+  physical_u.assign(static_cast<std::size_t>(n), 0.0);
 }
 
 NewtonSolver::NewtonSolver(NonlinearSystem& system, const NewtonOptions& options)
@@ -191,6 +233,7 @@ void NewtonSolver::pattern_changed() {
   s.check(SUNLinSol_KLUReInit(s.klu, s.matrix, std::max<std::int64_t>(s.system.pattern().nonzeros(), 1),
                               SUNKLU_REINIT_FULL),
           "SUNLinSol_KLUReInit");
+  s.pattern_dirty = true;
 }
 
 const NewtonStats& NewtonSolver::stats() const { return impl_->stats; }
@@ -201,17 +244,19 @@ NewtonResult NewtonSolver::solve(std::vector<double>& guess) {
   if (static_cast<int>(guess.size()) != s.n) throw std::invalid_argument("NewtonSolver::solve: wrong guess size");
   const auto start = std::chrono::steady_clock::now();
   double* u = N_VGetArrayPointer(s.u);
-  std::copy(guess.begin(), guess.end(), u);
-  std::vector<double> solution_scale(guess.size()), residual_scale(guess.size());
-  s.system.scales(solution_scale.data(), residual_scale.data());
+  s.system.scales(s.su.data(), s.sf.data());
   double* us = N_VGetArrayPointer(s.u_scale);
   double* fs = N_VGetArrayPointer(s.f_scale);
   for (int i = 0; i < s.n; ++i) {
-    if (!(solution_scale[i] > 0) || !(residual_scale[i] > 0))
-      throw std::invalid_argument("NewtonSolver: scales must be positive");
-    us[i] = 1.0 / solution_scale[i];
-    fs[i] = 1.0 / residual_scale[i];
+    const std::size_t k = static_cast<std::size_t>(i);
+    if (!(s.su[k] > 0) || !(s.sf[k] > 0)) throw std::invalid_argument("NewtonSolver: scales must be positive");
+    u[i] = guess[k] / s.su[k];
+    us[i] = 1.0;  // the variables are scaled already
+    fs[i] = 1.0;
   }
+  s.last_ok = false;
+  s.counters.keep_analysis = !s.pattern_dirty;  // the first solve, or a new pattern: analysed
+  s.pattern_dirty = false;
   s.callback_error = nullptr;
   const int flag = KINSol(s.kinsol, s.u, s.options.line_search ? KIN_LINESEARCH : KIN_NONE, s.u_scale, s.f_scale);
   if (s.callback_error) std::rethrow_exception(s.callback_error);
@@ -222,13 +267,15 @@ NewtonResult NewtonSolver::solve(std::vector<double>& guess) {
   KINGetNumNonlinSolvIters(s.kinsol, &iterations);
   KINGetNumBacktrackOps(s.kinsol, &backtracks);
   result.iterations = iterations;
-  std::copy(u, u + s.n, guess.begin());
+  for (int i = 0; i < s.n; ++i) guess[static_cast<std::size_t>(i)] = u[i] * s.su[static_cast<std::size_t>(i)];
   // The scaled max norm at the returned iterate, the quantity the tolerance is stated on.
   double norm = HUGE_VAL;
   if (!(s.last_ok && std::equal(u, u + s.n, s.last_u.begin()))) {
     ++s.stats.residual_evaluations;
     try {
-      s.last_ok = s.system.residual(u, s.last_f.data()) == 0;
+      s.to_physical(u);
+      s.last_ok = s.system.residual(s.physical_u.data(), s.last_f.data()) == 0;
+      for (int i = 0; i < s.n; ++i) s.last_f[static_cast<std::size_t>(i)] /= s.sf[static_cast<std::size_t>(i)];
     } catch (...) {
       s.callback_error = std::current_exception();
     }
@@ -253,6 +300,9 @@ NewtonResult NewtonSolver::solve(std::vector<double>& guess) {
     result.message = flag_name + ": " + (flag >= 0 ? "the residual is above its tolerance" : failure_meaning(flag));
   }
   ++s.stats.solves;
+  s.stats.klu_analyses = s.counters.analyses;
+  s.stats.klu_factorisations = s.counters.factorisations;
+  s.stats.klu_full_factorisations = s.counters.full_factorisations;
   s.stats.iterations += iterations;
   s.stats.backtracks += backtracks;
   if (result.status == NewtonStatus::converged) ++s.stats.converged;

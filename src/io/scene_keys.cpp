@@ -71,8 +71,10 @@ std::vector<SceneKey> declare_keys() {
           "Sample file to start from (point A); a relative path is relative to this scene file's directory."),
       Declare("material", Kind::choice).required().choices({"stiff", "soft"}).doc(
           "Grain parameters of Table III: stiff (tests 6.1-6.2) or soft (6.3-6.6)."),
-      Declare("integrator", Kind::choice).defaults("explicit").choices({"explicit", "cvode"}).doc(
-          "explicit: the paper's central differences at a fixed step; cvode: implicit BDF with events."),
+      Declare("integrator", Kind::choice).defaults("explicit").choices({"explicit", "cvode", "quasistatic"}).doc(
+          "explicit: the paper's central differences at a fixed step; cvode: implicit BDF with events; quasistatic: "
+          "the path as a sequence of equilibria (KINSOL and KLU), with dynamic episodes where equilibrium is lost "
+          "(water.mode dry or uniform)."),
 
       Declare("water.mode", Kind::choice).defaults("uniform").choices({"dry", "uniform", "liquid", "full"}).doc(
           "dry: no water; uniform: menisci held at the path's suction, no water state; "
@@ -155,6 +157,38 @@ std::vector<SceneKey> declare_keys() {
           "the last refresh; 0: 1 % of the mean radius."),
       Declare("cvode.pore_refresh_water_fraction", Kind::quantity).defaults("0.1").above("0").doc(
           "water.mode = full: the change of a meniscus's water, as a fraction of it, that refreshes the pore geometry."),
+
+      Declare("quasistatic.dynamics", Kind::choice).defaults("explicit").choices({"explicit", "cvode"}).doc(
+          "integrator = quasistatic: the integrator of a dynamic episode, where equilibrium is lost (the explicit "
+          "scheme at explicit.time_step, or CVODE with the cvode.* keys)."),
+      Declare("quasistatic.residual_tolerance", Kind::quantity).defaults("1e-9").above("0").below("1").doc(
+          "Equilibrium: every grain's unbalanced force below this times the force scale (p t dbar, or the mean "
+          "contact force if larger), its moment below it times the force scale times its radius."),
+      Declare("quasistatic.initial_increment", Kind::quantity, Dimension::time).defaults("1e-7s").above("0").doc(
+          "The first increment of path time; increments double after easy Newton solves and halve after failures."),
+      Declare("quasistatic.min_increment", Kind::quantity, Dimension::time).defaults("1e-12s").above("0").doc(
+          "Below this increment equilibrium is lost (a limit point): the state goes to the dynamic integrator."),
+      Declare("quasistatic.max_increment", Kind::quantity, Dimension::time).defaults("0s").at_least("0").doc(
+          "The largest increment of path time; 0: 1 ms (the output rows bound it too)."),
+      Declare("quasistatic.max_displacement", Kind::quantity, Dimension::length).defaults("0m").at_least("0").doc(
+          "Path tolerance: an increment that moves a grain further is halved; 0: a quarter of the neighbour list's skin."),
+      Declare("quasistatic.drag", Kind::boolean).defaults("true").doc(
+          "true: overdamped increments, F(du) = D du / h with D the global damping (eta_GL, eta_Gtheta): a mechanism "
+          "the load drives creeps at the global damping's rate, as in the dynamics, and a hold ends when the residual "
+          "meets quasistatic.residual_tolerance; false: every increment an exact equilibrium F(du) = 0, where a "
+          "mechanism is a loss of equilibrium (a dynamic episode)."),
+      Declare("quasistatic.max_iterations", Kind::quantity).defaults("10").at_least("1").at_most("1000").doc(
+          "Newton iterations per solve (KINSOL); a solve that needs more fails and its increment is halved."),
+      Declare("quasistatic.floppy", Kind::choice).defaults("proximal").choices({"proximal", "fixed", "none"}).doc(
+          "Floppy modes (rattlers, free spins): proximal rounds down to equilibrium (pseudo-transient continuation), "
+          "one fixed stiffness-proportional term left in the answer, or none (a singular Newton matrix)."),
+      Declare("quasistatic.hill_test", Kind::choice).defaults("count").choices({"off", "count", "handover"}).doc(
+          "Hill's test (the symmetric tangent stiffness positive definite, done up to 600 unknowns): off, counted in "
+          "stats.json, or a hand-over to the dynamics where it fails (friction's non-symmetric tangent can fail it "
+          "in a stable state)."),
+      Declare("quasistatic.return_check_interval", Kind::quantity, Dimension::time).defaults("1us").above("0").doc(
+          "A dynamic episode checks the equilibrium criterion ([equilibrium] thresholds) this often in path time, "
+          "and where it holds tries the equilibrium solve that ends the episode."),
 
       Declare("equilibrium.kinetic_energy", Kind::quantity).defaults("1e-16").above("0").doc(
           "Equilibrium needs the total kinetic energy below this, in J (a plain number)."),

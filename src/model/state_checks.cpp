@@ -44,8 +44,6 @@ std::string first_non_finite(const GranularModel& m) {
   return "";
 }
 
-namespace {
-
 double kinetic_energy(const Particles& p) {
   double e = 0.0;
   for (std::size_t k = 0; k < p.size(); ++k) {
@@ -53,6 +51,8 @@ double kinetic_energy(const Particles& p) {
   }
   return e;
 }
+
+namespace {
 
 double elastic_bound(const GranularModel& m) {
   const ContactParameters& law = m.settings.law;

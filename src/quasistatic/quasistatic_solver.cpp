@@ -59,6 +59,28 @@ bool cholesky(std::vector<double>& a, int n) {
 
 }  // namespace
 
+const std::array<long QuasiStaticStats::*, 16>& quasistatic_count_fields() {
+  using S = QuasiStaticStats;
+  static const std::array<long S::*, 16> fields{
+      &S::increments, &S::rejected, &S::newton_solves, &S::newton_iterations, &S::newton_failures,
+      &S::linear_setups, &S::residual_evaluations, &S::pattern_changes, &S::proximal_backoffs,
+      &S::definiteness_checks, &S::definiteness_failures, &S::slips, &S::contacts_made, &S::contacts_lost,
+      &S::menisci_formed, &S::menisci_ruptured};
+  return fields;
+}
+
+QuasiStaticStats& QuasiStaticStats::operator+=(const QuasiStaticStats& o) {
+  for (long QuasiStaticStats::*field : quasistatic_count_fields()) this->*field += o.*field;
+  if (o.smallest_increment > 0.0)
+    smallest_increment = smallest_increment > 0.0 ? std::min(smallest_increment, o.smallest_increment) : o.smallest_increment;
+  largest_increment = std::max(largest_increment, o.largest_increment);
+  largest_balancing_moment = std::max(largest_balancing_moment, o.largest_balancing_moment);
+  wall_seconds += o.wall_seconds;
+  for (const std::string& r : o.reasons)
+    if (reasons.size() < 50) reasons.push_back(r);
+  return *this;
+}
+
 std::string QuasiStaticStats::to_json() const {
   std::ostringstream o;
   o.precision(10);
@@ -66,6 +88,7 @@ std::string QuasiStaticStats::to_json() const {
     << ", \"newton_iterations\": " << newton_iterations << ", \"newton_failures\": " << newton_failures
     << ", \"linear_setups\": " << linear_setups << ", \"residual_evaluations\": " << residual_evaluations
     << ", \"proximal_backoffs\": " << proximal_backoffs << ", \"pattern_changes\": " << pattern_changes << ", \"definiteness_checks\": " << definiteness_checks
+    << ", \"definiteness_failures\": " << definiteness_failures
     << ", \"slips\": " << slips << ", \"contacts_made\": " << contacts_made << ", \"contacts_lost\": " << contacts_lost
     << ", \"menisci_formed\": " << menisci_formed << ", \"menisci_ruptured\": " << menisci_ruptured
     << ", \"smallest_increment\": " << smallest_increment << ", \"largest_increment\": " << largest_increment
@@ -94,6 +117,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
   bool prox_on = false;
   std::vector<double> last_du;
   double last_h = 0.0;  // the last accepted increment's length (the predictor's secant)
+  bool predict_ok = false;  // last_du extrapolates (no breakpoint since)
   double next_h = 0.0;  // the increment the next advance() starts with
   std::unique_ptr<NewtonSolver> newton;
   double cap_limit = 0.0;
@@ -480,7 +504,8 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
 
   // Solves one increment at the current load; du in: the guess, out: the answer. Empty string on
   // success, else the reason.
-  std::string solve_increment(std::vector<double>& du) {
+  std::string solve_increment(std::vector<double>& du, double h) {
+    if (opt.drag && h > 0.0) return solve_with_drag(du, h);
     const NewtonStats before = newton->stats();
     std::string reason;
     const bool fixed_mode = opt.floppy != QuasiStaticOptions::Floppy::proximal;
@@ -515,13 +540,42 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     }
     prox_on = false;
     if (!done && reason.empty()) reason = "the proximal rounds did not reach equilibrium (a mechanism?)";
+    count_newton(before);
+    if (!reason.empty()) return reason;
+    return displacement_check(du);
+  }
+
+  void count_newton(const NewtonStats& before) {
     const NewtonStats& after = newton->stats();
     stats.newton_solves += after.solves - before.solves;
     stats.newton_iterations += after.iterations - before.iterations;
     stats.newton_failures += after.failed + after.stalled - before.failed - before.stalled;
     stats.linear_setups += after.jacobian_evaluations - before.jacobian_evaluations;
     stats.residual_evaluations += after.residual_evaluations - before.residual_evaluations;
-    if (!reason.empty()) return reason;
+  }
+
+  // The overdamped increment (options.drag): F(du) = D du / h, D the global damping of every
+  // grain's translation (eta_GL) and spin (eta_Gtheta). One Newton solve; the answer is the
+  // backward-Euler step of the dynamics without inertia and contact dashpots, not an equilibrium
+  // unless du -> 0 (a hold that has stopped creeping).
+  std::string solve_with_drag(std::vector<double>& du, double h) {
+    const NewtonStats before = newton->stats();
+    const double ct = m.settings.law.global_damping / h, cr = m.settings.law.global_rotational_damping / h;
+    for (int g = 0; g < grains; ++g) {
+      prox_c[static_cast<std::size_t>(3 * g)] = prox_c[static_cast<std::size_t>(3 * g + 1)] = ct;
+      prox_c[static_cast<std::size_t>(3 * g + 2)] = cr;
+    }
+    prox_centre.assign(du.size(), 0.0);
+    prox_on = true;
+    const NewtonResult r = newton->solve(du);
+    prox_on = false;
+    last_iterations_ = r.iterations;
+    count_newton(before);
+    if (r.status != NewtonStatus::converged) return "Newton (overdamped increment): " + r.message;
+    return displacement_check(du);
+  }
+
+  std::string displacement_check(const std::vector<double>& du) const {
     double largest = 0.0;
     for (int g = 0; g < grains; ++g)
       largest = std::max(largest, std::hypot(du[static_cast<std::size_t>(3 * g)], du[static_cast<std::size_t>(3 * g + 1)]));
@@ -632,10 +686,13 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
   AdvanceResult run(double t_target, const std::function<Controls(double)>& controls, bool zero_length) {
     const auto start = std::chrono::steady_clock::now();
     AdvanceResult result;
+    if (zero_length && opt.drag) {  // overdamped increments start from any state
+      result.t = t;
+      return result;
+    }
     double h = next_h > 0.0 ? next_h : opt.initial_increment;
-    // The predictor extrapolates within one call only: advance() is called per path segment, and
-    // the controls' slope changes at its breakpoints.
-    bool predict = false;
+    // The predictor extrapolates from the last accepted increment while the path's controls keep
+    // their slope: across advance() calls (output rows), until new_segment() (a breakpoint).
     bool first = true, rebuilt = false;
     while (zero_length ? first : t < t_target) {
       const double step = zero_length ? 0.0 : std::min(h, t_target - t);
@@ -644,9 +701,9 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       const Controls c = controls(t_new);
       set_load(c, t_new);
       std::vector<double> du(last_du.size(), 0.0);
-      if (opt.predictor && predict && last_h > 0.0 && !zero_length)
+      if (opt.predictor && predict_ok && last_h > 0.0 && !zero_length)
         for (std::size_t r = 0; r < du.size(); ++r) du[r] = fixed[r] ? 0.0 : last_du[r] * ((t_new - t) / last_h);
-      std::string reason = solve_increment(du);
+      std::string reason = solve_increment(du, t_new - t);
       if (reason.empty() && !rebuilt && m.neighbours.expired([&] {
             std::vector<Vec2> x = m.particles.position;
             for (std::size_t g = 0; g < x.size(); ++g) x[g] += Vec2{du[3 * g], du[3 * g + 1]};
@@ -683,6 +740,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       if (!definite(du)) {
         const std::string why = at_time(t_new) + ": the tangent stiffness is not positive definite (Hill's condition)";
         note(why);
+        ++stats.definiteness_failures;
         if (opt.definiteness_ends_advance) {
           result.status = AdvanceResult::Status::equilibrium_lost;
           result.reason = why;
@@ -697,7 +755,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
         stats.largest_increment = std::max(stats.largest_increment, taken);
         last_du = du;
         last_h = taken;
-        predict = true;
+        predict_ok = true;
       }
       t = t_new;
       committed_time = t;
@@ -723,6 +781,7 @@ QuasiStaticSolver::~QuasiStaticSolver() = default;
 AdvanceResult QuasiStaticSolver::advance(double t_target, const std::function<Controls(double)>& controls) {
   return impl_->run(t_target, controls, false);
 }
+void QuasiStaticSolver::new_segment() { impl_->predict_ok = false; }
 AdvanceResult QuasiStaticSolver::equilibrate(const Controls& controls) {
   return impl_->run(impl_->t, [&](double) { return controls; }, true);
 }

@@ -171,8 +171,15 @@ Inputs read_inputs(const RunRequest& request) {
   in.mode_name = scene.text("water.mode");
   in.mode = water_mode_by_name(in.mode_name);
   in.water_state = in.mode == WaterMode::liquid || in.mode == WaterMode::full;
-  if (in.mode == WaterMode::uniform && scene.text("integrator") == "cvode") {
+  const std::string integrator = scene.text("integrator");
+  if (in.mode == WaterMode::uniform &&
+      (integrator == "cvode" || (integrator == "quasistatic" && scene.text("quasistatic.dynamics") == "cvode"))) {
     check_saturation_breakpoints(in, scene.quantity("water.saturation_suction"));
+  }
+  if (integrator == "quasistatic" && in.water_state) {
+    throw RunInputError(scene.origin("integrator") + ": integrator = quasistatic with water.mode = " + in.mode_name +
+                        ": expected water.mode = dry or uniform (the water as state needs the water DAE, not "
+                        "implemented yet); use integrator = explicit or cvode for the liquid and full modes");
   }
   try {
     in.sample = read_sample(scene.sample_path(), in.law.density);
@@ -775,7 +782,11 @@ RunStats SceneRun::finish() {
 
 void announce(const Inputs& in, const GranularModel& model, bool explicit_run, double dt, double critical) {
   const char* name = in.scene_path.c_str();
-  if (explicit_run) {
+  if (in.scene.text("integrator") == "quasistatic") {
+    std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, quasi-static (residual tolerance %.3g), "
+                 "dynamic episodes by %s\n", name, model.particles.size(), in.law.name.c_str(), in.mode_name.c_str(),
+                 in.scene.quantity("quasistatic.residual_tolerance"), in.scene.text("quasistatic.dynamics").c_str());
+  } else if (explicit_run) {
     std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, explicit dt = %.3g s, critical step %.3g s\n",
                  name, model.particles.size(), in.law.name.c_str(), in.mode_name.c_str(), dt, critical);
   } else {
@@ -825,7 +836,9 @@ RunResult run_scene(const RunRequest& request) {
       in.checkpoint ? in.checkpoint->real("run.critical")
                     : critical_time_step(model.particles, model.contacts, in.law, 1, explicit_options.density_scaling);
   const double dt = in.scene.quantity_or("explicit.time_step", in.law.explicit_time_step);
-  const bool explicit_run = in.scene.text("integrator") == "explicit";
+  // The explicit scheme runs the whole path, or the dynamic episodes of a quasi-static run.
+  const bool explicit_run = in.scene.text("integrator") == "explicit" ||
+                            (in.scene.text("integrator") == "quasistatic" && in.scene.text("quasistatic.dynamics") == "explicit");
   check_limits(in, dt, critical, explicit_run);
   RunResult result;
   result.out_dir = in.out_dir;

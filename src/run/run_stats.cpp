@@ -144,6 +144,69 @@ class FlatJson {
   std::map<std::string, bool> objects_;
 };
 
+// stats.json's names of quasistatic_count_fields(), in its order.
+const std::array<const char*, 16> quasistatic_count_names{
+    "increments", "rejected", "newton_solves", "newton_iterations", "newton_failures", "linear_setups",
+    "residual_evaluations", "pattern_changes", "proximal_backoffs", "definiteness_checks", "definiteness_failures",
+    "slips", "contacts_made", "contacts_lost", "menisci_formed", "menisci_ruptured"};
+
+void write_quasistatic(std::ostream& out, const QuasiStaticRunStats& q) {
+  const quasistatic::QuasiStaticStats& v = q.solver;
+  out << ",\n  \"quasistatic\": {\"dynamics\": " << io::json_string(q.dynamics);
+  for (std::size_t k = 0; k < quasistatic_count_names.size(); ++k)
+    out << ", \"" << quasistatic_count_names[k] << "\": " << v.*quasistatic::quasistatic_count_fields()[k];
+  out << ", \"smallest_increment\": " << v.smallest_increment << ", \"largest_increment\": " << v.largest_increment
+      << ", \"largest_balancing_moment\": " << v.largest_balancing_moment << ", \"wall_seconds\": " << v.wall_seconds
+      << ", \"episodes\": " << q.episodes << ", \"dynamic_steps\": " << q.dynamic_steps
+      << ", \"dynamic_simulated_time\": " << q.dynamic_simulated_time
+      << ", \"dynamic_wall_seconds\": " << q.dynamic_wall_seconds << ", \"return_attempts\": " << q.return_attempts
+      << ", \"returns_refused\": " << q.returns_refused << "}";
+  // Objects keyed by number, not arrays: the reader flattens objects.
+  out << ",\n  \"handovers\": {";
+  for (std::size_t k = 0; k < q.log.size(); ++k) {
+    const DynamicEpisode& e = q.log[k];
+    out << (k ? ",\n    \"" : "\n    \"") << k + 1 << "\": {\"start\": " << e.start << ", \"end\": " << e.end
+        << ", \"steps\": " << e.steps << ", \"wall_seconds\": " << e.wall_seconds
+        << ", \"reason\": " << io::json_string(e.reason) << "}";
+  }
+  out << (q.log.empty() ? "}" : "\n  }");
+  out << ",\n  \"quasistatic_reasons\": {";
+  for (std::size_t k = 0; k < v.reasons.size(); ++k)
+    out << (k ? ",\n    \"" : "\n    \"") << k + 1 << "\": " << io::json_string(v.reasons[k]);
+  out << (v.reasons.empty() ? "}" : "\n  }");
+}
+
+QuasiStaticRunStats read_quasistatic(const FlatJson& j) {
+  QuasiStaticRunStats q;
+  quasistatic::QuasiStaticStats& v = q.solver;
+  q.dynamics = j.string("quasistatic.dynamics");
+  for (std::size_t k = 0; k < quasistatic_count_names.size(); ++k)
+    v.*quasistatic::quasistatic_count_fields()[k] = j.count(std::string("quasistatic.") + quasistatic_count_names[k]);
+  v.smallest_increment = j.number("quasistatic.smallest_increment");
+  v.largest_increment = j.number("quasistatic.largest_increment");
+  v.largest_balancing_moment = j.number("quasistatic.largest_balancing_moment");
+  v.wall_seconds = j.number("quasistatic.wall_seconds");
+  q.episodes = j.count("quasistatic.episodes");
+  q.dynamic_steps = j.count("quasistatic.dynamic_steps");
+  q.dynamic_simulated_time = j.number("quasistatic.dynamic_simulated_time");
+  q.dynamic_wall_seconds = j.number("quasistatic.dynamic_wall_seconds");
+  q.return_attempts = j.count("quasistatic.return_attempts");
+  q.returns_refused = j.count("quasistatic.returns_refused");
+  for (std::size_t k = 1; j.has_object("handovers." + std::to_string(k)); ++k) {
+    const std::string key = "handovers." + std::to_string(k) + ".";
+    DynamicEpisode e;
+    e.start = j.number(key + "start");
+    e.end = j.number(key + "end");
+    e.steps = j.count(key + "steps");
+    e.wall_seconds = j.number(key + "wall_seconds");
+    e.reason = j.string(key + "reason");
+    q.log.push_back(e);
+  }
+  for (std::size_t k = 1; j.has("quasistatic_reasons." + std::to_string(k)); ++k)
+    v.reasons.push_back(j.string("quasistatic_reasons." + std::to_string(k)));
+  return q;
+}
+
 BalanceStats read_balance(const FlatJson& j, const std::string& name) {
   BalanceStats b;
   b.initial = j.number(name + ".initial");
@@ -186,6 +249,7 @@ std::string RunStats::to_json() const {
         << ",\n  \"saturation_rule\": {\"menisci_submerged\": " << cvode->menisci_submerged
         << ", \"menisci_formed\": " << cvode->menisci_formed << "}";
   }
+  if (quasistatic) write_quasistatic(out, *quasistatic);
   out << "\n}\n";
   return out.str();
 }
@@ -247,6 +311,7 @@ RunStats RunStats::from_json(const std::string& text, const std::string& origin)
     c.menisci_formed = j.count("saturation_rule.menisci_formed");
     s.cvode = c;
   }
+  if (j.has_object("quasistatic")) s.quasistatic = read_quasistatic(j);
   return s;
 }
 

@@ -24,12 +24,19 @@ void set_counts(Struct& s, const std::array<long Struct::*, N>& fields, const st
 
 }  // namespace
 
+GranularModel::SaturationChanges saturation_rule_at_segment(GranularModel& model, const LoadingPath& path, int k) {
+  if (model.settings.water_mode != WaterMode::uniform || k >= path.segment_count()) return {};
+  const double highest = std::max(path.at(path.start_time(k), k).suction, path.at(path.end_time(k), k).suction);
+  return model.apply_saturation_rule(highest > model.settings.saturation_suction);
+}
+
 // --- the explicit scheme ---
 
 ExplicitStepper::ExplicitStepper(GranularModel& model, const LoadingPath& path, double time_step,
-                                 const ExplicitOptions& options, long flow_every, double critical_step)
+                                 const ExplicitOptions& options, long flow_every, double critical_step, double origin)
     : model_(model), path_(path), scheme_(model, time_step, options), dt_(time_step), flow_every_(flow_every),
-      water_state_(model.settings.water_mode == WaterMode::liquid || model.settings.water_mode == WaterMode::full) {
+      water_state_(model.settings.water_mode == WaterMode::liquid || model.settings.water_mode == WaterMode::full),
+      origin_(origin) {
   scheme_.reported_critical_step = critical_step;
 }
 
@@ -39,7 +46,7 @@ double ExplicitStepper::advance_to(double t, double target, int segment, Control
     controls = path_.at(t, segment);
     model_.apply_controls(controls);
     scheme_.step(t);
-    t = static_cast<double>(scheme_.steps()) * dt_;  // on the step grid, no drift from summing
+    t = origin_ + static_cast<double>(scheme_.steps()) * dt_;  // on the step grid, no drift from summing
     // The paper's flow scheme at its own, larger step, interleaved with the mechanics.
     if (water_state_ && scheme_.steps() % flow_every_ == 0) {
       const double boundary_suction = path_.at(t, segment).suction;
@@ -109,9 +116,7 @@ double CvodeStepper::advance_to(double t, double target, int segment, Controls& 
 // law applies it at every step, src/model/contacts.cpp). The run refuses a path that crosses
 // s_sat inside a ramp with CVODE (run_scene.cpp), so the rule holds through each segment.
 void CvodeStepper::begin_segment(int k) {
-  if (model_.settings.water_mode != WaterMode::uniform || k >= path_.segment_count()) return;
-  const double highest = std::max(path_.at(path_.start_time(k), k).suction, path_.at(path_.end_time(k), k).suction);
-  const GranularModel::SaturationChanges changes = model_.apply_saturation_rule(highest > model_.settings.saturation_suction);
+  const GranularModel::SaturationChanges changes = saturation_rule_at_segment(model_, path_, k);
   totals_.menisci_submerged += changes.submerged;
   totals_.menisci_formed += changes.formed;
 }
@@ -172,12 +177,26 @@ void CvodeStepper::restore(const io::CheckpointData& c) {
   totals_.menisci_formed = rule[1];
 }
 
+std::unique_ptr<Stepper> make_dynamic_stepper(const std::string& kind, GranularModel& model, const LoadingPath& path,
+                                              const Scene& scene, const int& segment, double time_step,
+                                              const ExplicitOptions& options, double critical_step, double origin) {
+  if (kind == "cvode") return std::make_unique<CvodeStepper>(model, path, scene, segment);
+  const long flow_every = std::max(1L, std::lround(scene.quantity("explicit.flow_time_step") / time_step));
+  return std::make_unique<ExplicitStepper>(model, path, time_step, options, flow_every, critical_step, origin);
+}
+
 std::unique_ptr<Stepper> make_stepper(GranularModel& model, const LoadingPath& path, const Scene& scene,
                                       const int& segment, double time_step, const ExplicitOptions& options,
                                       double critical_step) {
-  if (scene.text("integrator") == "cvode") return std::make_unique<CvodeStepper>(model, path, scene, segment);
-  const long flow_every = std::max(1L, std::lround(scene.quantity("explicit.flow_time_step") / time_step));
-  return std::make_unique<ExplicitStepper>(model, path, time_step, options, flow_every, critical_step);
+  const std::string kind = scene.text("integrator");
+  if (kind != "quasistatic") {
+    return make_dynamic_stepper(kind, model, path, scene, segment, time_step, options, critical_step, 0.0);
+  }
+  const std::string dynamics = scene.text("quasistatic.dynamics");
+  return std::make_unique<QuasiStaticStepper>(
+      model, path, scene, [&model, &path, &scene, &segment, time_step, options, critical_step, dynamics](double origin) {
+        return make_dynamic_stepper(dynamics, model, path, scene, segment, time_step, options, critical_step, origin);
+      });
 }
 
 }  // namespace wetgrain::run

@@ -51,6 +51,8 @@ struct NewtonStats {
   long jacobian_evaluations = 0;
   long backtracks = 0;  // line-search step reductions
   long klu_factorisations = 0;  // linear setups (one KLU factorisation each)
+  long klu_analyses = 0;         // symbolic analyses (the first solve, and after pattern_changed)
+  long klu_full_factorisations = 0;  // factorisations with a pivot search (after an analysis, or a poor refactorisation)
   double wall_seconds = 0.0;
   std::string to_json() const;
 };

@@ -15,6 +15,9 @@ namespace wetgrain {
 // water and air, which sum the pores' contents); else what, and which grain or contact.
 std::string first_non_finite(const GranularModel& model);
 
+// The grains' kinetic energy, translation and spin [J].
+double kinetic_energy(const Particles& particles);
+
 // The energy audit. With no energy source but the boundary tractions and the menisci, the kinetic
 // energy can never exceed
 //   E_available = K(0) + E_elastic(0) + max(W_boundary, 0) + max(W_capillary, 0) + E_capillary,

@@ -32,6 +32,7 @@
 // dynamic integrator and come back once the equilibrium criterion holds (not done here).
 //
 // Not yet: the water as state (IDA), the hand-over itself, the wiring into `wetgrain run`.
+#include <array>
 #include <functional>
 #include <memory>
 #include <string>
@@ -69,8 +70,16 @@ struct QuasiStaticOptions {
   double proximal_backoff = 100.0;
   double proximal_max = 100.0;
   int max_rounds = 40;
-  // Predict each increment's du from the last accepted one of the same advance() call (secant in
-  // path time).
+  // Overdamped increments: each increment h solves F(du) = D du / h instead of F(du) = 0, with D
+  // the global damping of the grains' translation (eta_GL) and spin (eta_Gtheta): backward Euler
+  // on the dynamics without inertia and contact dashpots. A mechanism driven by the load (a
+  // grain rolling off, a chain buckling) then creeps at the rate the global damping sets, as in
+  // the dynamic integrators, instead of making the equilibrium problem unsolvable; where an
+  // equilibrium exists the increments converge to it (du -> 0). equilibrate() does nothing then
+  // (any state is a start), and the proximal rounds are not used.
+  bool drag = false;
+  // Predict each increment's du from the last accepted one (secant in path time), until
+  // new_segment().
   bool predictor = true;
   // Hill's stability test at each accepted increment: the symmetric part of the tangent stiffness
   // K = -dF/du plus proximal_min's C must be positive definite (dense Cholesky, done while the
@@ -99,6 +108,7 @@ struct QuasiStaticStats {
   long pattern_changes = 0;      // neighbour-list rebuilds (KLU analyses again)
   long proximal_backoffs = 0;    // rounds retried with a stiffer proximal term
   long definiteness_checks = 0;
+  long definiteness_failures = 0;  // accepted increments whose tangent failed Hill's test
   long slips = 0, contacts_made = 0, contacts_lost = 0, menisci_formed = 0, menisci_ruptured = 0;
   double smallest_increment = 0.0, largest_increment = 0.0;
   // A free sample: the largest net moment of the residual [N m] taken off by the rigid-mode
@@ -107,7 +117,13 @@ struct QuasiStaticStats {
   double wall_seconds = 0.0;
   std::vector<std::string> reasons;  // why increments were rejected or equilibrium lost (first 50)
   std::string to_json() const;
+  // Sums another solver's counts (smallest and largest increments and the balancing moment: the
+  // extremes; reasons: appended up to 50).
+  QuasiStaticStats& operator+=(const QuasiStaticStats& other);
 };
+
+// The counts of QuasiStaticStats in one order (a checkpoint's).
+const std::array<long QuasiStaticStats::*, 16>& quasistatic_count_fields();
 
 struct AdvanceResult {
   enum class Status { reached, equilibrium_lost };
@@ -129,6 +145,9 @@ class QuasiStaticSolver {
   // (positions, angles, contact histories and forces, boundary walk, settings and stress at the
   // path's controls); zero velocities. Stops early with equilibrium_lost at a limit point.
   AdvanceResult advance(double t_target, const std::function<Controls(double)>& controls);
+  // A path breakpoint: the controls' slope changes, so the next increment is not predicted from
+  // the last one.
+  void new_segment();
   // Equilibrium at fixed controls from the committed state (the first solve of a run, or after
   // the model was changed from outside): as one increment of zero length.
   AdvanceResult equilibrate(const Controls& controls);

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "wetgrain/integrators/cvode_integrator.hpp"
+#include "wetgrain/quasistatic/quasistatic_solver.hpp"
 #include "wetgrain/system/mechanics_system.hpp"
 
 namespace wetgrain::run {
@@ -33,8 +34,32 @@ struct CvodeRunStats {
   long menisci_submerged = 0, menisci_formed = 0;
 };
 
+// One dynamic episode of the quasi-static integrator: where equilibrium was lost, why, and what the
+// dynamics cost until it held again (QuasiStaticStepper, stepper.hpp).
+struct DynamicEpisode {
+  double start = 0.0;         // path time of the hand-over [s]
+  double end = -1.0;          // path time of the return; < 0: the run ended inside the episode
+  long steps = 0;             // the dynamic integrator's steps
+  double wall_seconds = 0.0;
+  std::string reason;         // why equilibrium was lost (the solver's words)
+};
+
+// What the quasi-static integrator adds to a run's statistics: its solvers' counts summed (each
+// return from the dynamics makes a new solver), and the dynamic episodes.
+struct QuasiStaticRunStats {
+  quasistatic::QuasiStaticStats solver;
+  std::string dynamics;              // "explicit" or "cvode": the hand-over's integrator
+  long episodes = 0;
+  long dynamic_steps = 0;
+  double dynamic_simulated_time = 0.0, dynamic_wall_seconds = 0.0;
+  long return_attempts = 0;          // equilibrium solves tried from a dynamic state
+  long returns_refused = 0;          // of them, those that did not converge (the dynamics went on)
+  std::vector<DynamicEpisode> log;   // the first 50 episodes
+  static constexpr std::size_t log_limit = 50;
+};
+
 struct RunStats {
-  std::string integrator;  // "explicit" or "cvode"
+  std::string integrator;  // "explicit", "cvode" or "quasistatic"
   std::string scene;       // the scene file's path
   double wall_seconds = 0.0;
   long steps = 0;
@@ -52,6 +77,7 @@ struct RunStats {
   std::optional<BalanceStats> water;  // liquid and full modes
   std::optional<BalanceStats> air;    // full mode
   std::optional<CvodeRunStats> cvode;
+  std::optional<QuasiStaticRunStats> quasistatic;
 
   // stats.json's text.
   std::string to_json() const;

@@ -1,10 +1,10 @@
 #pragma once
 // The steppers of a run: what advances the model along the loading path. The run driver
 // (run_scene.hpp) owns the path, the outputs, the equilibrium test of holds and the checkpoints;
-// a stepper owns its integrator and the statistics it adds. Two exist, the paper's explicit
-// scheme and CVODE; a third (a quasi-static continuation, issue 14) implements the same calls:
-// advance to a time under the path's controls, the path's breakpoints, statistics, checkpoint
-// and restore hooks, and its own answer to "is this hold at equilibrium?".
+// a stepper owns its integrator and the statistics it adds. Three exist, the paper's explicit
+// scheme, CVODE, and the quasi-static continuation with its dynamic episodes; each implements the
+// same calls: advance to a time under the path's controls, the path's breakpoints, statistics,
+// checkpoint and restore hooks, and its own answer to "is this hold at equilibrium?".
 //
 // The saturation and flooding life cycle (docs/theory/water_laws.md, section 10) is the model's,
 // called by the steppers: in the uniform mode, GranularModel::apply_saturation_rule at each
@@ -22,6 +22,7 @@
 #include "wetgrain/io/scene_file.hpp"
 #include "wetgrain/model/granular_model.hpp"
 #include "wetgrain/model/loading_path.hpp"
+#include "wetgrain/quasistatic/quasistatic_solver.hpp"
 #include "wetgrain/run/run_stats.hpp"
 
 namespace wetgrain::run {
@@ -60,11 +61,12 @@ class Stepper {
 };
 
 // The paper's explicit scheme: the mechanics at the scene's step, and in the liquid and full modes
-// the explicit flow scheme (films, then pores) every explicit.flow_time_step.
+// the explicit flow scheme (films, then pores) every explicit.flow_time_step. Its grid is
+// origin + n dt: origin 0 for a run, the hand-over's time for a quasi-static run's dynamic episode.
 class ExplicitStepper : public Stepper {
  public:
   ExplicitStepper(GranularModel& model, const LoadingPath& path, double time_step, const ExplicitOptions& options,
-                  long flow_every, double critical_step);
+                  long flow_every, double critical_step, double origin = 0.0);
   std::string name() const override { return "explicit"; }
   double advance_to(double t, double target, int segment, Controls& controls,
                     const std::function<bool()>& stop_requested) override;
@@ -80,6 +82,7 @@ class ExplicitStepper : public Stepper {
   double dt_;
   long flow_every_;
   bool water_state_;
+  double origin_;
 };
 
 // CVODE on the model's MechanicsSystem: one integrator per path segment (it restarts at every
@@ -116,9 +119,68 @@ class CvodeStepper : public Stepper {
   CvodeRunStats totals_;  // of the integrators and systems already replaced
 };
 
-// The stepper the scene's `integrator` key names.
+// The quasi-static integrator (`integrator = quasistatic`; docs/theory/integration.md, "The
+// quasi-static integrator"): the path followed as a sequence of equilibria by
+// quasistatic::QuasiStaticSolver (dry and uniform water modes). Where equilibrium is lost -- Newton
+// failing at the smallest increment, or, with quasistatic.hill_test = handover, Hill's test -- the
+// state goes to a dynamic stepper (quasistatic.dynamics: the explicit scheme or CVODE), a dynamic
+// episode. Every quasistatic.return_check_interval of path time the episode checks the scene's
+// equilibrium criterion (kinetic energy and unbalanced force below the [equilibrium] thresholds);
+// where it holds, an equilibrium solve from the dynamic state is tried, and if it converges the
+// path goes on quasi-statically from that equilibrium (velocities zero). A hold is at equilibrium
+// whenever no episode runs. A checkpoint makes a new solver (as CVODE re-initialises), so that a
+// resumed run is the run that went on.
+class QuasiStaticStepper : public Stepper {
+ public:
+  // The dynamic stepper of an episode that starts at path time `origin`.
+  using DynamicFactory = std::function<std::unique_ptr<Stepper>(double origin)>;
+  QuasiStaticStepper(GranularModel& model, const LoadingPath& path, const Scene& scene, DynamicFactory dynamics);
+  ~QuasiStaticStepper() override;
+  std::string name() const override { return "quasistatic"; }
+  double advance_to(double t, double target, int segment, Controls& controls,
+                    const std::function<bool()>& stop_requested) override;
+  void begin_segment(int segment) override;
+  void end_segment(double t) override;
+  long steps() const override;
+  void report(RunStats& stats) const override;
+  void prepare_checkpoint(double t) override;
+  void save(io::CheckpointData& data) const override;
+  void restore(const io::CheckpointData& data) override;
+  void after_checkpoint() override;
+  std::optional<bool> at_equilibrium() const override;
+
+ private:
+  bool at_rest() const;  // the scene's equilibrium criterion on the model's dynamic state
+  void start_episode(double t, int segment, const std::string& reason);
+  void end_episode(double t);
+  void bank_solver();
+  QuasiStaticRunStats current() const;  // totals with the live solver's and episode's counts
+  GranularModel& model_;
+  const LoadingPath& path_;
+  quasistatic::QuasiStaticOptions options_;
+  DynamicFactory make_dynamics_;
+  std::unique_ptr<quasistatic::QuasiStaticSolver> solver_;
+  std::unique_ptr<Stepper> dynamics_;
+  bool equilibrated_ = false;  // the live solver's committed state is an equilibrium
+  QuasiStaticRunStats totals_;  // of the solvers and episodes already ended
+  std::optional<CvodeRunStats> cvode_totals_;  // of CVODE episodes already ended
+  DynamicEpisode episode_;      // the live one
+  double episode_wall_start_ = 0.0;  // wall seconds of the run when it started (a steady clock)
+  double ke_threshold_, unbalanced_threshold_, check_interval_;
+};
+
+// The uniform mode's saturation rule where path segment k begins (no menisci while the segment's
+// highest suction is at most s_sat; menisci at every solid contact otherwise): CVODE's and the
+// quasi-static integrator's (the explicit contact law applies it at every step).
+GranularModel::SaturationChanges saturation_rule_at_segment(GranularModel& model, const LoadingPath& path, int k);
+
+// The stepper the scene's `integrator` key names. `kind`: "explicit" or "cvode" for a dynamic
+// stepper whose explicit grid starts at `origin` (a quasi-static run's episodes).
 std::unique_ptr<Stepper> make_stepper(GranularModel& model, const LoadingPath& path, const Scene& scene,
                                       const int& segment, double time_step, const ExplicitOptions& options,
                                       double critical_step);
+std::unique_ptr<Stepper> make_dynamic_stepper(const std::string& kind, GranularModel& model, const LoadingPath& path,
+                                              const Scene& scene, const int& segment, double time_step,
+                                              const ExplicitOptions& options, double critical_step, double origin);
 
 }  // namespace wetgrain::run

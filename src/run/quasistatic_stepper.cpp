@@ -1,0 +1,306 @@
+// The quasi-static stepper (stepper.hpp): equilibria along the path, dynamic episodes where
+// equilibrium is lost.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "wetgrain/model/state_checks.hpp"
+#include "wetgrain/run/stepper.hpp"
+
+namespace wetgrain::run {
+
+namespace {
+
+double wall_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+quasistatic::QuasiStaticOptions options_from(const Scene& scene) {
+  quasistatic::QuasiStaticOptions o;
+  o.residual_tolerance = scene.quantity("quasistatic.residual_tolerance");
+  o.initial_increment = scene.quantity("quasistatic.initial_increment");
+  o.min_increment = scene.quantity("quasistatic.min_increment");
+  if (const double largest = scene.quantity("quasistatic.max_increment"); largest > 0.0) o.max_increment = largest;
+  o.max_increment = std::max(o.max_increment, o.initial_increment);
+  o.max_displacement = scene.quantity("quasistatic.max_displacement");
+  const std::string floppy = scene.text("quasistatic.floppy");
+  o.floppy = floppy == "fixed"  ? quasistatic::QuasiStaticOptions::Floppy::fixed
+             : floppy == "none" ? quasistatic::QuasiStaticOptions::Floppy::none
+                                : quasistatic::QuasiStaticOptions::Floppy::proximal;
+  o.drag = scene.boolean("quasistatic.drag");
+  o.newton_max_iterations = std::lround(scene.quantity("quasistatic.max_iterations"));
+  const std::string hill = scene.text("quasistatic.hill_test");
+  if (hill == "off") o.definiteness_max_unknowns = 0;
+  o.definiteness_ends_advance = hill == "handover";
+  return o;
+}
+
+}  // namespace
+
+QuasiStaticStepper::QuasiStaticStepper(GranularModel& model, const LoadingPath& path, const Scene& scene,
+                                       DynamicFactory dynamics)
+    : model_(model), path_(path), options_(options_from(scene)), make_dynamics_(std::move(dynamics)),
+      ke_threshold_(scene.quantity("equilibrium.kinetic_energy")),
+      unbalanced_threshold_(scene.quantity("equilibrium.unbalanced_force")),
+      check_interval_(scene.quantity("quasistatic.return_check_interval")) {
+  totals_.dynamics = scene.text("quasistatic.dynamics");
+}
+
+QuasiStaticStepper::~QuasiStaticStepper() = default;
+
+bool QuasiStaticStepper::at_rest() const {
+  return kinetic_energy(model_.particles) < ke_threshold_ && model_.unbalanced_force_ratio() < unbalanced_threshold_;
+}
+
+void QuasiStaticStepper::bank_solver() {
+  if (!solver_) return;
+  totals_.solver += solver_->stats();
+  solver_.reset();
+  equilibrated_ = false;
+}
+
+void QuasiStaticStepper::start_episode(double t, int segment, const std::string& reason) {
+  bank_solver();
+  dynamics_ = make_dynamics_(t);
+  dynamics_->begin_segment(segment);
+  episode_ = DynamicEpisode{};
+  episode_.start = t;
+  episode_.reason = reason;
+  episode_wall_start_ = wall_now();
+  ++totals_.episodes;
+}
+
+void QuasiStaticStepper::end_episode(double t) {
+  dynamics_->end_segment(t);  // CVODE hands its state to the model
+  RunStats seen;
+  dynamics_->report(seen);
+  episode_.end = t;
+  episode_.steps = seen.steps;
+  episode_.wall_seconds = wall_now() - episode_wall_start_;
+  totals_.dynamic_steps += seen.steps;
+  totals_.dynamic_simulated_time += t - episode_.start;
+  totals_.dynamic_wall_seconds += episode_.wall_seconds;
+  if (totals_.log.size() < QuasiStaticRunStats::log_limit) totals_.log.push_back(episode_);
+  if (seen.cvode) {
+    if (!cvode_totals_) cvode_totals_ = CvodeRunStats{};
+    cvode_totals_->totals += seen.cvode->totals;
+    cvode_totals_->events += seen.cvode->events;
+    cvode_totals_->pore_geometry_refreshes += seen.cvode->pore_geometry_refreshes;
+    cvode_totals_->menisci_submerged += seen.cvode->menisci_submerged;
+    cvode_totals_->menisci_formed += seen.cvode->menisci_formed;
+  }
+  dynamics_.reset();
+}
+
+double QuasiStaticStepper::advance_to(double t, double target, int segment, Controls& controls,
+                                      const std::function<bool()>& stop_requested) {
+  const auto path_controls = [this, segment](double time) { return path_.at(time, segment); };
+  while (true) {
+    if (dynamics_) {
+      // A dynamic episode, checked every return_check_interval for the way back.
+      const double next = std::min(target, t + check_interval_);
+      t = dynamics_->advance_to(t, next, segment, controls, stop_requested);
+      if (stop_requested()) return t;
+      const bool reached = next >= target;
+      if (at_rest()) {
+        ++totals_.return_attempts;
+        solver_ = std::make_unique<quasistatic::QuasiStaticSolver>(model_, options_, t);
+        const Controls here = path_controls(t);
+        if (solver_->equilibrate(here).status == quasistatic::AdvanceResult::Status::reached) {
+          end_episode(t);
+          equilibrated_ = true;
+          model_.apply_controls(here);
+          controls = here;
+          if (reached) return t;
+          continue;
+        }
+        ++totals_.returns_refused;
+        bank_solver();
+        // The failed solve may have been left mid-way: the model still holds the dynamic state
+        // (the solver commits only converged increments).
+      }
+      if (reached) return t;
+      continue;
+    }
+    if (!solver_) solver_ = std::make_unique<quasistatic::QuasiStaticSolver>(model_, options_, t);
+    if (!equilibrated_) {
+      const quasistatic::AdvanceResult r = solver_->equilibrate(path_controls(t));
+      if (r.status != quasistatic::AdvanceResult::Status::reached) {
+        start_episode(t, segment, r.reason);
+        continue;
+      }
+      equilibrated_ = true;
+    }
+    if (t >= target) break;
+    const quasistatic::AdvanceResult r = solver_->advance(target, path_controls);
+    t = r.t;
+    if (r.status == quasistatic::AdvanceResult::Status::reached) break;
+    start_episode(t, segment, r.reason);
+  }
+  controls = path_controls(t);
+  model_.apply_controls(controls);
+  return t;
+}
+
+void QuasiStaticStepper::begin_segment(int segment) {
+  if (dynamics_) {
+    dynamics_->begin_segment(segment);
+    return;
+  }
+  const GranularModel::SaturationChanges changes = saturation_rule_at_segment(model_, path_, segment);
+  if (changes.submerged + changes.formed > 0) bank_solver();  // the histories are read again
+  if (solver_) solver_->new_segment();
+}
+
+void QuasiStaticStepper::end_segment(double t) {
+  if (dynamics_) dynamics_->end_segment(t);
+}
+
+long QuasiStaticStepper::steps() const {
+  return totals_.solver.increments + (solver_ ? solver_->stats().increments : 0) + totals_.dynamic_steps +
+         (dynamics_ ? dynamics_->steps() : 0);
+}
+
+QuasiStaticRunStats QuasiStaticStepper::current() const {
+  QuasiStaticRunStats q = totals_;
+  if (solver_) q.solver += solver_->stats();
+  if (dynamics_) {
+    DynamicEpisode live = episode_;
+    live.steps = dynamics_->steps();
+    live.wall_seconds = wall_now() - episode_wall_start_;
+    q.dynamic_steps += live.steps;
+    q.dynamic_wall_seconds += live.wall_seconds;
+    if (q.log.size() < QuasiStaticRunStats::log_limit) q.log.push_back(live);
+  }
+  return q;
+}
+
+void QuasiStaticStepper::report(RunStats& stats) const {
+  const QuasiStaticRunStats q = current();
+  RunStats dynamic;
+  if (dynamics_) dynamics_->report(dynamic);
+  stats.steps = q.solver.increments + q.dynamic_steps;
+  stats.rhs_evaluations = q.solver.residual_evaluations + totals_.dynamic_steps + dynamic.rhs_evaluations;
+  stats.quasistatic = q;
+  if (cvode_totals_ || dynamic.cvode) {
+    CvodeRunStats c = cvode_totals_.value_or(CvodeRunStats{});
+    if (dynamic.cvode) {
+      c.totals += dynamic.cvode->totals;
+      c.events += dynamic.cvode->events;
+      c.pore_geometry_refreshes += dynamic.cvode->pore_geometry_refreshes;
+    }
+    stats.cvode = c;
+  }
+}
+
+void QuasiStaticStepper::prepare_checkpoint(double t) {
+  if (dynamics_) dynamics_->prepare_checkpoint(t);
+}
+
+void QuasiStaticStepper::save(io::CheckpointData& d) const {
+  QuasiStaticRunStats q = totals_;
+  if (solver_) q.solver += solver_->stats();
+  std::vector<long long> counts;
+  for (long quasistatic::QuasiStaticStats::*field : quasistatic::quasistatic_count_fields()) counts.push_back(q.solver.*field);
+  counts.push_back(q.episodes);
+  counts.push_back(q.dynamic_steps);
+  counts.push_back(q.return_attempts);
+  counts.push_back(q.returns_refused);
+  d.put_ints("quasistatic.counts", counts);
+  d.put_doubles("quasistatic.values", {q.solver.smallest_increment, q.solver.largest_increment,
+                                       q.solver.largest_balancing_moment, q.solver.wall_seconds,
+                                       q.dynamic_simulated_time, q.dynamic_wall_seconds});
+  std::vector<double> log_values;
+  std::vector<long long> log_steps;
+  for (std::size_t k = 0; k < q.log.size(); ++k) {
+    log_values.insert(log_values.end(), {q.log[k].start, q.log[k].end, q.log[k].wall_seconds});
+    log_steps.push_back(q.log[k].steps);
+    d.put_text("quasistatic.log_reason." + std::to_string(k), q.log[k].reason);
+  }
+  d.put_doubles("quasistatic.log_values", log_values);
+  d.put_ints("quasistatic.log_steps", log_steps);
+  d.put_int("quasistatic.in_episode", dynamics_ ? 1 : 0);
+  if (dynamics_) {
+    d.put_doubles("quasistatic.episode", {episode_.start, wall_now() - episode_wall_start_});
+    d.put_text("quasistatic.episode_reason", episode_.reason);
+    dynamics_->save(d);
+  }
+  if (cvode_totals_) {
+    d.put_ints("quasistatic.cvode_totals", [&] {
+      std::vector<long long> v;
+      for (long CvodeStats::*field : cvode_count_fields()) v.push_back(cvode_totals_->totals.*field);
+      for (long MechanicsEventCounts::*field : event_count_fields()) v.push_back(cvode_totals_->events.*field);
+      return v;
+    }());
+    d.put_double("quasistatic.cvode_wall_seconds", cvode_totals_->totals.wall_seconds);
+  }
+}
+
+void QuasiStaticStepper::restore(const io::CheckpointData& c) {
+  const std::size_t n = quasistatic::quasistatic_count_fields().size();
+  const std::vector<long long> counts = c.ints("quasistatic.counts", static_cast<long>(n + 4));
+  for (std::size_t k = 0; k < n; ++k) totals_.solver.*quasistatic::quasistatic_count_fields()[k] = static_cast<long>(counts[k]);
+  totals_.episodes = static_cast<long>(counts[n]);
+  totals_.dynamic_steps = static_cast<long>(counts[n + 1]);
+  totals_.return_attempts = static_cast<long>(counts[n + 2]);
+  totals_.returns_refused = static_cast<long>(counts[n + 3]);
+  const std::vector<double> v = c.doubles("quasistatic.values", 6);
+  totals_.solver.smallest_increment = v[0];
+  totals_.solver.largest_increment = v[1];
+  totals_.solver.largest_balancing_moment = v[2];
+  totals_.solver.wall_seconds = v[3];
+  totals_.dynamic_simulated_time = v[4];
+  totals_.dynamic_wall_seconds = v[5];
+  const std::vector<long long> log_steps = c.ints("quasistatic.log_steps");
+  const std::vector<double> log_values = c.doubles("quasistatic.log_values", static_cast<long>(3 * log_steps.size()));
+  totals_.log.clear();
+  for (std::size_t k = 0; k < log_steps.size(); ++k) {
+    DynamicEpisode e;
+    e.start = log_values[3 * k];
+    e.end = log_values[3 * k + 1];
+    e.wall_seconds = log_values[3 * k + 2];
+    e.steps = static_cast<long>(log_steps[k]);
+    e.reason = c.text("quasistatic.log_reason." + std::to_string(k));
+    totals_.log.push_back(e);
+  }
+  if (c.has("quasistatic.cvode_totals")) {
+    const std::vector<long long> cv =
+        c.ints("quasistatic.cvode_totals", static_cast<long>(cvode_count_fields().size() + event_count_fields().size()));
+    cvode_totals_ = CvodeRunStats{};
+    std::size_t k = 0;
+    for (long CvodeStats::*field : cvode_count_fields()) cvode_totals_->totals.*field = static_cast<long>(cv[k++]);
+    for (long MechanicsEventCounts::*field : event_count_fields()) cvode_totals_->events.*field = static_cast<long>(cv[k++]);
+    cvode_totals_->totals.wall_seconds = c.real("quasistatic.cvode_wall_seconds");
+  }
+  solver_.reset();
+  equilibrated_ = false;
+  if (c.integer("quasistatic.in_episode") != 0) {
+    const std::vector<double> e = c.doubles("quasistatic.episode", 2);
+    episode_ = DynamicEpisode{};
+    episode_.start = e[0];
+    episode_.reason = c.text("quasistatic.episode_reason");
+    episode_wall_start_ = wall_now() - e[1];
+    dynamics_ = make_dynamics_(episode_.start);
+    dynamics_->restore(c);
+  }
+}
+
+// A checkpoint is a restart of the continuation: a new solver from the model's state (a resumed
+// run makes the same one from the checkpoint).
+void QuasiStaticStepper::after_checkpoint() {
+  if (dynamics_) {
+    dynamics_->after_checkpoint();
+    return;
+  }
+  bank_solver();
+}
+
+std::optional<bool> QuasiStaticStepper::at_equilibrium() const {
+  if (dynamics_) return std::nullopt;  // the driver's dynamic criterion
+  if (!solver_) return true;           // a checkpoint's state (taken at equilibrium, or its solve says so next)
+  // Overdamped increments: at equilibrium once the committed state's residual is below the
+  // tolerance (the creep has stopped). Without drag every committed state is an equilibrium.
+  return !options_.drag || solver_->residual_norm() <= options_.residual_tolerance;
+}
+
+}  // namespace wetgrain::run
