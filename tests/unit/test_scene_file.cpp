@@ -394,7 +394,7 @@ TEST_CASE("the key table is consistent and its defaults pass its own checks", "[
   }
   CHECK(wetgrain::find_scene_key("water.moed") == nullptr);
   CHECK(wetgrain::scene_sections() == std::vector<std::string>{"water", "contact", "boundary", "explicit",
-                                                               "cvode", "equilibrium", "output", "path"});
+                                                               "cvode", "quasistatic", "equilibrium", "output", "path"});
 }
 
 TEST_CASE("integer keys accept whole numbers within their range", "[scene]") {
