@@ -80,7 +80,7 @@ add_test(NAME signals_stop_runs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/s
          ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Checkpoint and resume from outside the process, every water mode, both integrators (tests/resume.sh).
-foreach(part explicit cvode other)
+foreach(part explicit cvode quasistatic other)
   add_test(NAME resume_${part} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.sh $<TARGET_FILE:wetgrain>
            ${CMAKE_CURRENT_SOURCE_DIR} ${part})
 endforeach()

@@ -7,14 +7,16 @@
 #   CVODE:    the same run uninterrupted with a checkpoint, so a re-initialisation, at every row
 #             (a CVODE stop by signal is taken at an output row).
 # Then the refusals: a checkpoint of a changed scene, of another version, a complete run.
-#   tests/resume.sh BUILD/wetgrain SOURCE_DIR [explicit|cvode|other]   (default: all; CTest runs the three apart)
+#   quasistatic: the same run uninterrupted with a checkpoint at every row (a new solver, or in a
+#             dynamic episode its integrator's checkpoint).
+#   tests/resume.sh BUILD/wetgrain SOURCE_DIR [explicit|cvode|quasistatic|other]   (default: all; CTest runs them apart)
 set -uo pipefail
 bin=$1
 src=$2
 part=${3:-all}
 want() { [[ $part == all || $part == "$1" ]]; }
 work=$(mktemp -d /tmp/wetgrain-resume-XXXXXX)
-trap 'rm -rf "$work"' EXIT
+trap '[[ -n "${KEEP:-}" ]] || rm -rf "$work"' EXIT
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 small=$src/tests/data/small_loading.ini
@@ -30,7 +32,7 @@ same_outputs() {  # same_outputs A B NAME
   for f in $(ls "$1"); do
     [[ $f == run.json ]] && continue
     if [[ $f == stats.json ]]; then
-      cmp -s <(sed 's/"wall_seconds": [0-9.e+-]*//g' "$1/$f") <(sed 's/"wall_seconds": [0-9.e+-]*//g' "$2/$f") || { fail "$3: $f differs"; bad=1; }
+      cmp -s <(sed 's/wall_seconds": [0-9.e+-]*//g' "$1/$f") <(sed 's/wall_seconds": [0-9.e+-]*//g' "$2/$f") || { fail "$3: $f differs"; bad=1; }
     else
       cmp -s "$1/$f" "$2/$f" || { fail "$3: $f differs"; bad=1; }
     fi
@@ -89,6 +91,18 @@ check cvode_dry "$ckpt_row" TERM 15 "$small" "${short_small[@]}" --set integrato
 check cvode_liquid "--set output.checkpoint_interval=5us" TERM 8 "$wet" "${short_wet[@]}"
 check cvode_full "--set output.checkpoint_interval=5us" TERM 8 "$wet" --set water.mode=full "${short_wet[@]}"
 
+fi
+if want quasistatic; then
+# A checkpoint makes a new quasi-static solver (as CVODE re-initialises): the reference takes one
+# at every row. The episode case loses equilibrium near 9.6 degrees and hands over to CVODE (a
+# checkpoint inside the episode is CVODE's), then returns (tests/unit/test_run_quasistatic.cpp).
+long_qs=(--set integrator=quasistatic --set 'path.segment=ramp 300us p=6kPa' --set 'path.segment=hold 20us min=5us')
+check quasistatic_uniform "$ckpt_row" TERM 15 "$small" "${long_qs[@]}"
+check quasistatic_dry "$ckpt_row" TERM 15 "$small" "${long_qs[@]}" --set water.mode=dry
+check quasistatic_episode "$ckpt_row" TERM 40 "$small" --set water.mode=dry --set integrator=quasistatic \
+  --set quasistatic.drag=false --set quasistatic.dynamics=cvode --set 'path.segment=ramp 100us phi=12deg' \
+  --set 'path.segment=hold 3ms min=10us' --set 'path.segment=ramp 50us phi=0deg' --set equilibrium.kinetic_energy=1e-18 \
+  --set equilibrium.unbalanced_force=1e-2 --set quasistatic.return_check_interval=10us --set output.interval=2us
 fi
 if want other; then
 # Interrupted twice: the resumed run is stopped again (once it has written more rows) and resumed again.

@@ -179,6 +179,11 @@ std::vector<SceneKey> declare_keys() {
           "mechanism is a loss of equilibrium (a dynamic episode)."),
       Declare("quasistatic.max_iterations", Kind::quantity).defaults("10").at_least("1").at_most("1000").doc(
           "Newton iterations per solve (KINSOL); a solve that needs more fails and its increment is halved."),
+      Declare("quasistatic.jacobian_refresh", Kind::quantity).defaults("1").at_least("1").at_most("100").doc(
+          "Newton iterations between Jacobian evaluations and KLU factorisations: 1 is the exact Newton method, more "
+          "a modified Newton method (KINSOL's msbset)."),
+      Declare("quasistatic.line_search", Kind::boolean).defaults("true").doc(
+          "KINSOL's line search on each Newton step (false: full steps, one residual evaluation per iteration)."),
       Declare("quasistatic.floppy", Kind::choice).defaults("proximal").choices({"proximal", "fixed", "none"}).doc(
           "Floppy modes (rattlers, free spins): proximal rounds down to equilibrium (pseudo-transient continuation), "
           "one fixed stiffness-proportional term left in the answer, or none (a singular Newton matrix)."),

@@ -469,6 +469,8 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     // Tighter than the equilibrium test, which the true residual F = G + C (du - centre) must meet.
     no.residual_tolerance = 0.1 * opt.residual_tolerance;
     no.max_iterations = opt.newton_max_iterations;
+    no.jacobian_refresh = opt.jacobian_refresh;
+    no.line_search = opt.line_search;
     newton = std::make_unique<NewtonSolver>(*this, no);
   }
 
@@ -728,7 +730,12 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       rebuilt = false;
       if (!reason.empty()) {
         ++stats.rejected;
-        note(at_time(t_new) + ", increment " + std::to_string(t_new - t) + " s: " + reason);
+        std::ostringstream length;
+        length.precision(6);
+        length << t_new - t;
+        note(at_time(t_new) + ", increment " + length.str() + " s: " + reason);
+        // Halve the increment that failed (h itself may exceed it: the call's target cut it).
+        h = std::min(h, t_new - t);
         if (zero_length || h * 0.5 < opt.min_increment) {
           result.status = AdvanceResult::Status::equilibrium_lost;
           result.reason = at_time(t_new) + ": " + reason + (zero_length ? "" : " at the smallest increment");

@@ -29,6 +29,8 @@ quasistatic::QuasiStaticOptions options_from(const Scene& scene) {
                                 : quasistatic::QuasiStaticOptions::Floppy::proximal;
   o.drag = scene.boolean("quasistatic.drag");
   o.newton_max_iterations = std::lround(scene.quantity("quasistatic.max_iterations"));
+  o.jacobian_refresh = std::lround(scene.quantity("quasistatic.jacobian_refresh"));
+  o.line_search = scene.boolean("quasistatic.line_search");
   const std::string hill = scene.text("quasistatic.hill_test");
   if (hill == "off") o.definiteness_max_unknowns = 0;
   o.definiteness_ends_advance = hill == "handover";
@@ -99,8 +101,11 @@ double QuasiStaticStepper::advance_to(double t, double target, int segment, Cont
     if (dynamics_) {
       // A dynamic episode, checked every return_check_interval for the way back.
       const double next = std::min(target, t + check_interval_);
-      t = dynamics_->advance_to(t, next, segment, controls, stop_requested);
-      if (stop_requested()) return t;
+      // Only a stepper that stops between its steps asks (the explicit scheme); CVODE's stop is the
+      // driver's, at output rows, and so is the quasi-static one.
+      bool stopped = false;
+      t = dynamics_->advance_to(t, next, segment, controls, [&]() { return stopped = stop_requested(); });
+      if (stopped) return t;
       const bool reached = next >= target;
       if (at_rest()) {
         ++totals_.return_attempts;
@@ -217,6 +222,9 @@ void QuasiStaticStepper::save(io::CheckpointData& d) const {
     log_steps.push_back(q.log[k].steps);
     d.put_text("quasistatic.log_reason." + std::to_string(k), q.log[k].reason);
   }
+  for (std::size_t k = 0; k < q.solver.reasons.size(); ++k)
+    d.put_text("quasistatic.reason." + std::to_string(k), q.solver.reasons[k]);
+  d.put_int("quasistatic.reasons", static_cast<long long>(q.solver.reasons.size()));
   d.put_doubles("quasistatic.log_values", log_values);
   d.put_ints("quasistatic.log_steps", log_steps);
   d.put_int("quasistatic.in_episode", dynamics_ ? 1 : 0);
@@ -251,6 +259,9 @@ void QuasiStaticStepper::restore(const io::CheckpointData& c) {
   totals_.solver.wall_seconds = v[3];
   totals_.dynamic_simulated_time = v[4];
   totals_.dynamic_wall_seconds = v[5];
+  totals_.solver.reasons.clear();
+  for (long long k = 0; k < c.integer("quasistatic.reasons"); ++k)
+    totals_.solver.reasons.push_back(c.text("quasistatic.reason." + std::to_string(k)));
   const std::vector<long long> log_steps = c.ints("quasistatic.log_steps");
   const std::vector<double> log_values = c.doubles("quasistatic.log_values", static_cast<long>(3 * log_steps.size()));
   totals_.log.clear();

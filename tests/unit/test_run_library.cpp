@@ -45,7 +45,7 @@ RunRequest short_run(const std::string& integrator, const std::string& dir) {
 
 TEST_CASE("run_scene: the result's statistics are stats.json's, and RunStats reads back what it writes",
           "[run][library]") {
-  for (const char* integrator : {"explicit", "cvode"}) {
+  for (const char* integrator : {"explicit", "cvode", "quasistatic"}) {
     INFO(integrator);
     const std::string dir = temp_dir();
     const RunResult result = run_scene(short_run(integrator, dir));

@@ -87,6 +87,10 @@ struct QuasiStaticOptions {
   // limit).
   int definiteness_max_unknowns = 600;
   long newton_max_iterations = 30;
+  // Newton iterations between Jacobian evaluations (1: the exact Newton method; more: a modified
+  // Newton method, fewer KLU factorisations and dual-number passes for more iterations).
+  long jacobian_refresh = 1;
+  bool line_search = true;  // KINSOL's line search (false: full Newton steps)
   // Unknowns held at zero increment (3 g + 0, 1, 2 for grain g's x, y, theta): supports in tests,
   // walls later. Their rows are du = 0.
   std::vector<int> fixed_unknowns;

@@ -1,0 +1,163 @@
+// integrator = quasistatic through the run library (run/stepper.hpp, QuasiStaticStepper): the
+// 40-grain loading against CVODE, a hand-over to the dynamics at a limit point and the return, and
+// the water modes it refuses.
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "wetgrain/model/sample.hpp"
+#include "wetgrain/model/contacts.hpp"
+#include "wetgrain/run/run_scene.hpp"
+
+using namespace wetgrain;
+using namespace wetgrain::run;
+
+namespace {
+
+std::string temp_dir() {
+  char name[] = "/tmp/wetgrain-qsrun-XXXXXX";
+  REQUIRE(mkdtemp(name) != nullptr);
+  return name;
+}
+
+RunResult run_small(const std::vector<std::string>& overrides) {
+  RunRequest r;
+  r.scene_path = std::string(WETGRAIN_SOURCE_DIR) + "/tests/data/small_loading.ini";
+  r.overrides = overrides;
+  r.out_dir = temp_dir();
+  r.overwrite = true;
+  r.quiet = true;
+  r.program = "wetgrain test";
+  return run_scene(r);
+}
+
+std::vector<Vec2> final_positions(const RunResult& r) {
+  return read_sample(r.out_dir + "/final.sample", ContactParameters::stiff().density).particles.position;
+}
+
+// The time series' rows as numbers, and the index of a column.
+struct Rows {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> values;
+  std::size_t column(const std::string& name) const {
+    for (std::size_t k = 0; k < header.size(); ++k)
+      if (header[k] == name) return k;
+    FAIL("no column " << name);
+    return 0;
+  }
+};
+
+Rows timeseries(const RunResult& r) {
+  std::ifstream in(r.out_dir + "/timeseries.csv");
+  Rows rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream fields(line);
+    std::string field;
+    std::vector<std::string> text;
+    while (std::getline(fields, field, ',')) text.push_back(field);
+    if (rows.header.empty()) {
+      rows.header = text;
+      continue;
+    }
+    std::vector<double> v;
+    for (const std::string& t : text) v.push_back(std::stod(t));
+    rows.values.push_back(v);
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST_CASE("quasistatic: the 40-grain loading and unloading lands on CVODE's final state", "[quasistatic][run]") {
+  const RunResult qs = run_small({"integrator=quasistatic"});
+  const RunResult cv = run_small({"integrator=cvode"});
+  REQUIRE(qs.status == RunResult::Status::complete);
+  REQUIRE(cv.status == RunResult::Status::complete);
+  REQUIRE(qs.stats.quasistatic.has_value());
+  const QuasiStaticRunStats& q = *qs.stats.quasistatic;
+  CHECK(q.episodes == 0);  // the dense sample never loses equilibrium on this path
+  CHECK(q.solver.increments > 10);
+  CHECK(q.solver.newton_iterations >= q.solver.increments);
+  CHECK(qs.stats.steps == q.solver.increments);
+  // The holds end at equilibrium after their 5 us minimum (the residual below tolerance), where
+  // the dynamic holds run their 60 us: on this free sample the dynamics keep a steady rigid
+  // rotation (the contact law's net moment sum delta T against the global damping; CVODE's
+  // unbalanced force ratio stays 1.2e-3 > 1e-3 with the porosity constant to 1e-12). Measured:
+  // porosity 1.9e-8 apart (CVODE and the explicit scheme 2.5e-9), positions 8.9e-12 m (CVODE
+  // and the explicit scheme 7.9e-13 m), against a porosity change of 1.6e-5 on the loading and
+  // a typical overlap of 3e-10 m. Bounds: 1e-7 (0.6 % of the loading's change) and 3e-11 m
+  // (a tenth of an overlap).
+  CHECK(qs.stats.final_porosity == Approx(cv.stats.final_porosity).margin(1e-7));
+  const std::vector<Vec2> a = final_positions(qs), b = final_positions(cv);
+  REQUIRE(a.size() == b.size());
+  double largest = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) largest = std::max(largest, norm(a[k] - b[k]));
+  CHECK(largest < 3e-11);
+  // Every row of a quasi-static run is at rest.
+  const Rows rows = timeseries(qs);
+  for (const auto& row : rows.values) CHECK(row[rows.column("kinetic_energy")] == 0.0);
+}
+
+TEST_CASE("quasistatic: equilibrium lost at a limit point goes to CVODE, and comes back at rest", "[quasistatic][run]") {
+  // The dry 40-grain sample (rolling free, no menisci) under a deviatoric ramp to 12 degrees with
+  // exact equilibria (drag = false): equilibrium is lost near 9.6 degrees (as QuasiStaticSolver's
+  // own test finds); CVODE carries the failure until the scene's criterion holds (kinetic energy
+  // below 1e-18 J and unbalanced force below 1 %), an exact equilibrium solve then succeeds, and
+  // the rest of the path (the end of the hold and an unloading ramp) is quasi-static again.
+  const RunResult r = run_small({"water.mode=dry", "integrator=quasistatic", "quasistatic.drag=false",
+                                 "quasistatic.dynamics=cvode", "path.segment=ramp 100us phi=12deg",
+                                 "path.segment=hold 3ms min=10us", "path.segment=ramp 50us phi=0deg",
+                                 "equilibrium.kinetic_energy=1e-18", "equilibrium.unbalanced_force=1e-2",
+                                 "quasistatic.return_check_interval=10us", "output.interval=10us"});
+  REQUIRE(r.status == RunResult::Status::complete);
+  REQUIRE(r.stats.quasistatic.has_value());
+  const QuasiStaticRunStats& q = *r.stats.quasistatic;
+  REQUIRE(q.episodes == 1);
+  REQUIRE(q.log.size() == 1);
+  const DynamicEpisode& e = q.log[0];
+  CHECK(e.reason.find("smallest increment") != std::string::npos);
+  const double phi_at_loss = 12.0 * e.start / 100e-6;  // the ramp is linear in phi
+  CHECK(phi_at_loss > 2.0);
+  CHECK(phi_at_loss < 12.0);
+  // It came back before the end, after some dynamics.
+  CHECK(e.end > e.start);
+  CHECK(e.end < r.stats.simulated_time);
+  CHECK(e.steps > 0);
+  CHECK(q.dynamic_steps == e.steps);
+  CHECK(q.dynamic_simulated_time == Approx(e.end - e.start).epsilon(1e-12));
+  CHECK(q.return_attempts >= 1);
+  CHECK(q.returns_refused == q.return_attempts - 1);
+  REQUIRE(r.stats.cvode.has_value());  // the episode's CVODE statistics
+  CHECK(r.stats.cvode->totals.steps == e.steps);
+  CHECK(r.stats.steps == q.solver.increments + e.steps);
+  // After the return every row is an equilibrium at rest: no kinetic energy, and the unbalanced
+  // force far below the return criterion (the solve's tolerance is 1e-9 of the force scale).
+  const Rows rows = timeseries(r);
+  const std::size_t t = rows.column("t"), ke = rows.column("kinetic_energy"), ub = rows.column("unbalanced_force");
+  long after = 0;
+  for (const auto& row : rows.values) {
+    if (row[t] <= e.end + 1e-12) continue;
+    ++after;
+    CHECK(row[ke] == 0.0);
+    CHECK(row[ub] < 1e-6);
+  }
+  CHECK(after >= 5);  // the 50 us unloading ramp at least
+  // The hold ended early, at the return (the stepper's own equilibrium).
+  CHECK(r.stats.simulated_time < 100e-6 + 3e-3 + 50e-6 - 1e-6);
+}
+
+TEST_CASE("quasistatic: the water modes with water as state are refused by name", "[quasistatic][run]") {
+  for (const char* mode : {"liquid", "full"}) {
+    INFO(mode);
+    CHECK_THROWS_WITH(run_small({"integrator=quasistatic", std::string("water.mode=") + mode}),
+                      Catch::Contains("integrator = quasistatic") && Catch::Contains("water.mode = dry or uniform"));
+  }
+}
