@@ -21,7 +21,7 @@ printf '%-12s %10s %10s %14s %12s %10s\n' integrator wall_s steps final_porosity
 base=""
 for integrator in $integrators; do
   dir="$out/$integrator"
-  "$bin" run "$scene" --set integrator="$integrator" "${extra[@]}" --out "$dir" --overwrite --quiet 2> "$dir.log" ||
+  "$bin" run "$scene" --set integrator="$integrator" "${extra[@]}" --out "$dir" --overwrite --quiet > "$dir.log" 2>&1 ||
     { echo "compare.sh: $integrator failed (see $dir.log)" >&2; exit 1; }
   python3 - "$dir/stats.json" "$integrator" "${base:-}" <<'PY'
 import json, sys

@@ -619,7 +619,8 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
   Controls committed_controls;
   double committed_time = 0.0;
 
-  void commit(const std::vector<double>& du, const Controls& controls) {
+  // h: the increment's length (the overdamped increments' velocities are du / h).
+  void commit(const std::vector<double>& du, const Controls& controls, double h) {
     committed_controls = controls;
     std::vector<double> f(du.size());
     forces(du.data(), f.data());
@@ -669,8 +670,11 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       const std::size_t q = static_cast<std::size_t>(g);
       pp.position[q] += Vec2{du[3 * q], du[3 * q + 1]};
       pp.angle[q] += du[3 * q + 2];
-      pp.velocity[q] = Vec2{};
-      pp.spin[q] = 0.0;
+      // Overdamped increments move at du / h (their kinetic energy and the net force D du / h are
+      // what the run's equilibrium test of a hold reads); exact equilibria are at rest.
+      const bool moving = opt.drag && h > 0.0;
+      pp.velocity[q] = moving ? Vec2{du[3 * q] / h, du[3 * q + 1] / h} : Vec2{};
+      pp.spin[q] = moving ? du[3 * q + 2] / h : 0.0;
       m.force[q] = Vec2{f[3 * q], f[3 * q + 1]};
       m.torque[q] = f[3 * q + 2];
     }
@@ -754,7 +758,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
           break;
         }
       }
-      commit(du, c);
+      commit(du, c, t_new - t);
       ++stats.increments;
       const double taken = t_new - t;
       if (taken > 0.0) {

@@ -306,12 +306,11 @@ void QuasiStaticStepper::after_checkpoint() {
   bank_solver();
 }
 
+// Exact equilibria: every committed state is one. Overdamped increments (and dynamic episodes):
+// the driver's criterion, on the increments' velocities and net forces, as for the dynamics.
 std::optional<bool> QuasiStaticStepper::at_equilibrium() const {
-  if (dynamics_) return std::nullopt;  // the driver's dynamic criterion
-  if (!solver_) return true;           // a checkpoint's state (taken at equilibrium, or its solve says so next)
-  // Overdamped increments: at equilibrium once the committed state's residual is below the
-  // tolerance (the creep has stopped). Without drag every committed state is an equilibrium.
-  return !options_.drag || solver_->residual_norm() <= options_.residual_tolerance;
+  if (dynamics_ || options_.drag) return std::nullopt;
+  return true;
 }
 
 }  // namespace wetgrain::run

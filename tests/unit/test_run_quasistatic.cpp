@@ -87,23 +87,45 @@ TEST_CASE("quasistatic: the 40-grain loading and unloading lands on CVODE's fina
   CHECK(q.solver.increments > 10);
   CHECK(q.solver.newton_iterations >= q.solver.increments);
   CHECK(qs.stats.steps == q.solver.increments);
-  // The holds end at equilibrium after their 5 us minimum (the residual below tolerance), where
-  // the dynamic holds run their 60 us: on this free sample the dynamics keep a steady rigid
-  // rotation (the contact law's net moment sum delta T against the global damping; CVODE's
-  // unbalanced force ratio stays 1.2e-3 > 1e-3 with the porosity constant to 1e-12). Measured:
-  // porosity 1.9e-8 apart (CVODE and the explicit scheme 2.5e-9), positions 8.9e-12 m (CVODE
-  // and the explicit scheme 7.9e-13 m), against a porosity change of 1.6e-5 on the loading and
-  // a typical overlap of 3e-10 m. Bounds: 1e-7 (0.6 % of the loading's change) and 3e-11 m
-  // (a tenth of an overlap).
+  // On this free sample the dynamics keep a steady rigid rotation through the holds (the contact
+  // law's net moment sum delta T against the global damping; CVODE's unbalanced force ratio stays
+  // 1.2e-3 > 1e-3 with the porosity constant to 1e-12), which the quasi-static balance removes.
+  // Measured: porosity 1.6e-8 apart (CVODE and the explicit scheme 2.5e-9), positions 8.9e-12 m
+  // (CVODE and the explicit scheme 7.9e-13 m), against a porosity change of 1.6e-5 on the
+  // loading and a typical overlap of 3e-10 m. Bounds: 1e-7 (0.6 % of the loading's change) and
+  // 3e-11 m (a tenth of an overlap).
   CHECK(qs.stats.final_porosity == Approx(cv.stats.final_porosity).margin(1e-7));
   const std::vector<Vec2> a = final_positions(qs), b = final_positions(cv);
   REQUIRE(a.size() == b.size());
   double largest = 0.0;
   for (std::size_t k = 0; k < a.size(); ++k) largest = std::max(largest, norm(a[k] - b[k]));
   CHECK(largest < 3e-11);
-  // Every row of a quasi-static run is at rest.
-  const Rows rows = timeseries(qs);
-  for (const auto& row : rows.values) CHECK(row[rows.column("kinetic_energy")] == 0.0);
+  // The overdamped increments move at du / h: inside the ramps their kinetic energy is the
+  // explicit scheme's, within 9 % over the first 3 us of a ramp (the dynamics' inertial start-up)
+  // and 1e-4 after it (measured 2.99055e-17 against 2.99058e-17 J: the loading's own motion).
+  // After a ramp they relax by the global damping alone, without the contact dashpots,
+  // so more slowly at first (up to 18 times the explicit energy 0.5 us after the ramp, measured),
+  // and at the end of the holds they are at 1e-38 J where the explicit scheme keeps 1e-26 J (the
+  // steady rotation). Bounds: 10 % inside the ramps, below the explicit energy at the end.
+  const RunResult ex = run_small({"integrator=explicit"});
+  const Rows rq = timeseries(qs), re = timeseries(ex);
+  REQUIRE(rq.values.size() == re.values.size());
+  const std::size_t ke = rq.column("kinetic_energy"), p = rq.column("p");
+  long ramp_rows = 0;
+  for (std::size_t k = 1; k + 1 < rq.values.size(); ++k) {
+    const bool inside_ramp = rq.values[k - 1][p] != rq.values[k][p] && rq.values[k][p] != rq.values[k + 1][p];
+    if (!inside_ramp) continue;
+    ++ramp_rows;
+    CHECK(rq.values[k][ke] == Approx(re.values[k][ke]).epsilon(0.1));
+  }
+  CHECK(ramp_rows >= 10);
+  CHECK(rq.values.back()[ke] < re.values.back()[ke]);
+  // Exact equilibria (drag = false) are at rest at every row, and their holds end at once.
+  const RunResult exact = run_small({"integrator=quasistatic", "quasistatic.drag=false"});
+  const Rows rx = timeseries(exact);
+  for (const auto& row : rx.values) CHECK(row[rx.column("kinetic_energy")] == 0.0);
+  CHECK(exact.stats.final_porosity == Approx(cv.stats.final_porosity).margin(1e-7));
+  CHECK(exact.stats.simulated_time < 0.5 * cv.stats.simulated_time);
 }
 
 TEST_CASE("quasistatic: equilibrium lost at a limit point goes to CVODE, and comes back at rest", "[quasistatic][run]") {

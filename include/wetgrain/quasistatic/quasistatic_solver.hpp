@@ -76,7 +76,9 @@ struct QuasiStaticOptions {
   // grain rolling off, a chain buckling) then creeps at the rate the global damping sets, as in
   // the dynamic integrators, instead of making the equilibrium problem unsolvable; where an
   // equilibrium exists the increments converge to it (du -> 0). equilibrate() does nothing then
-  // (any state is a start), and the proximal rounds are not used.
+  // (any state is a start), and the proximal rounds are not used. The committed grains move at
+  // du / h (velocities and spins), and the model's forces are the net forces D du / h, so that
+  // the kinetic energy and unbalanced force a dynamic run reports mean the same here.
   bool drag = false;
   // Predict each increment's du from the last accepted one (secant in path time), until
   // new_segment().
@@ -147,7 +149,8 @@ class QuasiStaticSolver {
 
   // Follows the path to t_target as equilibria, committing each accepted increment into the model
   // (positions, angles, contact histories and forces, boundary walk, settings and stress at the
-  // path's controls); zero velocities. Stops early with equilibrium_lost at a limit point.
+  // path's controls); zero velocities (du / h with drag). Stops early with equilibrium_lost at a
+  // limit point.
   AdvanceResult advance(double t_target, const std::function<Controls(double)>& controls);
   // A path breakpoint: the controls' slope changes, so the next increment is not predicted from
   // the last one.
