@@ -14,6 +14,7 @@
 #                   path (README.md), so it runs the first 20 us (the hold at 2 kPa) beside wetgrain
 #                   explicit and LAMMPS on the same window
 #   REFRESH=N       steps between boundary walks in LAMMPS (default 50, wetgrain's)
+#   QUASISTATIC=0   skip wetgrain's quasi-static integrator on the whole path (default 1: once)
 #   NICE=N          niceness of every run (default 10; the same for both codes)
 # Needs LAMMPS with its GRANULAR and PYTHON packages and the LAMMPS Python module
 # (apt-get install -y lammps python3-lammps). Nothing in wetgrain's build or tests uses LAMMPS.
@@ -145,6 +146,11 @@ for ((r = 1; r <= rounds; ++r)); do
   done
 done
 
+if [ "${QUASISTATIC:-1}" != 0 ]; then
+  # wetgrain's quasi-static integrator (overdamped increments) on the whole path, once: the
+  # integrator a user would pick against LAMMPS's damped dynamics for a quasi-static loading.
+  run_wetgrain path 1 "wetgrain quasistatic" "$out/wetgrain_quasistatic" --set integrator=quasistatic
+fi
 if [ "$cvode" != 0 ]; then
   # The window: the first 20 us only (8 000 steps of 2.5 ns), where CVODE can be afforded.
   window=(--set "path.segment=hold 20us min=20us")

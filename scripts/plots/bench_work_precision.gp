@@ -22,12 +22,14 @@ plot f u (column("cpu_seconds")):(is("explicit")) w p pt 7 lc 1 t 'explicit (dt 
      f u (column("cpu_seconds")):(is("explicit_density_scaled")) w p pt 5 ps 1.3 lc 3 t 'explicit, density-scaled (f sweep)', \
      f u (column("cpu_seconds")):(is("explicit_local_damping")) w p pt 9 ps 1.5 lc 4 t 'explicit, local damping', \
      f u (column("cpu_seconds")):(is("cvode")) w p pt 6 lc 2 t 'CVODE (rtol sweep)', \
+     f u (column("cpu_seconds")):(is("quasistatic")) w p pt 11 ps 1.4 lc 7 t 'quasi-static (increment sweep)', \
      f u (column("cpu_seconds")):(own("explicit")) w p pt 1 ps 1.5 lc 1 t 'explicit, against the smallest explicit step'
 set xlabel 'right-hand-side evaluations'
 plot f u (column("rhs_evaluations")):(is("explicit")) w lp pt 7 lc 1 t 'explicit (dt sweep)', \
      f u (column("rhs_evaluations")):(is("explicit_density_scaled")) w p pt 5 ps 1.3 lc 3 t 'explicit, density-scaled', \
      f u (column("rhs_evaluations")):(is("explicit_local_damping")) w p pt 9 ps 1.5 lc 4 t 'explicit, local damping', \
      f u (column("rhs_evaluations")):(is("cvode")) w lp pt 6 lc 2 t 'CVODE (rtol sweep)', \
+     f u (column("rhs_evaluations")):(is("quasistatic")) w lp pt 11 ps 1.4 lc 7 t 'quasi-static (increment sweep)', \
      f u (column("rhs_evaluations")):(own("explicit")) w lp pt 1 ps 1.5 dt 2 lc 1 t 'explicit, against the smallest explicit step'
 unset multiplot
 c = dir.'/convergence.csv'

@@ -25,6 +25,7 @@
 #include <map>
 #include <optional>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include "cli.hpp"
@@ -497,10 +498,25 @@ void add_common_options(po::options_description& o) {
 // The sweeps of a work-precision study, from its options.
 struct WorkPrecisionPlan {
   std::string reference_kind;
-  bool scale_atol = true, run_explicit = true, run_cvode = true;
-  std::vector<double> steps, rtols, factors, alphas;
+  bool scale_atol = true, run_explicit = true, run_cvode = true, run_quasistatic = false;
+  std::vector<double> steps, rtols, factors, alphas, increments;
   Reference analytic;
 };
+
+// --integrators: a comma list of explicit, cvode and quasistatic, each at most once.
+std::set<std::string> integrator_list(const std::string& text) {
+  std::set<std::string> out;
+  std::stringstream list(text);
+  std::string name;
+  while (std::getline(list, name, ',')) {
+    if (name != "explicit" && name != "cvode" && name != "quasistatic") {
+      throw CliError("--integrators = '" + text + "': '" + name + "' is not explicit, cvode or quasistatic");
+    }
+    if (!out.insert(name).second) throw CliError("--integrators = '" + text + "': '" + name + "' twice");
+  }
+  if (out.empty()) throw CliError("--integrators = '" + text + "': expected a comma list of explicit, cvode, quasistatic");
+  return out;
+}
 
 WorkPrecisionPlan read_work_precision_plan(const po::variables_map& vm, const Study& s) {
   WorkPrecisionPlan plan;
@@ -513,12 +529,16 @@ WorkPrecisionPlan read_work_precision_plan(const po::variables_map& vm, const St
   if (reference_kind != "analytic" && reference_kind != "cvode" && reference_kind != "explicit") {
     throw CliError("--reference = '" + reference_kind + "': expected analytic, cvode or explicit");
   }
-  const std::string which = vm["integrators"].as<std::string>();
-  if (which != "explicit" && which != "cvode" && which != "explicit,cvode" && which != "cvode,explicit") {
-    throw CliError("--integrators = '" + which + "': expected explicit, cvode or explicit,cvode");
+  const std::set<std::string> which = integrator_list(vm["integrators"].as<std::string>());
+  plan.run_explicit = which.count("explicit") > 0;
+  plan.run_cvode = which.count("cvode") > 0;
+  plan.run_quasistatic = which.count("quasistatic") > 0;
+  plan.increments = number_list(vm, "increments", units::Dimension::time,
+                                {s.output_interval, s.output_interval / 4, s.output_interval / 16, s.output_interval / 64});
+  std::sort(plan.increments.begin(), plan.increments.end(), std::greater<>());
+  for (double h : plan.increments) {
+    if (!(h > 0.0)) throw CliError("--increments: " + short_number(h) + " s is not positive");
   }
-  plan.run_explicit = which.find("explicit") != std::string::npos;
-  plan.run_cvode = which.find("cvode") != std::string::npos;
   if (reference_kind == "cvode" && !plan.run_cvode) throw CliError("--reference = cvode needs cvode in --integrators");
   if (reference_kind == "explicit" && !plan.run_explicit) throw CliError("--reference = explicit needs explicit in --integrators");
   std::vector<double>& steps = plan.steps;
@@ -575,6 +595,16 @@ std::vector<WorkPoint> work_points(const Study& s, const WorkPrecisionPlan& plan
       points.push_back({"explicit_local_damping", "alpha=" + short_number(a) + " dt=" + short_number(s.base_dt), a,
                         with(s.sets, {"integrator=explicit", "explicit.time_step=" + fmt(s.base_dt) + "s",
                                       "explicit.local_damping=" + fmt(a), allow}),
+                        {}});
+    }
+  }
+  if (plan.run_quasistatic) {
+    // The overdamped increments' accuracy is their length (backward Euler in path time): the
+    // largest increment is swept (the output rows cut it too).
+    for (double h : plan.increments) {
+      points.push_back({"quasistatic", "h=" + short_number(h), h,
+                        with(s.sets, {"integrator=quasistatic", "quasistatic.max_increment=" + fmt(h) + "s",
+                                      "quasistatic.initial_increment=" + fmt(std::min(h, 1e-7)) + "s"}),
                         {}});
     }
   }
@@ -662,13 +692,14 @@ std::string work_precision_csv(const Study& s, const Reference& ref, const std::
 // convergence.csv: observed orders between neighbouring points of each sweep.
 std::string convergence_csv(const Study& s, const Reference& ref, const std::vector<WorkPoint>& points) {
   std::ostringstream conv;
-  conv << "# observed order between neighbouring points: log(e1/e2) / log(p1/p2), p = dt (explicit) or rtol (cvode)\n"
+  conv << "# observed order between neighbouring points: log(e1/e2) / log(p1/p2), p = dt (explicit), rtol (cvode) or "
+          "the largest increment (quasistatic: backward Euler, 1 expected where the path is smooth)\n"
        << "# expected: explicit 2 without dashpots (central differences), 1 with the contact dashpots (they see the\n"
        << "# lagged half-step velocity) or with stick/slip switching inside steps; cvode: error proportional to rtol (1)\n"
        << "# reference: " << ref.description << "\n";
   conv << "integrator,parameter,error,observed_order\n";
   std::ostringstream fitted;
-  for (const std::string kind : {"explicit", "cvode"}) {
+  for (const std::string kind : {"explicit", "cvode", "quasistatic"}) {
     double prev_p = nan_value, prev_e = nan_value;
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     int n = 0;
@@ -706,7 +737,9 @@ int work_precision(int argc, char** argv) {
       ("rtols", po::value<std::string>(), "CVODE relative tolerances (default 1e-3,...,1e-10)")
       ("density-scaling", po::value<std::string>(), "density-scaling factors f, each run at the scene's step x sqrt(f) (default 4,16,100)")
       ("local-damping", po::value<std::string>(), "Cundall local damping alphas, each at the scene's step (default 0.1,0.7)")
-      ("integrators", po::value<std::string>()->default_value("explicit,cvode"), "which to run: explicit, cvode or both")
+      ("integrators", po::value<std::string>()->default_value("explicit,cvode"),
+       "which to run: a comma list of explicit, cvode, quasistatic")
+      ("increments", po::value<std::string>(), "quasistatic: the largest increments swept (default: the output interval / 1, 4, 16, 64)")
       ("reference", po::value<std::string>()->default_value("cvode"),
        "analytic (two-grain impact) | cvode (the tightest CVODE run) | explicit (the smallest explicit step)")
       ("scale-atol", po::value<std::string>()->default_value("true"),
@@ -915,6 +948,8 @@ int scaling(int argc, char** argv) {
       ("out", po::value<std::string>(), "output directory")
       ("grains", po::value<std::string>()->default_value("100,300,1000,3000,10000"), "sample sizes")
       ("cvode-grains", po::value<std::string>()->default_value("100,300,1000"), "sizes CVODE is run on")
+      ("quasistatic-grains", po::value<std::string>()->default_value("100,300,1000,3000"),
+       "sizes the quasi-static integrator is run on")
       ("segment", po::value<std::string>()->default_value("ramp 2us p=2.2kPa"), "the path of every run")
       ("set", po::value<std::vector<std::string>>()->composing(), "override a scene key in every run (repeatable)")
       ("plots", po::value<std::string>(), "directory of the gnuplot scripts")
@@ -925,6 +960,7 @@ int scaling(int argc, char** argv) {
   const std::string out = vm["out"].as<std::string>();
   const std::vector<double> sizes = number_list(vm, "grains", units::Dimension::dimensionless, {});
   const std::vector<double> cvode_sizes = number_list(vm, "cvode-grains", units::Dimension::dimensionless, {});
+  const std::vector<double> quasistatic_sizes = number_list(vm, "quasistatic-grains", units::Dimension::dimensionless, {});
   for (double n : sizes) {
     if (n < 3 || n != std::floor(n)) throw CliError("--grains: " + short_number(n) + " is not a whole number of at least 3");
   }
@@ -955,8 +991,9 @@ int scaling(int argc, char** argv) {
                                          sample.substr(sample.find_last_of('/') + 1) +
                                          "\nmaterial = stiff\n\n[water]\nmode = uniform\n\n[path]\ninitial_p = 2kPa\n"
                                          "initial_suction = 90kPa\nsegment = hold 1us min=1us\n\n[output]\ninterval = 1us\n");
-    for (const std::string integrator : {"explicit", "cvode"}) {
-      if (integrator == std::string("cvode") && std::find(cvode_sizes.begin(), cvode_sizes.end(), n) == cvode_sizes.end()) continue;
+    for (const std::string integrator : {"explicit", "cvode", "quasistatic"}) {
+      const std::vector<double>* only = integrator == "cvode" ? &cvode_sizes : integrator == "quasistatic" ? &quasistatic_sizes : nullptr;
+      if (only != nullptr && std::find(only->begin(), only->end(), n) == only->end()) continue;
       const std::string dir = out + "/runs/" + integrator + "_" + std::to_string(grains);
       std::fprintf(stderr, "wetgrain bench scaling: %s, %d grains ... ", integrator.c_str(), grains);
       const ChildRun r = run_point(scene, with(sets, {"integrator=" + integrator}), dir);
