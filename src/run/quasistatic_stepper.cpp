@@ -15,6 +15,15 @@ double wall_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+// The CVODE statistics of one episode added to those of the others.
+void add_cvode(CvodeRunStats& sum, const CvodeRunStats& episode) {
+  sum.totals += episode.totals;
+  sum.events += episode.events;
+  sum.pore_geometry_refreshes += episode.pore_geometry_refreshes;
+  sum.menisci_submerged += episode.menisci_submerged;
+  sum.menisci_formed += episode.menisci_formed;
+}
+
 quasistatic::QuasiStaticOptions options_from(const Scene& scene) {
   quasistatic::QuasiStaticOptions o;
   o.residual_tolerance = scene.quantity("quasistatic.residual_tolerance");
@@ -85,11 +94,7 @@ void QuasiStaticStepper::end_episode(double t) {
   if (totals_.log.size() < QuasiStaticRunStats::log_limit) totals_.log.push_back(episode_);
   if (seen.cvode) {
     if (!cvode_totals_) cvode_totals_ = CvodeRunStats{};
-    cvode_totals_->totals += seen.cvode->totals;
-    cvode_totals_->events += seen.cvode->events;
-    cvode_totals_->pore_geometry_refreshes += seen.cvode->pore_geometry_refreshes;
-    cvode_totals_->menisci_submerged += seen.cvode->menisci_submerged;
-    cvode_totals_->menisci_formed += seen.cvode->menisci_formed;
+    add_cvode(*cvode_totals_, *seen.cvode);
   }
   dynamics_.reset();
 }
@@ -189,11 +194,7 @@ void QuasiStaticStepper::report(RunStats& stats) const {
   stats.quasistatic = q;
   if (cvode_totals_ || dynamic.cvode) {
     CvodeRunStats c = cvode_totals_.value_or(CvodeRunStats{});
-    if (dynamic.cvode) {
-      c.totals += dynamic.cvode->totals;
-      c.events += dynamic.cvode->events;
-      c.pore_geometry_refreshes += dynamic.cvode->pore_geometry_refreshes;
-    }
+    if (dynamic.cvode) add_cvode(c, *dynamic.cvode);
     stats.cvode = c;
   }
 }
