@@ -51,10 +51,14 @@ $wg bench stability --scene models/isotropic_loading.ini --out $out/stability_is
   --factors 1,2,4,8,16 --rtols 1e-1,1e-2,1e-3 --max-steps 0,1e-7s --atols 1e-12m,1e-9m
 step "cost scaling: 100 to 10 000 grains"
 $wg bench scaling --out $out/scaling
+step "work-precision: 30-grain cluster with the quasi-static integrator (issue 14)"
+$wg bench work-precision --scene bench/scenes/cluster_30.ini --out $out/wp_cluster_quasistatic --integrators explicit,cvode,quasistatic
+step "cost scaling with the quasi-static integrator: 100 to 10 000 grains"
+$wg bench scaling --out $out/scaling_quasistatic --grains 100,300,1000,3000,10000 --quasistatic-grains 100,300,1000,3000,10000
 
 step "copying to $fig"
 for d in wp_impact wp_impact_elastic wp_cluster wp_cluster_explicit_ref wp_cluster_10kPa wp_isotropic_loading wp_collapse \
-         stability_cluster stability_isotropic_loading scaling; do
+         stability_cluster stability_isotropic_loading scaling wp_cluster_quasistatic scaling_quasistatic; do
   for f in "$out/$d"/*.csv "$out/$d"/*.png; do
     [ -e "$f" ] && cp "$f" "$fig/${d}_$(basename "$f")"
   done
