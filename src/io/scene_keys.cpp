@@ -74,7 +74,7 @@ std::vector<SceneKey> declare_keys() {
       Declare("integrator", Kind::choice).defaults("explicit").choices({"explicit", "cvode", "quasistatic"}).doc(
           "explicit: the paper's central differences at a fixed step; cvode: implicit BDF with events; quasistatic: "
           "the path as a sequence of equilibria (KINSOL and KLU), with dynamic episodes where equilibrium is lost "
-          "(water.mode dry or uniform)."),
+          "(water.mode dry, uniform or liquid)."),
 
       Declare("water.mode", Kind::choice).defaults("uniform").choices({"dry", "uniform", "liquid", "full"}).doc(
           "dry: no water; uniform: menisci held at the path's suction, no water state; "

@@ -38,6 +38,7 @@ std::string json_escape(const std::string& s) {
 struct Load {
   double suction = 0.0, friction = 0.0, sigma_h = 0.0, sigma_v = 0.0;
   bool capillarity = false;
+  bool liquid = false;  // each meniscus holds its own water (water.mode = liquid)
 };
 
 // Dense Cholesky of a symmetric matrix (row-major, n x n), in place: false when not positive definite.
@@ -143,9 +144,10 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     load.friction = c.friction;
     load.sigma_h = c.horizontal_stress();
     load.sigma_v = c.vertical_stress();
-    load.capillarity = m.settings.water_mode == WaterMode::uniform && c.suction > m.settings.saturation_suction;
-    if (m.settings.water_mode == WaterMode::liquid || m.settings.water_mode == WaterMode::full)
-      throw std::invalid_argument("QuasiStaticSolver: water.mode liquid and full need the water DAE (not yet)");
+    load.liquid = m.settings.water_mode == WaterMode::liquid;
+    load.capillarity = load.liquid || (m.settings.water_mode == WaterMode::uniform && c.suction > m.settings.saturation_suction);
+    if (m.settings.water_mode == WaterMode::full)
+      throw std::invalid_argument("QuasiStaticSolver: water.mode full (the pore gases) is not supported");
   }
 
   capillary::PairGeometry geometry(const Contact& c) const {
@@ -157,9 +159,12 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     return g;
   }
 
-  // The uniform mode's meniscus at a trial gap: exists unless ruptured (Lian's distance) or the
-  // toroidal geometry holds no bridge at the suction.
-  bool bridge(const Contact& c, double gap, double& force, double& dforce, double* volume) const {
+  // The meniscus at a trial gap: exists unless ruptured (Lian's distance) or the toroidal geometry
+  // holds no bridge. Uniform mode: at the path's suction. Liquid mode: at the meniscus's own water
+  // (fixed within an increment: the water moves between increments, GranularModel's flow step); a
+  // meniscus that formed empty (pending its water from the next flow step) pulls nothing.
+  // out (optional): volume, filling angle psi1, suction.
+  bool bridge(const Contact& c, double gap, double& force, double& dforce, double* out) const {
     if (!load.capillarity) return false;
     capillary::PairGeometry g = geometry(c);
     if (!(gap > -0.5 * std::min(g.r1, g.r2))) {
@@ -168,12 +173,18 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     }
     g.gap = gap;
     capillary::BridgeDerivatives d;
+    if (load.liquid && !(c.has_meniscus && c.meniscus_volume > 0.0)) {
+      force = dforce = 0.0;
+      if (out != nullptr) out[0] = out[1] = out[2] = 0.0;
+      return true;
+    }
     try {
-      const capillary::BridgeState b = capillary::toroidal_from_suction(g, load.suction, &d, c.psi_hint);
+      const capillary::BridgeState b = load.liquid ? capillary::toroidal_from_volume(g, c.meniscus_volume, &d, c.psi_hint)
+                                                   : capillary::toroidal_from_suction(g, load.suction, &d, c.psi_hint);
       if (gap > capillary::lian_rupture_distance(b.volume, g.contact_angle)) return false;
       force = b.force;
-      dforce = d.dforce_dgap_at_suction;
-      if (volume != nullptr) volume[0] = b.volume, volume[1] = b.psi1;
+      dforce = load.liquid ? d.dforce_dgap_at_volume : d.dforce_dgap_at_suction;
+      if (out != nullptr) out[0] = b.volume, out[1] = b.psi1, out[2] = b.suction;
       return true;
     } catch (const capillary::NoBridge&) {
       return false;
@@ -652,13 +663,19 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       c.contact_mode = p.touching;
       c.unloading = p.unloading;
       c.slip_sign = p.sliding ? (p.tangential >= 0.0 ? 1 : -1) : 0;
+      if (load.liquid) {
+        // The water is conserved: a ruptured meniscus gives its water to its grains' films, half
+        // each (as in the dynamics); a new one forms empty and gets water at the next flow step.
+        if (!p.meniscus && c.has_meniscus) release_meniscus(c, &m.grain_water, nullptr);
+        if (p.meniscus && !c.has_meniscus) c.meniscus_volume = 0.0;
+      }
       c.has_meniscus = p.meniscus;
       if (p.meniscus) {
-        double force = 0.0, slope = 0.0, vol[2] = {0.0, 0.0};
-        bridge(c, -p.overlap, force, slope, vol);
-        c.meniscus_volume = vol[0];
-        c.psi_hint = vol[1];
-        c.suction = load.suction;
+        double force = 0.0, slope = 0.0, state[3] = {0.0, 0.0, 0.0};
+        bridge(c, -p.overlap, force, slope, state);
+        if (!load.liquid) c.meniscus_volume = state[0];  // liquid: the volume is the state, untouched
+        if (state[1] > 0.0) c.psi_hint = state[1];
+        c.suction = load.liquid ? state[2] : load.suction;
       } else {
         c.meniscus_volume = c.suction = c.psi_hint = 0.0;
       }
@@ -793,6 +810,10 @@ AdvanceResult QuasiStaticSolver::advance(double t_target, const std::function<Co
   return impl_->run(t_target, controls, false);
 }
 void QuasiStaticSolver::new_segment() { impl_->predict_ok = false; }
+void QuasiStaticSolver::water_changed() {
+  impl_->build_history();
+  impl_->build_pattern();
+}
 AdvanceResult QuasiStaticSolver::equilibrate(const Controls& controls) {
   return impl_->run(impl_->t, [&](double) { return controls; }, true);
 }

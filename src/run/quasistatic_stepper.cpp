@@ -53,7 +53,9 @@ QuasiStaticStepper::QuasiStaticStepper(GranularModel& model, const LoadingPath& 
     : model_(model), path_(path), options_(options_from(scene)), make_dynamics_(std::move(dynamics)),
       ke_threshold_(scene.quantity("equilibrium.kinetic_energy")),
       unbalanced_threshold_(scene.quantity("equilibrium.unbalanced_force")),
-      check_interval_(scene.quantity("quasistatic.return_check_interval")) {
+      check_interval_(scene.quantity("quasistatic.return_check_interval")),
+      water_state_(model.settings.water_mode == WaterMode::liquid),
+      flow_step_(scene.quantity("explicit.flow_time_step")) {
   totals_.dynamics = scene.text("quasistatic.dynamics");
 }
 
@@ -142,9 +144,19 @@ double QuasiStaticStepper::advance_to(double t, double target, int segment, Cont
       equilibrated_ = true;
     }
     if (t >= target) break;
-    const quasistatic::AdvanceResult r = solver_->advance(target, path_controls);
+    // Liquid water, staggered: the paper's flow scheme moves the water over one flow step with the
+    // grains fixed, then the mechanics follow to the step's end at the new meniscus volumes.
+    const double until = water_state_ ? std::min(target, t + flow_step_) : target;
+    if (water_state_) {
+      model_.explicit_water_step(until - t, path_.at(until, segment).suction);
+      solver_->water_changed();
+    }
+    const quasistatic::AdvanceResult r = solver_->advance(until, path_controls);
     t = r.t;
-    if (r.status == quasistatic::AdvanceResult::Status::reached) break;
+    if (r.status == quasistatic::AdvanceResult::Status::reached) {
+      if (t >= target) break;
+      continue;
+    }
     start_episode(t, segment, r.reason);
   }
   controls = path_controls(t);

@@ -176,10 +176,10 @@ Inputs read_inputs(const RunRequest& request) {
       (integrator == "cvode" || (integrator == "quasistatic" && scene.text("quasistatic.dynamics") == "cvode"))) {
     check_saturation_breakpoints(in, scene.quantity("water.saturation_suction"));
   }
-  if (integrator == "quasistatic" && in.water_state) {
-    throw RunInputError(scene.origin("integrator") + ": integrator = quasistatic with water.mode = " + in.mode_name +
-                        ": expected water.mode = dry or uniform (the water as state needs the water DAE, not "
-                        "implemented yet); use integrator = explicit or cvode for the liquid and full modes");
+  if (integrator == "quasistatic" && in.mode == WaterMode::full) {
+    throw RunInputError(scene.origin("integrator") + ": integrator = quasistatic with water.mode = full: expected "
+                        "water.mode = dry, uniform or liquid (the pore gases with equilibrium mechanics are not "
+                        "built); use integrator = explicit or cvode for the full mode");
   }
   try {
     in.sample = read_sample(scene.sample_path(), in.law.density);

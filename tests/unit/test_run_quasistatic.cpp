@@ -1,6 +1,6 @@
 // integrator = quasistatic through the run library (run/stepper.hpp, QuasiStaticStepper): the
-// 40-grain loading against CVODE, a hand-over to the dynamics at a limit point and the return, and
-// the water modes it refuses.
+// 40-grain loading against CVODE, a hand-over to the dynamics at a limit point and the return, liquid
+// water staggered with the mechanics, and the water mode it refuses.
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
@@ -176,10 +176,47 @@ TEST_CASE("quasistatic: equilibrium lost at a limit point goes to CVODE, and com
   CHECK(r.stats.simulated_time < 100e-6 + 3e-3 + 50e-6 - 1e-6);
 }
 
-TEST_CASE("quasistatic: the water modes with water as state are refused by name", "[quasistatic][run]") {
-  for (const char* mode : {"liquid", "full"}) {
-    INFO(mode);
-    CHECK_THROWS_WITH(run_small({"integrator=quasistatic", std::string("water.mode=") + mode}),
-                      Catch::Contains("integrator = quasistatic") && Catch::Contains("water.mode = dry or uniform"));
-  }
+TEST_CASE("quasistatic: liquid water staggered with the mechanics conserves the water and follows CVODE",
+          "[quasistatic][run]") {
+  // bench/wetting_40.ini shortened: the boundary suction ramped 90 -> 10 kPa in 20 us, then held
+  // 100 us, water in the menisci, films and pores (liquid mode). The quasi-static integrator moves
+  // the water by the paper's flow scheme over each 0.5 us flow step with the grains fixed, then
+  // follows the mechanics at the new volumes. Measured on the whole 1 ms wetting: final porosity
+  // 0.1420693643 (CVODE 0.1420693643, explicit 0.1420693642), final water 5.353242199e-14 m3
+  // (explicit 5.353242199e-14, CVODE 5.353245362e-14), balance error -2.2e-15 (explicit -2.8e-14).
+  RunRequest r;
+  r.scene_path = std::string(WETGRAIN_SOURCE_DIR) + "/bench/wetting_40.ini";
+  r.overrides = {"path.segment=ramp 20us s=10kPa", "path.segment=hold 100us min=100us"};
+  r.overwrite = true;
+  r.quiet = true;
+  r.program = "wetgrain test";
+  RunRequest q = r, c = r;
+  q.overrides.push_back("integrator=quasistatic");
+  q.out_dir = temp_dir();
+  c.overrides.push_back("integrator=cvode");
+  c.out_dir = temp_dir();
+  const RunResult qs = run_scene(q), cv = run_scene(c);
+  REQUIRE(qs.status == RunResult::Status::complete);
+  REQUIRE(cv.status == RunResult::Status::complete);
+  REQUIRE(qs.stats.water.has_value());
+  REQUIRE(cv.stats.water.has_value());
+  // Water is conserved to rounding: menisci, films and pores against the boundary's inflow.
+  CHECK(std::fabs(qs.stats.water->balance_error) < 1e-12);
+  // The boundary fed water in (the wetting happened) ...
+  CHECK(qs.stats.water->boundary_inflow > 1.0 * qs.stats.water->initial);
+  // ... and as much as CVODE's, within the paper's flow scheme's own splitting at its 0.5 us step:
+  // at 120 us, while the water still moves fast, the quasi-static and the explicit scheme both
+  // hold 4.2156081e-14 m3 (the same flow scheme, to 8 digits) and CVODE's continuous flow
+  // 4.2347e-14 (4.5e-3 more); on the full 1 ms they are 5.9e-7 apart. Bound: 1e-2.
+  CHECK(qs.stats.water->final_amount == Approx(cv.stats.water->final_amount).epsilon(1e-2));
+  // The mechanics barely move under a wetting at 2 kPa on this dense sample (porosity change
+  // 2.3e-8 over the full wetting, measured; here quasi-static and CVODE 6e-9 apart): bound 1e-8.
+  CHECK(qs.stats.final_porosity == Approx(cv.stats.final_porosity).margin(1e-8));
+  REQUIRE(qs.stats.quasistatic.has_value());
+  CHECK(qs.stats.quasistatic->solver.increments >= 240);  // at most one flow step (0.5 us) each
+}
+
+TEST_CASE("quasistatic: the full water mode (pore gases) is refused by name", "[quasistatic][run]") {
+  CHECK_THROWS_WITH(run_small({"integrator=quasistatic", "water.mode=full"}),
+                    Catch::Contains("integrator = quasistatic") && Catch::Contains("water.mode = dry, uniform or liquid"));
 }

@@ -5,7 +5,9 @@
 // KINSOL and KLU (NewtonSolver) with the exact Jacobian (dual numbers per pair, the boundary
 // tractions' dependence on the walk's positions included). The contact history advances by
 // return mapping inside the iteration (quasistatic/pair_law.hpp) and is committed only at
-// accepted increments. Water modes: dry, and uniform (menisci at the path's suction s(t)).
+// accepted increments. Water modes: dry, uniform (menisci at the path's suction s(t)), and liquid
+// (each meniscus at its own water, fixed within an increment; the caller moves the water between
+// increments, water_changed()).
 //
 // Floppy modes (rattlers, grains with one contact, free spins) make dF/du singular. They are
 // handled by a proximal (pseudo-transient continuation) term: each round solves
@@ -31,7 +33,8 @@
 // advance() with equilibrium_lost, its time and reason: where a stepper would hand the state to a
 // dynamic integrator and come back once the equilibrium criterion holds (not done here).
 //
-// Not yet: the water as state (IDA), the hand-over itself, the wiring into `wetgrain run`.
+// The hand-over to the dynamics and the staggered water of the liquid mode are the run's
+// (QuasiStaticStepper, run/stepper.hpp). Not built: the water as a DAE state (IDA), the full mode.
 #include <array>
 #include <functional>
 #include <memory>
@@ -155,6 +158,10 @@ class QuasiStaticSolver {
   // A path breakpoint: the controls' slope changes, so the next increment is not predicted from
   // the last one.
   void new_segment();
+  // The model's water changed between increments (liquid mode: a flow step moved water between
+  // menisci, films and pores, and may have flooded pores or submerged menisci): the committed
+  // histories are read again from the model.
+  void water_changed();
   // Equilibrium at fixed controls from the committed state (the first solve of a run, or after
   // the model was changed from outside): as one increment of zero length.
   AdvanceResult equilibrate(const Controls& controls);

@@ -121,7 +121,9 @@ class CvodeStepper : public Stepper {
 
 // The quasi-static integrator (`integrator = quasistatic`; docs/theory/integration.md, "The
 // quasi-static integrator"): the path followed as a sequence of equilibria by
-// quasistatic::QuasiStaticSolver (dry and uniform water modes). Where equilibrium is lost -- Newton
+// quasistatic::QuasiStaticSolver (dry, uniform and liquid water modes; liquid water staggered: the
+// paper's flow scheme over each explicit.flow_time_step with the grains fixed, then the mechanics
+// at the new meniscus volumes). Where equilibrium is lost -- Newton
 // failing at the smallest increment, or, with quasistatic.hill_test = handover, Hill's test -- the
 // state goes to a dynamic stepper (quasistatic.dynamics: the explicit scheme or CVODE), a dynamic
 // episode. Every quasistatic.return_check_interval of path time the episode checks the scene's
@@ -167,6 +169,8 @@ class QuasiStaticStepper : public Stepper {
   DynamicEpisode episode_;      // the live one
   double episode_wall_start_ = 0.0;  // wall seconds of the run when it started (a steady clock)
   double ke_threshold_, unbalanced_threshold_, check_interval_;
+  bool water_state_;   // liquid mode: the water is staggered with the mechanics
+  double flow_step_;   // explicit.flow_time_step: the water's step, and the largest increment then
 };
 
 // The uniform mode's saturation rule where path segment k begins (no menisci while the segment's
