@@ -173,6 +173,9 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     }
     g.gap = gap;
     capillary::BridgeDerivatives d;
+    // A contact whose meniscus a flooded pore submerged forms none until its solids part (as in
+    // the dynamics: model/contacts.cpp).
+    if (load.liquid && !c.has_meniscus && c.submerged) return false;
     if (load.liquid && !(c.has_meniscus && c.meniscus_volume > 0.0)) {
       force = dforce = 0.0;
       if (out != nullptr) out[0] = out[1] = out[2] = 0.0;
@@ -670,6 +673,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
         if (p.meniscus && !c.has_meniscus) c.meniscus_volume = 0.0;
       }
       c.has_meniscus = p.meniscus;
+      if (!p.touching && p.overlap < 0.0) c.submerged = false;  // parted: a new contact may form one again
       if (p.meniscus) {
         double force = 0.0, slope = 0.0, state[3] = {0.0, 0.0, 0.0};
         bridge(c, -p.overlap, force, slope, state);

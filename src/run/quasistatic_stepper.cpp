@@ -146,7 +146,13 @@ double QuasiStaticStepper::advance_to(double t, double target, int segment, Cont
     if (t >= target) break;
     // Liquid water, staggered: the paper's flow scheme moves the water over one flow step with the
     // grains fixed, then the mechanics follow to the step's end at the new meniscus volumes.
-    const double until = water_state_ ? std::min(target, t + flow_step_) : target;
+    // The flow steps are on the grid n x flow_step (no drift from summing them).
+    double until = target;
+    if (water_state_) {
+      double n = std::floor(t / flow_step_);
+      while (n * flow_step_ <= t * (1.0 + 1e-12)) n += 1.0;
+      until = std::min(target, n * flow_step_);
+    }
     if (water_state_) {
       model_.explicit_water_step(until - t, path_.at(until, segment).suction);
       solver_->water_changed();
