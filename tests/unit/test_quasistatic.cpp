@@ -696,3 +696,78 @@ TEST_CASE("6.1 quasi-statically (measurement)", "[.][quasistatic_61]") {
   }
   WARN(solver.stats().to_json());
 }
+
+TEST_CASE("pair, liquid water: no meniscus at a submerged contact, an empty one where the solids meet, the "
+          "force of its own water, and a rupture that gives the water to the films",
+          "[quasistatic]") {
+  // Grain 0 held, grain 1 pressed down by a dead load F with its x and spin held: the
+  // equilibrium overlap solves K_N d = F + F_cap(d) with the meniscus force at its own water V
+  // (toroidal bridge at fixed volume), by bisection; F_cap = 0 while there is no meniscus or it
+  // is empty (it gets water at the next flow step, GranularModel::water_flow_step).
+  const ContactParameters law = ContactParameters::stiff();
+  const double r = 20e-6, F = 2e-5;
+  auto liquid_pair = [&](double overlap) {
+    GranularModel m = pair_model(overlap, false);
+    m.settings.water_mode = WaterMode::liquid;
+    m.grain_water.assign(2, 0.0);
+    return m;
+  };
+  QuasiStaticOptions o;
+  o.fixed_unknowns = {0, 1, 2, 3, 5};
+  o.force_scale = F;
+  o.external_load = [&](double, std::vector<Vec2>& f) { f[1] += Vec2{0.0, -F}; };
+  const Controls controls{0.0, 0.0, 0.0, 0.5};
+  const double dry_overlap = F / law.normal_stiffness;
+  {
+    GranularModel m = liquid_pair(0.0);
+    m.contacts[0].submerged = true;  // a flooded pore took its meniscus
+    QuasiStaticSolver solver(m, o);
+    REQUIRE(solver.equilibrate(controls).status == AdvanceResult::Status::reached);
+    CHECK_FALSE(m.contacts[0].has_meniscus);
+    CHECK(m.contacts[0].capillary_force == 0.0);
+    CHECK_THAT(-m.contacts[0].gap, Catch::Matchers::WithinRel(dry_overlap, 1e-8));
+  }
+  GranularModel m = liquid_pair(0.0);
+  QuasiStaticSolver solver(m, o);
+  REQUIRE(solver.equilibrate(controls).status == AdvanceResult::Status::reached);
+  CHECK(m.contacts[0].has_meniscus);  // formed on touching, empty
+  CHECK(m.contacts[0].meniscus_volume == 0.0);
+  CHECK(m.contacts[0].capillary_force == 0.0);
+  CHECK_THAT(-m.contacts[0].gap, Catch::Matchers::WithinRel(dry_overlap, 1e-8));
+  // The flow step gives it water V: the pair closes further under its pull.
+  const double V = 2e-17;
+  m.contacts[0].meniscus_volume = V;
+  solver.water_changed();
+  REQUIRE(solver.equilibrate(controls).status == AdvanceResult::Status::reached);
+  auto g = [&](double d) {
+    capillary::PairGeometry pg;
+    pg.r1 = pg.r2 = r;
+    pg.gap = -d;
+    return law.normal_stiffness * d - F - capillary::toroidal_from_volume(pg, V).force;
+  };
+  double lo = dry_overlap, hi = 1e-7;
+  REQUIRE(g(lo) < 0.0);
+  REQUIRE(g(hi) > 0.0);
+  for (int k = 0; k < 200; ++k) (g(0.5 * (lo + hi)) > 0.0 ? hi : lo) = 0.5 * (lo + hi);
+  CHECK_THAT(-m.contacts[0].gap, Catch::Matchers::WithinRel(0.5 * (lo + hi), 1e-8));
+  CHECK(m.contacts[0].meniscus_volume == V);  // the mechanics never change the water
+  CHECK(m.contacts[0].capillary_force > 0.0);
+  CHECK(m.grain_water[0] + m.grain_water[1] == 0.0);
+  // Held 1 um apart, beyond Lian's distance for a smaller meniscus (2e-19 m3: 0.58 um), it
+  // ruptures: its water, exactly, goes to the two films, half each.
+  const double Vr = 2e-19;
+  GranularModel apart = liquid_pair(-1e-6);
+  apart.contacts[0].has_meniscus = true;
+  apart.contacts[0].meniscus_volume = Vr;
+  REQUIRE(1e-6 > capillary::lian_rupture_distance(Vr, 0.0));
+  QuasiStaticOptions held;
+  held.fixed_unknowns = {0, 1, 2, 3, 4, 5};
+  held.force_scale = F;
+  QuasiStaticSolver apart_solver(apart, held);
+  REQUIRE(apart_solver.equilibrate(controls).status == AdvanceResult::Status::reached);
+  CHECK_FALSE(apart.contacts[0].has_meniscus);
+  CHECK(apart.contacts[0].meniscus_volume == 0.0);
+  CHECK(apart.grain_water[0] == 0.5 * Vr);
+  CHECK(apart.grain_water[0] + apart.grain_water[1] == Vr);
+  CHECK_FALSE(apart.contacts[0].submerged);
+}
