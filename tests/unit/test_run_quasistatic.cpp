@@ -107,8 +107,13 @@ TEST_CASE("quasistatic: the 40-grain loading and unloading lands on CVODE's fina
   // so more slowly at first (up to 18 times the explicit energy 0.5 us after the ramp, measured),
   // and at the end of the holds they are at 1e-38 J where the explicit scheme keeps 1e-26 J (the
   // steady rotation). Bounds: 10 % inside the ramps, below the explicit energy at the end.
-  const RunResult ex = run_small({"integrator=explicit"});
-  const Rows rq = timeseries(qs), re = timeseries(ex);
+  // (On the first ramp and a 20 us hold only: the explicit scheme's whole path would be 56 000 steps.)
+  const std::vector<std::string> first_ramp{"path.segment=ramp 10us p=6kPa", "path.segment=hold 20us min=20us"};
+  std::vector<std::string> qs_short = first_ramp, ex_short = first_ramp;
+  qs_short.push_back("integrator=quasistatic");
+  ex_short.push_back("integrator=explicit");
+  const RunResult ex = run_small(ex_short), qs1 = run_small(qs_short);
+  const Rows rq = timeseries(qs1), re = timeseries(ex);
   REQUIRE(rq.values.size() == re.values.size());
   const std::size_t ke = rq.column("kinetic_energy"), p = rq.column("p");
   long ramp_rows = 0;
@@ -118,7 +123,7 @@ TEST_CASE("quasistatic: the 40-grain loading and unloading lands on CVODE's fina
     ++ramp_rows;
     CHECK(rq.values[k][ke] == Approx(re.values[k][ke]).epsilon(0.1));
   }
-  CHECK(ramp_rows >= 10);
+  CHECK(ramp_rows >= 8);
   CHECK(rq.values.back()[ke] < re.values.back()[ke]);
   // Exact equilibria (drag = false) are at rest at every row, and their holds end at once.
   const RunResult exact = run_small({"integrator=quasistatic", "quasistatic.drag=false"});
