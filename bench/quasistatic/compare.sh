@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The quasi-static integrator against the dynamic ones on one scene, in one run (issue 14's
-# benchmarks): wall seconds, steps or increments, final porosity, and the ratio to the explicit
-# scheme. Usage:
+# benchmarks): wall seconds, steps or increments, final porosity, and the ratio to the first
+# integrator named (its wall seconds over each one's; "-" when it failed). A run that fails is a row. Usage:
 #   bench/quasistatic/compare.sh [BIN] [SCENE] [OUT] [INTEGRATORS] [-- --set key=value ...]
 # Defaults: build/wetgrain, models/isotropic_loading.ini (test 6.1), out/bench-quasistatic,
 # "explicit quasistatic". Each integrator runs once, one after the other, on the same machine.
@@ -21,14 +21,18 @@ printf '%-12s %10s %10s %14s %12s %10s\n' integrator wall_s steps final_porosity
 base=""
 for integrator in $integrators; do
   dir="$out/$integrator"
-  "$bin" run "$scene" --set integrator="$integrator" "${extra[@]}" --out "$dir" --overwrite --quiet > "$dir.log" 2>&1 ||
-    { echo "compare.sh: $integrator failed (see $dir.log)" >&2; exit 1; }
-  python3 - "$dir/stats.json" "$integrator" "${base:-}" <<'PY'
+  if ! "$bin" run "$scene" --set integrator="$integrator" "${extra[@]}" --out "$dir" --overwrite --quiet > "$dir.log" 2>&1; then
+    # A run that fails (a divergence, say) is a row of the table too; the others still run.
+    printf '%-12s %10s   %s\n' "$integrator" failed "$(grep 'wetgrain run: ' "$dir.log" | tail -n 1 | cut -c1-160)"
+    continue
+  fi
+  python3 - "$dir/stats.json" "$integrator" "${base:-}" "$([ "$integrator" = "${integrators%% *}" ] && echo first || echo later)" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
-base = float(sys.argv[3]) if sys.argv[3] else d["wall_seconds"]
-print("%-12s %10.2f %10d %14.8f %12.6g %10.2f" % (sys.argv[2], d["wall_seconds"], d["steps"], d["final_porosity"],
-      d["simulated_time"], base / d["wall_seconds"]))
+first = sys.argv[4] == "first"
+ratio = "%.2f" % (float(sys.argv[3]) / d["wall_seconds"]) if sys.argv[3] else ("1.00" if first else "-")
+print("%-12s %10.2f %10d %14.8f %12.6g %10s" % (sys.argv[2], d["wall_seconds"], d["steps"], d["final_porosity"],
+      d["simulated_time"], ratio))
 q = d.get("quasistatic")
 if q:
     print("  quasistatic: %d increments (%d rejected), %d Newton iterations (%d failed solves), %d linear setups, "
@@ -36,5 +40,8 @@ if q:
           q["increments"], q["rejected"], q["newton_iterations"], q["newton_failures"], q["linear_setups"],
           q["residual_evaluations"], q["episodes"], q["dynamic_steps"], q["dynamic_simulated_time"], q["dynamic_wall_seconds"]))
 PY
-  [ -n "$base" ] || base=$(python3 -c "import json;print(json.load(open('$dir/stats.json'))['wall_seconds'])")
+  # The first integrator named is the ratios' base (if it finished).
+  if [ -z "$base" ] && [ "$integrator" = "${integrators%% *}" ]; then
+    base=$(python3 -c "import json;print(json.load(open('$dir/stats.json'))['wall_seconds'])")
+  fi
 done
