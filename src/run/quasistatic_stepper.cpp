@@ -7,21 +7,14 @@
 #include "wetgrain/model/state_checks.hpp"
 #include "wetgrain/run/stepper.hpp"
 
+#include "stepper_checkpoint.hpp"
+
 namespace wetgrain::run {
 
 namespace {
 
 double wall_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-// The CVODE statistics of one episode added to those of the others.
-void add_cvode(CvodeRunStats& sum, const CvodeRunStats& episode) {
-  sum.totals += episode.totals;
-  sum.events += episode.events;
-  sum.pore_geometry_refreshes += episode.pore_geometry_refreshes;
-  sum.menisci_submerged += episode.menisci_submerged;
-  sum.menisci_formed += episode.menisci_formed;
 }
 
 quasistatic::QuasiStaticOptions options_from(const Scene& scene) {
@@ -96,7 +89,7 @@ void QuasiStaticStepper::end_episode(double t) {
   if (totals_.log.size() < QuasiStaticRunStats::log_limit) totals_.log.push_back(episode_);
   if (seen.cvode) {
     if (!cvode_totals_) cvode_totals_ = CvodeRunStats{};
-    add_cvode(*cvode_totals_, *seen.cvode);
+    *cvode_totals_ += *seen.cvode;
   }
   dynamics_.reset();
 }
@@ -152,8 +145,6 @@ double QuasiStaticStepper::advance_to(double t, double target, int segment, Cont
       double n = std::floor(t / flow_step_);
       while (n * flow_step_ <= t * (1.0 + 1e-12)) n += 1.0;
       until = std::min(target, n * flow_step_);
-    }
-    if (water_state_) {
       model_.explicit_water_step(until - t, path_.at(until, segment).suction);
       solver_->water_changed();
     }
@@ -208,11 +199,13 @@ void QuasiStaticStepper::report(RunStats& stats) const {
   RunStats dynamic;
   if (dynamics_) dynamics_->report(dynamic);
   stats.steps = q.solver.increments + q.dynamic_steps;
-  stats.rhs_evaluations = q.solver.residual_evaluations + totals_.dynamic_steps + dynamic.rhs_evaluations;
+  // The ended episodes' right-hand sides: CVODE counts its own; the explicit scheme takes one a step.
+  const long ended_rhs = cvode_totals_ ? cvode_totals_->totals.rhs_evaluations : totals_.dynamic_steps;
+  stats.rhs_evaluations = q.solver.residual_evaluations + ended_rhs + dynamic.rhs_evaluations;
   stats.quasistatic = q;
   if (cvode_totals_ || dynamic.cvode) {
     CvodeRunStats c = cvode_totals_.value_or(CvodeRunStats{});
-    if (dynamic.cvode) add_cvode(c, *dynamic.cvode);
+    if (dynamic.cvode) c += *dynamic.cvode;
     stats.cvode = c;
   }
 }
@@ -224,13 +217,8 @@ void QuasiStaticStepper::prepare_checkpoint(double t) {
 void QuasiStaticStepper::save(io::CheckpointData& d) const {
   QuasiStaticRunStats q = totals_;
   if (solver_) q.solver += solver_->stats();
-  std::vector<long long> counts;
-  for (long quasistatic::QuasiStaticStats::*field : quasistatic::quasistatic_count_fields()) counts.push_back(q.solver.*field);
-  counts.push_back(q.episodes);
-  counts.push_back(q.dynamic_steps);
-  counts.push_back(q.return_attempts);
-  counts.push_back(q.returns_refused);
-  d.put_ints("quasistatic.counts", counts);
+  d.put_ints("quasistatic.counts", count_ints(q.solver, quasistatic::quasistatic_count_fields()));
+  d.put_ints("quasistatic.episode_counts", {q.episodes, q.dynamic_steps, q.return_attempts, q.returns_refused});
   d.put_doubles("quasistatic.values", {q.solver.smallest_increment, q.solver.largest_increment,
                                        q.solver.largest_balancing_moment, q.solver.wall_seconds,
                                        q.dynamic_simulated_time, q.dynamic_wall_seconds});
@@ -252,25 +240,17 @@ void QuasiStaticStepper::save(io::CheckpointData& d) const {
     d.put_text("quasistatic.episode_reason", episode_.reason);
     dynamics_->save(d);
   }
-  if (cvode_totals_) {
-    d.put_ints("quasistatic.cvode_totals", [&] {
-      std::vector<long long> v;
-      for (long CvodeStats::*field : cvode_count_fields()) v.push_back(cvode_totals_->totals.*field);
-      for (long MechanicsEventCounts::*field : event_count_fields()) v.push_back(cvode_totals_->events.*field);
-      return v;
-    }());
-    d.put_double("quasistatic.cvode_wall_seconds", cvode_totals_->totals.wall_seconds);
-  }
+  d.put_int("quasistatic.has_cvode", cvode_totals_ ? 1 : 0);
+  if (cvode_totals_) put_cvode_run_stats(d, "quasistatic.cvode", *cvode_totals_);
 }
 
 void QuasiStaticStepper::restore(const io::CheckpointData& c) {
-  const std::size_t n = quasistatic::quasistatic_count_fields().size();
-  const std::vector<long long> counts = c.ints("quasistatic.counts", static_cast<long>(n + 4));
-  for (std::size_t k = 0; k < n; ++k) totals_.solver.*quasistatic::quasistatic_count_fields()[k] = static_cast<long>(counts[k]);
-  totals_.episodes = static_cast<long>(counts[n]);
-  totals_.dynamic_steps = static_cast<long>(counts[n + 1]);
-  totals_.return_attempts = static_cast<long>(counts[n + 2]);
-  totals_.returns_refused = static_cast<long>(counts[n + 3]);
+  set_counts(totals_.solver, quasistatic::quasistatic_count_fields(), c.ints("quasistatic.counts"), "quasistatic.counts");
+  const std::vector<long long> episodes = c.ints("quasistatic.episode_counts", 4);
+  totals_.episodes = static_cast<long>(episodes[0]);
+  totals_.dynamic_steps = static_cast<long>(episodes[1]);
+  totals_.return_attempts = static_cast<long>(episodes[2]);
+  totals_.returns_refused = static_cast<long>(episodes[3]);
   const std::vector<double> v = c.doubles("quasistatic.values", 6);
   totals_.solver.smallest_increment = v[0];
   totals_.solver.largest_increment = v[1];
@@ -293,15 +273,8 @@ void QuasiStaticStepper::restore(const io::CheckpointData& c) {
     e.reason = c.text("quasistatic.log_reason." + std::to_string(k));
     totals_.log.push_back(e);
   }
-  if (c.has("quasistatic.cvode_totals")) {
-    const std::vector<long long> cv =
-        c.ints("quasistatic.cvode_totals", static_cast<long>(cvode_count_fields().size() + event_count_fields().size()));
-    cvode_totals_ = CvodeRunStats{};
-    std::size_t k = 0;
-    for (long CvodeStats::*field : cvode_count_fields()) cvode_totals_->totals.*field = static_cast<long>(cv[k++]);
-    for (long MechanicsEventCounts::*field : event_count_fields()) cvode_totals_->events.*field = static_cast<long>(cv[k++]);
-    cvode_totals_->totals.wall_seconds = c.real("quasistatic.cvode_wall_seconds");
-  }
+  cvode_totals_.reset();
+  if (c.integer("quasistatic.has_cvode") != 0) cvode_totals_ = read_cvode_run_stats(c, "quasistatic.cvode");
   solver_.reset();
   equilibrated_ = false;
   if (c.integer("quasistatic.in_episode") != 0) {

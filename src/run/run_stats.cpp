@@ -39,6 +39,15 @@ MechanicsEventCounts& operator+=(MechanicsEventCounts& sum, const MechanicsEvent
   return sum;
 }
 
+CvodeRunStats& operator+=(CvodeRunStats& sum, const CvodeRunStats& other) {
+  sum.totals += other.totals;
+  sum.events += other.events;
+  sum.pore_geometry_refreshes += other.pore_geometry_refreshes;
+  sum.menisci_submerged += other.menisci_submerged;
+  sum.menisci_formed += other.menisci_formed;
+  return sum;
+}
+
 namespace {
 
 void write_balance(std::ostream& out, const char* name, const BalanceStats& b) {

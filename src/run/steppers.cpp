@@ -4,25 +4,33 @@
 
 #include "wetgrain/run/stepper.hpp"
 
+#include "stepper_checkpoint.hpp"
+
 namespace wetgrain::run {
 
-namespace {
-
-// A struct's counts as a checkpoint's integers, and back.
-template <typename Struct, std::size_t N>
-std::vector<long long> count_ints(const Struct& s, const std::array<long Struct::*, N>& fields) {
-  std::vector<long long> out;
-  for (long Struct::*field : fields) out.push_back(s.*field);
-  return out;
+void put_cvode_run_stats(io::CheckpointData& d, const std::string& prefix, const CvodeRunStats& s) {
+  d.put_ints(prefix + ".totals", count_ints(s.totals, cvode_count_fields()));
+  d.put_double(prefix + ".wall_seconds", s.totals.wall_seconds);
+  d.put_ints(prefix + ".carried_counts", count_ints(s.events, event_count_fields()));
+  d.put_doubles(prefix + ".carried_worst", {s.events.worst_event_water_change, s.events.worst_event_air_change});
+  d.put_int(prefix + ".carried_refreshes", s.pore_geometry_refreshes);
+  d.put_ints(prefix + ".saturation_rule", {s.menisci_submerged, s.menisci_formed});
 }
 
-template <typename Struct, std::size_t N>
-void set_counts(Struct& s, const std::array<long Struct::*, N>& fields, const std::vector<long long>& v, const char* key) {
-  if (v.size() != N) throw io::CheckpointError(std::string("checkpoint: ") + key + ": expected " + std::to_string(N) + " counts");
-  for (std::size_t k = 0; k < N; ++k) s.*fields[k] = static_cast<long>(v[k]);
+CvodeRunStats read_cvode_run_stats(const io::CheckpointData& c, const std::string& prefix) {
+  CvodeRunStats s;
+  set_counts(s.totals, cvode_count_fields(), c.ints(prefix + ".totals"), prefix + ".totals");
+  s.totals.wall_seconds = c.real(prefix + ".wall_seconds");
+  set_counts(s.events, event_count_fields(), c.ints(prefix + ".carried_counts"), prefix + ".carried_counts");
+  const std::vector<double> worst = c.doubles(prefix + ".carried_worst", 2);
+  s.events.worst_event_water_change = worst[0];
+  s.events.worst_event_air_change = worst[1];
+  s.pore_geometry_refreshes = static_cast<long>(c.integer(prefix + ".carried_refreshes"));
+  const std::vector<long long> rule = c.ints(prefix + ".saturation_rule", 2);
+  s.menisci_submerged = rule[0];
+  s.menisci_formed = rule[1];
+  return s;
 }
-
-}  // namespace
 
 GranularModel::SaturationChanges saturation_rule_at_segment(GranularModel& model, const LoadingPath& path, int k) {
   if (model.settings.water_mode != WaterMode::uniform || k >= path.segment_count()) return {};
@@ -155,27 +163,9 @@ void CvodeStepper::prepare_checkpoint(double t) {
   bank_system();
 }
 
-void CvodeStepper::save(io::CheckpointData& d) const {
-  d.put_ints("cvode.totals", count_ints(totals_.totals, cvode_count_fields()));
-  d.put_double("cvode.wall_seconds", totals_.totals.wall_seconds);
-  d.put_ints("cvode.carried_counts", count_ints(totals_.events, event_count_fields()));
-  d.put_doubles("cvode.carried_worst", {totals_.events.worst_event_water_change, totals_.events.worst_event_air_change});
-  d.put_int("cvode.carried_refreshes", totals_.pore_geometry_refreshes);
-  d.put_ints("cvode.saturation_rule", {totals_.menisci_submerged, totals_.menisci_formed});
-}
+void CvodeStepper::save(io::CheckpointData& d) const { put_cvode_run_stats(d, "cvode", totals_); }
 
-void CvodeStepper::restore(const io::CheckpointData& c) {
-  set_counts(totals_.totals, cvode_count_fields(), c.ints("cvode.totals"), "cvode.totals");
-  totals_.totals.wall_seconds = c.real("cvode.wall_seconds");
-  set_counts(totals_.events, event_count_fields(), c.ints("cvode.carried_counts"), "cvode.carried_counts");
-  const std::vector<double> worst = c.doubles("cvode.carried_worst", 2);
-  totals_.events.worst_event_water_change = worst[0];
-  totals_.events.worst_event_air_change = worst[1];
-  totals_.pore_geometry_refreshes = static_cast<long>(c.integer("cvode.carried_refreshes"));
-  const std::vector<long long> rule = c.ints("cvode.saturation_rule", 2);
-  totals_.menisci_submerged = rule[0];
-  totals_.menisci_formed = rule[1];
-}
+void CvodeStepper::restore(const io::CheckpointData& c) { totals_ = read_cvode_run_stats(c, "cvode"); }
 
 std::unique_ptr<Stepper> make_dynamic_stepper(const std::string& kind, GranularModel& model, const LoadingPath& path,
                                               const Scene& scene, const int& segment, double time_step,

@@ -58,6 +58,10 @@ struct QuasiStaticRunStats {
   static constexpr std::size_t log_limit = 50;
 };
 
+// Sums another integrator's or system's CVODE statistics into `sum` (a quasi-static run's
+// episodes, one CvodeStepper each).
+CvodeRunStats& operator+=(CvodeRunStats& sum, const CvodeRunStats& other);
+
 struct RunStats {
   std::string integrator;  // "explicit", "cvode" or "quasistatic"
   std::string scene;       // the scene file's path
