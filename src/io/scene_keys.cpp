@@ -191,6 +191,14 @@ std::vector<SceneKey> declare_keys() {
           "Hill's test (the symmetric tangent stiffness positive definite, done up to 600 unknowns): off, counted in "
           "stats.json, or a hand-over to the dynamics where it fails (friction's non-symmetric tangent can fail it "
           "in a stable state)."),
+      Declare("quasistatic.water", Kind::choice).defaults("cvode").choices({"cvode", "flow_step"}).doc(
+          "integrator = quasistatic with water.mode = liquid (water staggered with the mechanics): over each increment "
+          "the water moves with the grains held, by CVODE (BDF and KLU on the water's own equations and events, "
+          "increments sized by quasistatic.water_change) or by the paper's explicit flow scheme (one "
+          "explicit.flow_time_step per increment); then the grains go to equilibrium at the new meniscus water."),
+      Declare("quasistatic.water_change", Kind::quantity).defaults("0.2").above("0").at_most("1").doc(
+          "quasistatic.water = cvode: the largest relative change of a meniscus's water an increment aims at; the "
+          "next increment grows (at most twice) or shrinks by the measured change against this."),
       Declare("quasistatic.return_check_interval", Kind::quantity, Dimension::time).defaults("1us").above("0").doc(
           "A dynamic episode checks the equilibrium criterion ([equilibrium] thresholds) this often in path time, "
           "and where it holds tries the equilibrium solve that ends the episode."),
@@ -206,6 +214,11 @@ std::vector<SceneKey> declare_keys() {
       Declare("equilibrium.creep_window", Kind::quantity, Dimension::time).defaults("100us").above("0").doc(
           "The window of the creep test: the porosity change over the last this-much of a hold (measured at output "
           "rows) is compared with equilibrium.porosity_rate times the window."),
+
+      Declare("equilibrium.suction_spread", Kind::quantity).defaults("0").at_least("0").doc(
+          "water.mode = liquid or full: equilibrium also needs every unsubmerged meniscus's suction within this "
+          "fraction of the boundary's (of s_sat where the boundary's is lower: the timeseries column suction_spread); "
+          "0: not part of the criterion."),
 
       Declare("output.interval", Kind::quantity, Dimension::time).defaults("1e-5s").above("0").doc(
           "Time between rows of the time-series output."),

@@ -123,6 +123,17 @@ double GranularModel::water_balance_error() const {
   return initial_water > 0.0 ? (total_water() - initial_water - boundary_inflow) / initial_water : 0.0;
 }
 
+double GranularModel::suction_spread(double boundary_suction) const {
+  const double scale = std::max(boundary_suction, settings.saturation_suction);
+  double spread = 0.0;
+  for (const Contact& c : contacts) {
+    if (c.has_meniscus && c.meniscus_volume > 0.0 && !c.submerged && scale > 0.0) {
+      spread = std::max(spread, std::fabs(c.suction - boundary_suction) / scale);
+    }
+  }
+  return spread;
+}
+
 double GranularModel::mean_suction() const {
   double weighted = 0.0, volume = 0.0;
   for (const Contact& c : contacts) {

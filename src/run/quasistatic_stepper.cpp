@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 
+#include "wetgrain/integrators/cvode_integrator.hpp"
 #include "wetgrain/model/state_checks.hpp"
+#include "wetgrain/system/mechanics_system.hpp"
 #include "wetgrain/run/stepper.hpp"
 
 #include "stepper_checkpoint.hpp"
@@ -48,7 +51,11 @@ QuasiStaticStepper::QuasiStaticStepper(GranularModel& model, const LoadingPath& 
       unbalanced_threshold_(scene.quantity("equilibrium.unbalanced_force")),
       check_interval_(scene.quantity("quasistatic.return_check_interval")),
       water_state_(model.settings.water_mode == WaterMode::liquid),
-      flow_step_(scene.quantity("explicit.flow_time_step")) {
+      flow_step_(scene.quantity("explicit.flow_time_step")),
+      water_cvode_(scene.text("quasistatic.water") == "cvode"),
+      water_change_(scene.quantity("quasistatic.water_change")),
+      water_increment_(flow_step_),
+      scene_(scene) {
   totals_.dynamics = scene.text("quasistatic.dynamics");
 }
 
@@ -141,7 +148,16 @@ double QuasiStaticStepper::advance_to(double t, double target, int segment, Cont
     // grains fixed, then the mechanics follow to the step's end at the new meniscus volumes.
     // The flow steps are on the grid n x flow_step (no drift from summing them).
     double until = target;
-    if (water_state_) {
+    if (water_state_ && water_cvode_) {
+      // The water's increment grows (at most twice) while a meniscus's water changes by less than
+      // quasistatic.water_change over it, and shrinks where it changes by more.
+      until = std::min(target, t + std::min(water_increment_, options_.max_increment));
+      const double change = advance_water(t, until, segment);
+      const double factor = std::clamp(0.9 * water_change_ / std::max(change, 1e-300), 0.5, 2.0);
+      const double next = (until - t) * factor;
+      water_increment_ = until < target || factor < 1.0 ? next : std::max(water_increment_, next);
+      solver_->water_changed();
+    } else if (water_state_) {
       double n = std::floor(t / flow_step_);
       while (n * flow_step_ <= t * (1.0 + 1e-12)) n += 1.0;
       until = std::min(target, n * flow_step_);
@@ -159,6 +175,53 @@ double QuasiStaticStepper::advance_to(double t, double target, int segment, Cont
   controls = path_controls(t);
   model_.apply_controls(controls);
   return t;
+}
+
+// The water alone over [t, until]: CVODE on the MechanicsSystem with the grains held
+// (set_grains_frozen), its events (rupture as a meniscus drains, flooding, draining) handled as in
+// the dynamics; the state goes back to the model at `until`.
+double QuasiStaticStepper::advance_water(double t, double until, int segment) {
+  const double wall = wall_now();
+  const LoadingPath& path = path_;
+  // The pores follow the bonds the mechanics left (flooding, submerging, draining, as at an event
+  // of the dynamics), and pending menisci take their water, at the suction of now.
+  const double suction = path.at(t, segment).suction;
+  if (model_.pore_field.built()) model_.pore_water_step(0.0, suction);
+  model_.settle_water(suction);
+  // The water each meniscus holds now, by pair (the system rebuilds the neighbour list).
+  std::map<std::pair<int, int>, double> before;
+  double largest = 0.0;
+  for (const Contact& c : model_.contacts) {
+    if (c.has_meniscus && c.meniscus_volume > 0.0) {
+      before[{c.i, c.j}] = c.meniscus_volume;
+      largest = std::max(largest, c.meniscus_volume);
+    }
+  }
+  MechanicsSystem system(
+      model_, [&path, segment](double time) { return path.at(time, segment); }, scene_.quantity("cvode.atol_position"),
+      true);
+  CvodeOptions o;
+  o.rtol = scene_.quantity("cvode.rtol");
+  {
+    CvodeIntegrator cvode(system, o, t);
+    cvode.advance_to(until);
+    totals_.water.totals += cvode.stats();
+    system.set_state(until, cvode.state());
+  }
+  totals_.water.events += system.event_counts();
+  ++totals_.water_advances;
+  // The largest relative change of a meniscus's water (of those holding more than a thousandth of
+  // the largest: a nearly empty one's relative change says nothing about the step).
+  double change = 0.0;
+  for (const Contact& c : model_.contacts) {
+    const auto it = before.find({c.i, c.j});
+    const double now = c.has_meniscus ? c.meniscus_volume : 0.0;
+    const double was = it == before.end() ? 0.0 : it->second;
+    const double scale = std::max(was, 1e-3 * largest);
+    if (scale > 0.0) change = std::max(change, std::fabs(now - was) / scale);
+  }
+  totals_.water_wall_seconds += wall_now() - wall;
+  return change;
 }
 
 void QuasiStaticStepper::begin_segment(int segment) {
@@ -240,6 +303,9 @@ void QuasiStaticStepper::save(io::CheckpointData& d) const {
     d.put_text("quasistatic.episode_reason", episode_.reason);
     dynamics_->save(d);
   }
+  d.put_ints("quasistatic.water_advances", {q.water_advances});
+  d.put_doubles("quasistatic.water_values", {q.water_wall_seconds, water_increment_});
+  put_cvode_run_stats(d, "quasistatic.water", q.water);
   d.put_int("quasistatic.has_cvode", cvode_totals_ ? 1 : 0);
   if (cvode_totals_) put_cvode_run_stats(d, "quasistatic.cvode", *cvode_totals_);
 }
@@ -273,6 +339,11 @@ void QuasiStaticStepper::restore(const io::CheckpointData& c) {
     e.reason = c.text("quasistatic.log_reason." + std::to_string(k));
     totals_.log.push_back(e);
   }
+  totals_.water_advances = static_cast<long>(c.ints("quasistatic.water_advances", 1)[0]);
+  const std::vector<double> water = c.doubles("quasistatic.water_values", 2);
+  totals_.water_wall_seconds = water[0];
+  water_increment_ = water[1];
+  totals_.water = read_cvode_run_stats(c, "quasistatic.water");
   cvode_totals_.reset();
   if (c.integer("quasistatic.has_cvode") != 0) cvode_totals_ = read_cvode_run_stats(c, "quasistatic.cvode");
   solver_.reset();

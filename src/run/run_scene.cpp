@@ -314,7 +314,7 @@ const std::vector<std::string> timeseries_columns{
     "t", "p", "phi_mob", "s", "mu", "porosity", "l11", "l22", "coordination", "kinetic_energy",
     "negative_normal_fraction", "negative_drawn_fraction", "love_weber_p", "unbalanced_force", "menisci", "solid_contacts",
     "segment", "water_volume", "boundary_inflow", "water_balance_error", "mean_suction", "pore_water",
-    "flooded_pores", "air_mass", "air_balance_error", "core_porosity"};
+    "flooded_pores", "air_mass", "air_balance_error", "core_porosity", "suction_spread"};
 
 void write_units(const std::string& out_dir) {
   io::write_units_csv(out_dir + "/units.csv",
@@ -331,7 +331,8 @@ void write_units(const std::string& out_dir) {
                        {"pore_water", "m3 (flooded-pore water and pore vapour as liquid; part of water_volume)"},
                        {"flooded_pores", "count"}, {"air_mass", "kg (pore dry air and dissolved air; full mode)"},
                        {"air_balance_error", "1 ((air - initial - inflow) / initial; full mode)"},
-                       {"core_porosity", "1 (void fraction within 0.6 R_s of the grains' median centre, model/core_porosity.hpp)"}});
+                       {"core_porosity", "1 (void fraction within 0.6 R_s of the grains' median centre, model/core_porosity.hpp)"},
+                       {"suction_spread", "1 (max |s_meniscus - s| / max(s, s_sat) over the unsubmerged menisci)"}});
 }
 
 // One run from its outputs' opening to its end: the loop over the path and what it writes.
@@ -367,7 +368,7 @@ class SceneRun {
   const ExplicitOptions explicit_options_;
   const std::string out_dir_;
   const double output_interval_, snapshot_interval_, threshold_, checkpoint_interval_;
-  const double ke_threshold_, unbalanced_threshold_, creep_rate_, creep_window_;
+  const double ke_threshold_, unbalanced_threshold_, creep_rate_, creep_window_, spread_limit_;
   std::unique_ptr<io::CsvWriter> timeseries_;
   std::unique_ptr<io::VtkSeriesWriter> vtk_;
   // The cursor of the walk (all of it in a checkpoint).
@@ -399,6 +400,7 @@ SceneRun::SceneRun(const RunRequest& request, Inputs& in, GranularModel& model, 
       ke_threshold_(scene_.quantity("equilibrium.kinetic_energy")),
       unbalanced_threshold_(scene_.quantity("equilibrium.unbalanced_force")),
       creep_rate_(scene_.quantity("equilibrium.porosity_rate")), creep_window_(scene_.quantity("equilibrium.creep_window")),
+      spread_limit_(scene_.quantity("equilibrium.suction_spread")),
       controls_(path_.at(0.0)), next_output_(output_interval_), next_snapshot_(snapshot_interval_),
       next_checkpoint_(checkpoint_interval_) {
   open_outputs();
@@ -552,7 +554,8 @@ void SceneRun::write_row(const SampleMeasures& s) {
                           m.total_water(), m.boundary_inflow, m.water_balance_error(),
                           m.mean_suction(), m.pore_water(), static_cast<double>(m.flooded_pore_count()),
                           m.total_air(), m.air_balance_error(),
-                          core_porosity(m.particles, overlapping_pairs(m.particles, m.contacts))});
+                          core_porosity(m.particles, overlapping_pairs(m.particles, m.contacts)),
+                          m.suction_spread(controls_.suction)});
 }
 
 void SceneRun::write_snapshot(const std::string& label) {
@@ -664,7 +667,10 @@ bool SceneRun::hold_at_equilibrium(const SampleMeasures& s) {
   const bool at_rest = own ? *own
                            : s.kinetic_energy < ke_threshold_ && model_.unbalanced_force_ratio() < unbalanced_threshold_ &&
                                  creeping_slower_than(hold_porosity_, t_, creep_window_, creep_rate_);
-  if (!at_rest) return false;
+  // With water as state, physical equilibrium also asks for the water's: the menisci's suction
+  // uniform within equilibrium.suction_spread of the boundary's (when set).
+  const bool water_settled = !(spread_limit_ > 0.0) || model_.suction_spread(controls_.suction) < spread_limit_;
+  if (!at_rest || !water_settled) return false;
   path_.end_hold_at(segment_, t_);
   ended_holds_.push_back(segment_);
   ended_hold_times_.push_back(t_);

@@ -170,6 +170,18 @@ void write_quasistatic(std::ostream& out, const QuasiStaticRunStats& q) {
       << ", \"dynamic_simulated_time\": " << q.dynamic_simulated_time
       << ", \"dynamic_wall_seconds\": " << q.dynamic_wall_seconds << ", \"return_attempts\": " << q.return_attempts
       << ", \"returns_refused\": " << q.returns_refused << "}";
+  if (q.water_advances > 0) {
+    const CvodeStats& w = q.water.totals;
+    const MechanicsEventCounts& e = q.water.events;
+    out << ",\n  \"quasistatic_water\": {\"advances\": " << q.water_advances << ", \"wall_seconds\": "
+        << q.water_wall_seconds << ", \"steps\": " << w.steps << ", \"rhs_evaluations\": " << w.rhs_evaluations
+        << ", \"linear_setups\": " << w.linear_setups << ", \"newton_iterations\": " << w.newton_iterations
+        << ", \"newton_convergence_failures\": " << w.newton_convergence_failures
+        << ", \"error_test_failures\": " << w.error_test_failures << ", \"roots_found\": " << w.roots_found
+        << ", \"menisci_ruptured\": " << e.menisci_ruptured << ", \"water_settlements\": " << e.water_settlements
+        << ", \"pore_changes\": " << e.pore_changes << ", \"worst_event_water_change\": " << e.worst_event_water_change
+        << "}";
+  }
   // Objects keyed by number, not arrays: the reader flattens objects.
   out << ",\n  \"handovers\": {";
   for (std::size_t k = 0; k < q.log.size(); ++k) {
@@ -201,6 +213,23 @@ QuasiStaticRunStats read_quasistatic(const FlatJson& j) {
   q.dynamic_wall_seconds = j.number("quasistatic.dynamic_wall_seconds");
   q.return_attempts = j.count("quasistatic.return_attempts");
   q.returns_refused = j.count("quasistatic.returns_refused");
+  if (j.has_object("quasistatic_water")) {
+    q.water_advances = j.count("quasistatic_water.advances");
+    q.water_wall_seconds = j.number("quasistatic_water.wall_seconds");
+    CvodeStats& w = q.water.totals;
+    w.steps = j.count("quasistatic_water.steps");
+    w.rhs_evaluations = j.count("quasistatic_water.rhs_evaluations");
+    w.linear_setups = j.count("quasistatic_water.linear_setups");
+    w.newton_iterations = j.count("quasistatic_water.newton_iterations");
+    w.newton_convergence_failures = j.count("quasistatic_water.newton_convergence_failures");
+    w.error_test_failures = j.count("quasistatic_water.error_test_failures");
+    w.roots_found = j.count("quasistatic_water.roots_found");
+    MechanicsEventCounts& e = q.water.events;
+    e.menisci_ruptured = j.count("quasistatic_water.menisci_ruptured");
+    e.water_settlements = j.count("quasistatic_water.water_settlements");
+    e.pore_changes = j.count("quasistatic_water.pore_changes");
+    e.worst_event_water_change = j.number("quasistatic_water.worst_event_water_change");
+  }
   for (std::size_t k = 1; j.has_object("handovers." + std::to_string(k)); ++k) {
     const std::string key = "handovers." + std::to_string(k) + ".";
     DynamicEpisode e;

@@ -110,8 +110,8 @@ PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const Con
 }  // namespace
 
 MechanicsSystem::MechanicsSystem(GranularModel& model, std::function<Controls(double)> controls,
-                                 double position_tolerance)
-    : model_(model), controls_(std::move(controls)), position_tolerance_(position_tolerance) {
+                                 double position_tolerance, bool grains_frozen)
+    : model_(model), controls_(std::move(controls)), position_tolerance_(position_tolerance), frozen_(grains_frozen) {
   full_ = model_.settings.water_mode == WaterMode::full;
   liquid_ = model_.settings.water_mode == WaterMode::liquid || full_;  // full mode: liquid water and gas
   pair_entries_ = full_ ? 4 : liquid_ ? 3 : 2;
@@ -271,13 +271,16 @@ void MechanicsSystem::build_pattern() {
   // the pair's 12 variables. Boundary tractions couple walk neighbours, which are bonded pairs.
   const int n = layout_.size();
   std::vector<std::vector<std::int64_t>> rows(n);
+  if (frozen_) {  // the water alone: the diagonal, then the water's and the gases' entries
+    for (int r = 0; r < n; ++r) rows[r].push_back(r);
+  }
   auto grain_column = [this](int g, int e) { return static_cast<std::int64_t>(grains_.index(g, e)); };
-  for (std::size_t g = 0; g < p.size(); ++g) {
+  for (std::size_t g = 0; g < p.size() && !frozen_; ++g) {
     for (int e = 0; e < grains_.entries(); ++e) {
       for (int f = 0; f < grains_.entries(); ++f) rows[grains_.index(g, e)].push_back(grain_column(static_cast<int>(g), f));
     }
   }
-  for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
+  for (std::size_t q = 0; q < model_.contacts.size() && !frozen_; ++q) {
     const Contact& c = model_.contacts[q];
     std::vector<std::int64_t> cols;
     for (int g : {c.i, c.j}) {
@@ -417,6 +420,12 @@ int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
   const Controls c = controls_(t);
   const int n = model_.particles.count();
   std::fill(ydot, ydot + layout_.size(), 0.0);
+  if (frozen_) {  // the water alone: the grains and histories stay where they are
+    if (liquid_ && !solve_menisci(y, false)) return 1;
+    if (liquid_) water_rhs(y, c.suction, ydot);
+    if (full_) gas_rhs(t, y, ydot);
+    return 0;
+  }
   std::vector<Vec2> force(n);
   std::vector<double> torque(n, 0.0);
   if (liquid_ && !solve_menisci(y, false)) return 1;
@@ -534,9 +543,13 @@ int MechanicsSystem::jacobian(double t, const double* y, double* values) {
   std::fill(values, values + pattern_.nonzeros(), 0.0);
   const EntryAdder add{pattern_, values};
   if (liquid_ && !solve_menisci(y, true)) return 1;
-  grain_jacobian(add);
-  pair_jacobian(c, y, add);
-  boundary_jacobian(c, add);
+  if (frozen_) {
+    for (int i = 0; i < layout_.size(); ++i) add(i, i, 0.0);  // stored diagonal
+  } else {
+    grain_jacobian(add);
+    pair_jacobian(c, y, add);
+    boundary_jacobian(c, add);
+  }
   if (liquid_) {
     add(inflow_index_, inflow_index_, 0.0);  // stored diagonal
     water_jacobian(y, c.suction, add);
@@ -567,6 +580,11 @@ void MechanicsSystem::pair_roots(const Controls& c, const double* y, double* g) 
         contact_law::pair_kinematics(l, {gj[3] - gi[3], gj[4] - gi[4]}, gi[5], gj[5], p.radius[k.i], p.radius[k.j]);
     const double gap = kin.gap, vn = kin.normal_velocity, vt = kin.sliding_velocity;
     double* r = g + kPairRoots * q;
+    if (frozen_) {  // the water alone: only its own roots (rupture as a meniscus drains, flooding)
+      r[0] = r[1] = r[2] = r[3] = 1.0;
+      if (liquid_ && wet_[q]) liquid_roots(c, k, gap, s[2], saturated_[q] != 0, r[3]);
+      continue;
+    }
     // Every root function falls through zero at its event and, after the mode switch, the next
     // mode's function starts at zero rising (or positive): so the same root cannot fire again.
     r[0] = k.contact_mode ? -gap : gap;  // loss / onset
@@ -606,23 +624,7 @@ void MechanicsSystem::pair_roots(const Controls& c, const double* y, double* g) 
       }
     }
     if (liquid_ && wet_[q]) {
-      // Liquid mode: rupture 0.1 % before the rupture distance of the meniscus's own water
-      // (Lian's, or where the neck closes first); and, where flooding can happen (the boundary
-      // suction within ten times s_sat), the meniscus's suction reaching s_sat.
-      if (gap > 0.0) r[3] = liquid_rupture_margin(k, gap, s[2]);
-      const double s_sat = model_.settings.saturation_suction;
-      // Only for a meniscus above s_sat at the last event: one already at or below it has
-      // crossed (its pore floods, or cannot yet), and a component negative from the start would
-      // hide the rupture root's own crossing inside the min.
-      if (flooding_ && c.suction <= 10.0 * s_sat && s[2] > 0.0 && !saturated_[q]) {
-        capillary::PairGeometry geometry{p.radius[k.i], p.radius[k.j], gap, model_.settings.contact_angle,
-                                         model_.settings.surface_tension};
-        try {
-          const double suction = capillary::toroidal_from_volume(geometry, s[2], nullptr, k.psi_hint).suction;
-          r[3] = std::min(r[3], suction / s_sat - 1.0);
-        } catch (const capillary::NoBridge&) {
-        }
-      }
+      liquid_roots(c, k, gap, s[2], saturated_[q] != 0, r[3]);
     } else if (!liquid_ && k.has_meniscus && gap > 0.0) {
       // Rupture where the gap can no longer hold a bridge at this suction (0.1 % early, so that
       // the root comes before the bridge ceases), or beyond Lian's distance.
@@ -639,6 +641,28 @@ void MechanicsSystem::pair_roots(const Controls& c, const double* y, double* g) 
         }
       }
       r[3] = margin;
+    }
+  }
+}
+
+// Liquid mode: rupture 0.1 % before the rupture distance of the meniscus's own water (Lian's, or
+// where the neck closes first); and, where flooding can happen (the boundary suction within ten
+// times s_sat), the meniscus's suction reaching s_sat.
+void MechanicsSystem::liquid_roots(const Controls& c, const Contact& k, double gap, double volume, bool saturated,
+                                   double& root) const {
+  if (gap > 0.0) root = liquid_rupture_margin(k, gap, volume);
+  const double s_sat = model_.settings.saturation_suction;
+  // Only for a meniscus above s_sat at the last event: one already at or below it has crossed
+  // (its pore floods, or cannot yet), and a component negative from the start would hide the
+  // rupture root's own crossing inside the min.
+  if (flooding_ && c.suction <= 10.0 * s_sat && volume > 0.0 && !saturated) {
+    const Particles& p = model_.particles;
+    capillary::PairGeometry geometry{p.radius[k.i], p.radius[k.j], gap, model_.settings.contact_angle,
+                                     model_.settings.surface_tension};
+    try {
+      const double suction = capillary::toroidal_from_volume(geometry, volume, nullptr, k.psi_hint).suction;
+      root = std::min(root, suction / s_sat - 1.0);
+    } catch (const capillary::NoBridge&) {
     }
   }
 }
@@ -663,7 +687,7 @@ void MechanicsSystem::roots(double t, const double* y, double* g) {
 
 void MechanicsSystem::sync_model(double t, const double* y) {
   Particles& p = model_.particles;
-  {
+  if (!frozen_) {
     // Unbalanced force of each grain: m dv/dt + eta_GL v, the contact and boundary forces.
     std::vector<double> ydot(layout_.size());
     rhs(t, y, ydot.data());
@@ -736,6 +760,7 @@ void MechanicsSystem::observe(double t, const double* y) { sync_model(t, y); }
 
 std::vector<std::pair<int, int>> MechanicsSystem::kinematic_pairs() const {
   std::vector<std::pair<int, int>> pairs;
+  if (frozen_) return pairs;  // x' = 0, not v: nothing to eliminate
   for (int g = 0; g < model_.particles.count(); ++g) {
     for (int e = 0; e < 3; ++e) pairs.emplace_back(grains_.index(g, e), grains_.index(g, 3 + e));
   }

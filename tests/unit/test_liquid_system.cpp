@@ -35,6 +35,44 @@ int inflow_entry(const MechanicsSystem& system) {
   return -1;
 }
 
+// A ring of touching grains around a centre grain, so that every grain has several menisci (film
+// exchanges between them) and the outer ones are on the boundary (film exchanges with the
+// boundary film), plus one quasi-contact meniscus; random velocities, histories and uneven water.
+void wet_ring(GranularModel& m, std::mt19937& rng) {
+  const ContactParameters law = ContactParameters::stiff();
+  std::uniform_real_distribution<double> u(-1, 1);
+  m.particles.add({0, 0}, 20e-6, law.density);
+  const double radii[5] = {15e-6, 20e-6, 25e-6, 15e-6, 20e-6};
+  for (int k = 0; k < 5; ++k) {
+    const double a = 2.0 * 3.141592653589793 * k / 5.0 + 0.1 * u(rng);
+    const double d = 20e-6 + radii[k] - 0.08e-6 + (k == 2 ? 0.3e-6 : 0.02e-6 * u(rng));
+    m.particles.add({d * std::cos(a), d * std::sin(a)}, radii[k], law.density);
+  }
+  for (std::size_t k = 0; k < m.particles.size(); ++k) {
+    m.particles.velocity[k] = {0.01 * u(rng), 0.01 * u(rng)};
+    m.particles.spin[k] = 300 * u(rng);
+  }
+  m.settings.law = law;
+  m.settings.water_mode = WaterMode::liquid;
+  m.settings.suction = 40e3;
+  m.thickness = 40e-6;
+  m.update_neighbours(true);
+  for (Contact& c : m.contacts) {
+    const double gap = norm(m.particles.position[c.j] - m.particles.position[c.i]) - m.particles.radius[c.i] -
+                       m.particles.radius[c.j];
+    c.gap = gap;
+    c.has_meniscus = gap < 0.5e-6;
+    c.max_overlap = std::max(0.0, -gap) * (1.2 + 0.1 * u(rng));
+    c.tangential_displacement = 2e-9 * u(rng);
+  }
+  m.update_boundary();
+  m.initialise_liquid(40e3);
+  // Uneven water, so that the films carry flow: volumes within +-30 % of the 40 kPa bridge.
+  for (Contact& c : m.contacts) {
+    if (c.has_meniscus) c.meniscus_volume *= 1.0 + 0.3 * u(rng);
+  }
+}
+
 }  // namespace
 
 TEST_CASE("liquid system: the layout carries a volume per pair and the boundary inflow", "[cvode][liquid]") {
@@ -64,44 +102,10 @@ TEST_CASE("liquid system: the layout carries a volume per pair and the boundary 
 }
 
 TEST_CASE("liquid system: Jacobian matches finite differences, film flow included", "[cvode][liquid][jacobian]") {
-  const ContactParameters law = ContactParameters::stiff();
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(-1, 1);
   for (int trial = 0; trial < 4; ++trial) {
     GranularModel m;
-    // A ring of touching grains around a centre grain, so that every grain has several menisci
-    // (film exchanges between them) and the outer ones are on the boundary (film exchanges with
-    // the boundary film), plus one quasi-contact meniscus.
-    m.particles.add({0, 0}, 20e-6, law.density);
-    const double radii[5] = {15e-6, 20e-6, 25e-6, 15e-6, 20e-6};
-    for (int k = 0; k < 5; ++k) {
-      const double a = 2.0 * 3.141592653589793 * k / 5.0 + 0.1 * u(rng);
-      const double d = 20e-6 + radii[k] - 0.08e-6 + (k == 2 ? 0.3e-6 : 0.02e-6 * u(rng));
-      m.particles.add({d * std::cos(a), d * std::sin(a)}, radii[k], law.density);
-    }
-    for (std::size_t k = 0; k < m.particles.size(); ++k) {
-      m.particles.velocity[k] = {0.01 * u(rng), 0.01 * u(rng)};
-      m.particles.spin[k] = 300 * u(rng);
-    }
-    m.settings.law = law;
-    m.settings.water_mode = WaterMode::liquid;
-    m.settings.suction = 40e3;
-    m.thickness = 40e-6;
-    m.update_neighbours(true);
-    for (Contact& c : m.contacts) {
-      const double gap = norm(m.particles.position[c.j] - m.particles.position[c.i]) - m.particles.radius[c.i] -
-                         m.particles.radius[c.j];
-      c.gap = gap;
-      c.has_meniscus = gap < 0.5e-6;
-      c.max_overlap = std::max(0.0, -gap) * (1.2 + 0.1 * u(rng));
-      c.tangential_displacement = 2e-9 * u(rng);
-    }
-    m.update_boundary();
-    m.initialise_liquid(40e3);
-    // Uneven water, so that the films carry flow: volumes within +-30 % of the 40 kPa bridge.
-    for (Contact& c : m.contacts) {
-      if (c.has_meniscus) c.meniscus_volume *= 1.0 + 0.3 * u(rng);
-    }
+    wet_ring(m, rng);
     MechanicsSystem system(m, [](double) { return constant(5e3, 20e3, 0.5); }, 1e-12);
     REQUIRE(inflow_entry(system) >= 0);
     int q = 0;
@@ -133,6 +137,80 @@ TEST_CASE("liquid system: Jacobian matches finite differences, film flow include
     REQUIRE(system.rhs(0.0, y.data(), ydot.data()) == 0);
     const double flow = sum_of_volumes(system, ydot);
     CHECK(std::fabs(flow - ydot[inflow_entry(system)]) <= 1e-12 * std::fabs(flow) + 1e-30);
+  }
+}
+
+TEST_CASE("liquid system with the grains held: only the water moves, as in the whole system, and conserved",
+          "[cvode][liquid][jacobian]") {
+  // The quasi-static integrator's staggered water (quasistatic.water = cvode) integrates the
+  // system with the grains held (MechanicsSystem's grains_frozen). Its water rows must be the
+  // whole system's at the same state (the same film-flow code), every other row zero, its
+  // Jacobian the finite differences' (the water block; the rest of the matrix is zero), and
+  // CVODE on it must move no grain and no contact history while the water settles.
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 3; ++trial) {
+    GranularModel m;
+    wet_ring(m, rng);
+    const auto controls = [](double) { return constant(5e3, 20e3, 0.5); };
+    MechanicsSystem whole(m, controls, 1e-12);
+    std::vector<double> y(whole.size()), full_rate(whole.size());
+    whole.state(y.data());
+    REQUIRE(whole.rhs(0.0, y.data(), full_rate.data()) == 0);
+    MechanicsSystem held(m, controls, 1e-12, true);
+    REQUIRE(held.grains_frozen());
+    REQUIRE(held.size() == whole.size());
+    std::vector<double> y_held(held.size()), rate(held.size());
+    held.state(y_held.data());
+    CHECK(y_held == y);
+    REQUIRE(held.rhs(0.0, y.data(), rate.data()) == 0);
+    int water_rows = 0;
+    for (int i = 0; i < held.size(); ++i) {
+      const std::string name = held.entry_name(i);
+      const bool water = name.find(": V ") != std::string::npos || name.find("boundary_inflow") != std::string::npos;
+      INFO(name);
+      if (water) {
+        CHECK(rate[i] == full_rate[i]);  // the same computation on the same state: exactly
+        water_rows += rate[i] != 0.0;
+      } else {
+        CHECK(rate[i] == 0.0);
+      }
+    }
+    CHECK(water_rows >= 4);  // the uneven water flows
+    JacobianCheckOptions options;
+    options.finite_difference.typical_scale.assign(y.size(), 0.0);
+    for (int i = 0; i < held.size(); ++i)
+      options.finite_difference.typical_scale[i] = std::max(std::fabs(y[i]), held.layout().tolerance(i) / 1e-6);
+    const JacobianComparison cmp = compare_jacobian(held, 0.0, y, options);
+    INFO("trial " << trial << ": worst " << held.entry_name(cmp.worst.row) << " / " << held.entry_name(cmp.worst.column));
+    CHECK(cmp.max_relative_error < 1e-6);  // as for the whole system
+    CHECK(cmp.outside_pattern.empty());
+    // No positions to eliminate: x' = 0 here, not v.
+    CHECK(held.kinematic_pairs().empty());
+    // CVODE on the held system: 20 us of film flow at the boundary's 20 kPa.
+    const std::vector<Vec2> positions = m.particles.position;
+    std::vector<double> xi, dmax;
+    for (const Contact& c : m.contacts) {
+      xi.push_back(c.tangential_displacement);
+      dmax.push_back(c.max_overlap);
+    }
+    held.set_state(0.0, y);  // the contacts' suction records, from the volumes
+    const double initial = m.total_water() - m.boundary_inflow;
+    const double spread_before = m.suction_spread(20e3);
+    CvodeIntegrator cvode(held, CvodeOptions{});
+    cvode.advance_to(20e-6);
+    held.set_state(20e-6, cvode.state());
+    for (std::size_t k = 0; k < positions.size(); ++k) {
+      CHECK(m.particles.position[k].x == positions[k].x);
+      CHECK(m.particles.position[k].y == positions[k].y);
+    }
+    for (std::size_t k = 0; k < m.contacts.size(); ++k) {
+      CHECK(m.contacts[k].tangential_displacement == xi[k]);
+      CHECK(m.contacts[k].max_overlap == dmax[k]);
+    }
+    // Water conserved to rounding (the invariant sum V - inflow is linear: BDF keeps it).
+    CHECK(std::fabs(m.total_water() - m.boundary_inflow - initial) < 1e-12 * initial);
+    // ... and it flowed towards the boundary's suction.
+    CHECK(m.suction_spread(20e3) < 0.5 * spread_before);
   }
 }
 

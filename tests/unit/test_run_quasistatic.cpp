@@ -185,40 +185,57 @@ TEST_CASE("quasistatic: liquid water staggered with the mechanics conserves the 
           "[quasistatic][run]") {
   // bench/wetting_40.ini shortened: the boundary suction ramped 90 -> 10 kPa in 20 us, then held
   // 100 us, water in the menisci, films and pores (liquid mode). The quasi-static integrator moves
-  // the water by the paper's flow scheme over each 0.5 us flow step with the grains fixed, then
-  // follows the mechanics at the new volumes. Measured on the whole 1 ms wetting: final porosity
-  // 0.1420693643 (CVODE 0.1420693643, explicit 0.1420693642), final water 5.353242199e-14 m3
-  // (explicit 5.353242199e-14, CVODE 5.353245362e-14), balance error -2.2e-15 (explicit -2.8e-14).
+  // the water with the grains held over each increment -- by CVODE on the water's own equations
+  // (quasistatic.water = cvode, the default) or by the paper's flow scheme over one 0.5 us flow
+  // step (flow_step) -- then the mechanics go to equilibrium at the new volumes. Measured on the
+  // whole 1 ms wetting: final porosity 0.1420693643 for all three runs here and the explicit
+  // scheme; final water 5.353242199e-14 m3 with the flow scheme (the explicit scheme's too),
+  // 5.353238718e-14 with CVODE's water, 5.353245362e-14 with CVODE's whole system.
   RunRequest r;
   r.scene_path = std::string(WETGRAIN_SOURCE_DIR) + "/bench/wetting_40.ini";
   r.overrides = {"path.segment=ramp 20us s=10kPa", "path.segment=hold 100us min=100us"};
   r.overwrite = true;
   r.quiet = true;
   r.program = "wetgrain test";
-  RunRequest q = r, c = r;
+  RunRequest q = r, f = r, c = r;
   q.overrides.push_back("integrator=quasistatic");
   q.out_dir = temp_dir();
+  f.overrides.insert(f.overrides.end(), {"integrator=quasistatic", "quasistatic.water=flow_step"});
+  f.out_dir = temp_dir();
   c.overrides.push_back("integrator=cvode");
   c.out_dir = temp_dir();
-  const RunResult qs = run_scene(q), cv = run_scene(c);
-  REQUIRE(qs.status == RunResult::Status::complete);
-  REQUIRE(cv.status == RunResult::Status::complete);
-  REQUIRE(qs.stats.water.has_value());
-  REQUIRE(cv.stats.water.has_value());
-  // Water is conserved to rounding: menisci, films and pores against the boundary's inflow.
-  CHECK(std::fabs(qs.stats.water->balance_error) < 1e-12);
-  // The boundary fed water in (the wetting happened) ...
-  CHECK(qs.stats.water->boundary_inflow > 1.0 * qs.stats.water->initial);
-  // ... and as much as CVODE's, within the paper's flow scheme's own splitting at its 0.5 us step:
-  // at 120 us, while the water still moves fast, the quasi-static and the explicit scheme both
-  // hold 4.2156081e-14 m3 (the same flow scheme, to 8 digits) and CVODE's continuous flow
-  // 4.2347e-14 (4.5e-3 more); on the full 1 ms they are 5.9e-7 apart. Bound: 1e-2.
-  CHECK(qs.stats.water->final_amount == Approx(cv.stats.water->final_amount).epsilon(1e-2));
+  const RunResult qs = run_scene(q), flow = run_scene(f), cv = run_scene(c);
+  for (const RunResult* run : {&qs, &flow, &cv}) {
+    REQUIRE(run->status == RunResult::Status::complete);
+    REQUIRE(run->stats.water.has_value());
+    // Water is conserved to rounding: menisci, films and pores against the boundary's inflow.
+    CHECK(std::fabs(run->stats.water->balance_error) < 1e-12);
+    // The boundary fed water in (the wetting happened).
+    CHECK(run->stats.water->boundary_inflow > 1.0 * run->stats.water->initial);
+  }
+  // The water taken in: CVODE's water and CVODE's whole system integrate the same film flow
+  // continuously (they differ by the grains' motion within an increment, held in one and free
+  // in the other); the flow scheme splits it at its 0.5 us step. At 120 us, while the water still
+  // moves fast, the flow scheme holds 4.2156081e-14 m3 (the explicit scheme's, to 8 digits),
+  // CVODE's whole system 4.2346707e-14 (4.5e-3 more) and CVODE's water 4.2346520e-14 (4.4e-6 from
+  // it: CVODE's rtol of 1e-6 accumulated, and the splitting).
+  // Bounds: 1e-2 for the flow scheme, 1e-4 for CVODE's water (twenty times what it measured).
+  CHECK(flow.stats.water->final_amount == Approx(cv.stats.water->final_amount).epsilon(1e-2));
+  CHECK(qs.stats.water->final_amount == Approx(cv.stats.water->final_amount).epsilon(1e-4));
   // The mechanics barely move under a wetting at 2 kPa on this dense sample (porosity change
   // 2.3e-8 over the full wetting, measured; here quasi-static and CVODE 6e-9 apart): bound 1e-8.
   CHECK(qs.stats.final_porosity == Approx(cv.stats.final_porosity).margin(1e-8));
+  CHECK(flow.stats.final_porosity == Approx(cv.stats.final_porosity).margin(1e-8));
   REQUIRE(qs.stats.quasistatic.has_value());
-  CHECK(qs.stats.quasistatic->solver.increments >= 240);  // at most one flow step (0.5 us) each
+  REQUIRE(flow.stats.quasistatic.has_value());
+  CHECK(flow.stats.quasistatic->solver.increments >= 240);  // at most one flow step (0.5 us) each
+  CHECK(flow.stats.quasistatic->water_advances == 0);
+  // CVODE's water: one advance per increment, and longer increments than the flow step.
+  const QuasiStaticRunStats& w = *qs.stats.quasistatic;
+  CHECK(w.water_advances > 0);
+  CHECK(w.water_advances <= w.solver.increments);
+  CHECK(w.solver.increments < flow.stats.quasistatic->solver.increments / 2);
+  CHECK(w.water.totals.steps >= w.water_advances);
 }
 
 TEST_CASE("quasistatic: the full water mode (pore gases) is refused by name", "[quasistatic][run]") {

@@ -90,6 +90,10 @@ class GranularModel {
   double water_balance_error() const;
   // Mean suction of the menisci (volume-weighted) [Pa].
   double mean_suction() const;
+  // How far the menisci's suction is from the boundary's: max |s_meniscus - s_boundary| over the
+  // menisci holding water (not submerged), relative to the larger of s_boundary and s_sat; 0
+  // without menisci. Physical equilibrium of the water is a spread of (nearly) 0.
+  double suction_spread(double boundary_suction) const;
   // --- pores (liquid and full modes): flooding at s_sat; full mode: vapour, dry air, dissolved
   // air (src/model/pore_water.cpp; docs/theory/water_laws.md, sections 9 and 10) ---
   water::PoreField pore_field;       // the pore network of the current bonds and its contents

@@ -56,6 +56,11 @@ struct QuasiStaticRunStats {
   long returns_refused = 0;          // of them, those that did not converge (the dynamics went on)
   std::vector<DynamicEpisode> log;   // the first 50 episodes
   static constexpr std::size_t log_limit = 50;
+  // Liquid water staggered by CVODE (quasistatic.water = cvode): the water advances (one per
+  // increment), their wall time, and CVODE's counts and the water's events over all of them.
+  long water_advances = 0;
+  double water_wall_seconds = 0.0;
+  CvodeRunStats water;
 };
 
 // Sums another integrator's or system's CVODE statistics into `sum` (a quasi-static run's

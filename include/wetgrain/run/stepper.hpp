@@ -121,9 +121,11 @@ class CvodeStepper : public Stepper {
 
 // The quasi-static integrator (`integrator = quasistatic`; docs/theory/integration.md, "The
 // quasi-static integrator"): the path followed as a sequence of equilibria by
-// quasistatic::QuasiStaticSolver (dry, uniform and liquid water modes; liquid water staggered: the
-// paper's flow scheme over each explicit.flow_time_step with the grains fixed, then the mechanics
-// at the new meniscus volumes). Where equilibrium is lost -- Newton
+// quasistatic::QuasiStaticSolver (dry, uniform and liquid water modes; liquid water staggered: over
+// each increment the water moves with the grains held -- by CVODE on the water's own equations
+// and events, quasistatic.water = cvode, the increments sized by the water's relative change, or
+// by the paper's flow scheme over one explicit.flow_time_step -- then the mechanics go to
+// equilibrium at the new meniscus volumes). Where equilibrium is lost -- Newton
 // failing at the smallest increment, or, with quasistatic.hill_test = handover, Hill's test -- the
 // state goes to a dynamic stepper (quasistatic.dynamics: the explicit scheme or CVODE), a dynamic
 // episode. Every quasistatic.return_check_interval of path time the episode checks the scene's
@@ -157,6 +159,9 @@ class QuasiStaticStepper : public Stepper {
   void end_episode(double t);
   void bank_solver();
   QuasiStaticRunStats current() const;  // totals with the live solver's and episode's counts
+  // Liquid water from t to `until` with the grains held (quasistatic.water = cvode); returns the
+  // largest relative change of a meniscus's water.
+  double advance_water(double t, double until, int segment);
   GranularModel& model_;
   const LoadingPath& path_;
   quasistatic::QuasiStaticOptions options_;
@@ -171,6 +176,10 @@ class QuasiStaticStepper : public Stepper {
   double ke_threshold_, unbalanced_threshold_, check_interval_;
   bool water_state_;   // liquid mode: the water is staggered with the mechanics
   double flow_step_;   // explicit.flow_time_step: the water's step, and the largest increment then
+  bool water_cvode_;   // quasistatic.water = cvode
+  double water_change_;       // quasistatic.water_change
+  double water_increment_;    // the next water increment [s] (adaptive; checkpointed)
+  const Scene& scene_;        // the cvode.* keys of the water's integrator
 };
 
 // The uniform mode's saturation rule where path segment k begins (no menisci while the segment's

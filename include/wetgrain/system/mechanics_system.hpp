@@ -52,7 +52,9 @@ struct MechanicsEventCounts {
 class MechanicsSystem : public System {
  public:
   // `controls(t)` gives p, phi_mob, s and mu at time t (the loading path within one segment).
-  MechanicsSystem(GranularModel& model, std::function<Controls(double)> controls, double position_tolerance);
+  // `grains_frozen`: the water alone (see grains_frozen()).
+  MechanicsSystem(GranularModel& model, std::function<Controls(double)> controls, double position_tolerance,
+                  bool grains_frozen = false);
 
   int size() const override { return layout_.size(); }
   void state(double* y) const override;
@@ -105,6 +107,14 @@ class MechanicsSystem : public System {
   long pore_refreshes() const { return pore_refreshes_; }
   // Restart point (e.g. at a path breakpoint): the state to give the next integrator.
   void set_state(double t, const std::vector<double>& y);
+  // The water alone, at fixed geometry (the quasi-static integrator's staggered liquid water,
+  // quasistatic.water = cvode): the grains, their velocities and the contact histories keep zero
+  // derivatives, so that CVODE moves only the menisci's water (and in full mode the gases) with
+  // their own events (rupture as a meniscus drains, flooding, draining); the mechanical roots
+  // (contact, branch, stick/slip) are off, the Jacobian pattern is the water's plus the diagonal
+  // (the position columns of the water rows cost no fill: the positions' own rows are diagonal),
+  // and no positions are eliminated. sync_model leaves the model's grain forces alone. Chosen at construction.
+  bool grains_frozen() const { return frozen_; }
 
  private:
   void build_layout();
@@ -173,6 +183,10 @@ class MechanicsSystem : public System {
   // the rupture distance of the meniscus's own water: Lian's, or where the neck closes first);
   // -1 for an empty meniscus.
   double liquid_rupture_margin(const Contact& k, double gap, double volume) const;
+  // The liquid mode's root of a wet pair into `root`: the rupture margin where the grains are
+  // apart, and the suction's approach to s_sat where flooding can happen (not for a meniscus
+  // `saturated` at the last event).
+  void liquid_roots(const Controls& c, const Contact& k, double gap, double volume, bool saturated, double& root) const;
   // The path's suction, as the boundary suction in liquid mode.
   double boundary_suction(double t) const;
   // Largest suction a meniscus can hold at `gap` between radii (r1, r2), from a table built
@@ -190,6 +204,7 @@ class MechanicsSystem : public System {
   StateLayout::Slices grains_, pairs_, pores_;
   int pair_entries_ = 2;   // the pair's block size: xi, delta_max (+ V in liquid mode, + air in full)
   bool liquid_ = false;
+  bool frozen_ = false;    // grains_frozen()
   bool flooding_ = false;  // liquid mode with the model's pore field built (initialise_pores)
   double friction_relaxation_ = 0.0;
   bool continue_after_switches_ = false;
