@@ -100,6 +100,10 @@ long_qs=(--set integrator=quasistatic --set 'path.segment=ramp 300us p=6kPa' --s
 check quasistatic_uniform "$ckpt_row" TERM 15 "$small" "${long_qs[@]}"
 check quasistatic_dry "$ckpt_row" TERM 15 "$small" "${long_qs[@]}" --set water.mode=dry
 check quasistatic_liquid "--set output.checkpoint_interval=5us" TERM 8 "$wet" --set integrator=quasistatic "${short_wet[@]}"
+check quasistatic_liquid_flow_step "--set output.checkpoint_interval=5us" TERM 8 "$wet" --set integrator=quasistatic \
+  --set quasistatic.water=flow_step "${short_wet[@]}"
+check quasistatic_full "--set output.checkpoint_interval=5us" TERM 8 "$wet" --set integrator=quasistatic \
+  --set water.mode=full "${short_wet[@]}"
 check quasistatic_episode "$ckpt_row" TERM 30 "$small" --set water.mode=dry --set integrator=quasistatic \
   --set quasistatic.drag=false --set quasistatic.dynamics=cvode --set 'path.segment=ramp 100us phi=12deg' \
   --set 'path.segment=hold 3ms min=10us' --set 'path.segment=ramp 50us phi=0deg' --set equilibrium.kinetic_energy=1e-18 \

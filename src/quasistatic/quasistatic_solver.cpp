@@ -144,10 +144,10 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     load.friction = c.friction;
     load.sigma_h = c.horizontal_stress();
     load.sigma_v = c.vertical_stress();
-    load.liquid = m.settings.water_mode == WaterMode::liquid;
+    // Full mode: the menisci hold their own water as in the liquid mode; the pore gases and the
+    // dissolved air do not act on the grains (they move with the water, between increments).
+    load.liquid = m.settings.water_mode == WaterMode::liquid || m.settings.water_mode == WaterMode::full;
     load.capillarity = load.liquid || (m.settings.water_mode == WaterMode::uniform && c.suction > m.settings.saturation_suction);
-    if (m.settings.water_mode == WaterMode::full)
-      throw std::invalid_argument("QuasiStaticSolver: water.mode full (the pore gases) is not supported");
   }
 
   capillary::PairGeometry geometry(const Contact& c) const {
@@ -667,10 +667,13 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       c.unloading = p.unloading;
       c.slip_sign = p.sliding ? (p.tangential >= 0.0 ? 1 : -1) : 0;
       if (load.liquid) {
-        // The water is conserved: a ruptured meniscus gives its water to its grains' films, half
-        // each (as in the dynamics); a new one forms empty and gets water at the next flow step.
-        if (!p.meniscus && c.has_meniscus) release_meniscus(c, &m.grain_water, nullptr);
-        if (p.meniscus && !c.has_meniscus) c.meniscus_volume = 0.0;
+        // The water is conserved: a ruptured meniscus gives its water (and in full mode its
+        // dissolved air) to its grains' films, half each (as in the dynamics); a new one forms
+        // empty and gets water when the water next moves.
+        const bool full = m.settings.water_mode == WaterMode::full;
+        if (full && m.grain_air.size() != m.particles.size()) m.grain_air.assign(m.particles.size(), 0.0);
+        if (!p.meniscus && c.has_meniscus) release_meniscus(c, &m.grain_water, full ? &m.grain_air : nullptr);
+        if (p.meniscus && !c.has_meniscus) c.meniscus_volume = c.dissolved_air = 0.0;
       }
       c.has_meniscus = p.meniscus;
       if (!p.touching && p.overlap < 0.0) c.submerged = false;  // parted: a new contact may form one again

@@ -50,7 +50,7 @@ QuasiStaticStepper::QuasiStaticStepper(GranularModel& model, const LoadingPath& 
       ke_threshold_(scene.quantity("equilibrium.kinetic_energy")),
       unbalanced_threshold_(scene.quantity("equilibrium.unbalanced_force")),
       check_interval_(scene.quantity("quasistatic.return_check_interval")),
-      water_state_(model.settings.water_mode == WaterMode::liquid),
+      water_state_(model.settings.water_mode == WaterMode::liquid || model.settings.water_mode == WaterMode::full),
       flow_step_(scene.quantity("explicit.flow_time_step")),
       water_cvode_(scene.text("quasistatic.water") == "cvode"),
       water_change_(scene.quantity("quasistatic.water_change")),

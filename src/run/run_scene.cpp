@@ -176,11 +176,6 @@ Inputs read_inputs(const RunRequest& request) {
       (integrator == "cvode" || (integrator == "quasistatic" && scene.text("quasistatic.dynamics") == "cvode"))) {
     check_saturation_breakpoints(in, scene.quantity("water.saturation_suction"));
   }
-  if (integrator == "quasistatic" && in.mode == WaterMode::full) {
-    throw RunInputError(scene.origin("integrator") + ": integrator = quasistatic with water.mode = full: expected "
-                        "water.mode = dry, uniform or liquid (the pore gases with equilibrium mechanics are not "
-                        "built); use integrator = explicit or cvode for the full mode");
-  }
   try {
     in.sample = read_sample(scene.sample_path(), in.law.density);
   } catch (const std::runtime_error& e) {
@@ -388,6 +383,7 @@ class SceneRun {
   std::unique_ptr<EnergyAudit> audit_;
   const bool audit_trace_ = std::getenv("WETGRAIN_ENERGY_TRACE") != nullptr;
   Clock::time_point start_, last_progress_;
+  double t_at_start_ = 0.0;  // the path time this process started from (a resumed run's checkpoint)
 };
 
 SceneRun::SceneRun(const RunRequest& request, Inputs& in, GranularModel& model, double dt, double critical,
@@ -438,6 +434,7 @@ SceneRun::SceneRun(const RunRequest& request, Inputs& in, GranularModel& model, 
     write_row(model_.measure(threshold_));
     write_snapshot("start (point A)");
   }
+  t_at_start_ = t_;
 }
 
 void SceneRun::open_outputs() {
@@ -653,8 +650,26 @@ void SceneRun::show_progress() {
   last_progress_ = now;
   const double wall = std::chrono::duration<double>(now - start_).count();
   const double rate = static_cast<double>(steps()) / wall;
-  const double eta = wall / std::max(t_, 1e-300) * (path_.end_time() - t_);
-  std::fprintf(stderr, "\rt = %.4g / %.4g s  segment %d/%d (%s)  %.0f steps/s  ETA %.0f s     ", t_, path_.end_time(),
+  // Wall seconds per second of path so far, times the path still to go. The holds ahead may end
+  // at equilibrium anywhere between their minimum and their maximum, so the path to go is a range:
+  // the ETA is one number only where no hold is left to end early.
+  const double per_path_second = wall / std::max(t_ - t_at_start_, 1e-300);
+  double shortest = 0.0;  // the holds ahead (and this one) ending at their minimum
+  for (int k = segment_; k < path_.segment_count(); ++k) {
+    const double from = std::max(t_, path_.start_time(k));
+    const double end = path_.is_hold(k) ? std::min(path_.end_time(k), path_.start_time(k) + path_.hold_min_duration(k))
+                                        : path_.end_time(k);
+    shortest += std::max(0.0, end - from);
+  }
+  const double longest = path_.end_time() - t_;  // the holds ahead at their maximum
+  char eta[96];
+  if (longest - shortest <= 1e-9 * std::max(longest, 1e-300)) {
+    std::snprintf(eta, sizeof eta, "ETA %.0f s", per_path_second * longest);
+  } else {
+    std::snprintf(eta, sizeof eta, "ETA %.0f-%.0f s (holds may end early)", per_path_second * shortest,
+                  per_path_second * longest);
+  }
+  std::fprintf(stderr, "\rt = %.4g / %.4g s  segment %d/%d (%s)  %.0f steps/s  %s     ", t_, path_.end_time(),
                segment_ + 1, path_.segment_count(), path_.describe(segment_).c_str(), rate, eta);
 }
 

@@ -1,6 +1,6 @@
 // integrator = quasistatic through the run library (run/stepper.hpp, QuasiStaticStepper): the
 // 40-grain loading against CVODE, a hand-over to the dynamics at a limit point and the return, liquid
-// water staggered with the mechanics, and the water mode it refuses.
+// water staggered with the mechanics (CVODE's water or the paper's flow scheme), and the full mode.
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
@@ -238,7 +238,45 @@ TEST_CASE("quasistatic: liquid water staggered with the mechanics conserves the 
   CHECK(w.water.totals.steps >= w.water_advances);
 }
 
-TEST_CASE("quasistatic: the full water mode (pore gases) is refused by name", "[quasistatic][run]") {
-  CHECK_THROWS_WITH(run_small({"integrator=quasistatic", "water.mode=full"}),
-                    Catch::Contains("integrator = quasistatic") && Catch::Contains("water.mode = dry, uniform or liquid"));
+TEST_CASE("quasistatic: the full water mode (pore gases) conserves water and air and follows CVODE",
+          "[quasistatic][run]") {
+  // The same shortened wetting with the pores' vapour and air (water.mode = full). The pore
+  // gases and the dissolved air do not act on the grains; they move with the water between
+  // increments, by CVODE with the grains held (the default) or by the paper's explicit scheme
+  // over one flow step. Measured here: final water 4.234949835e-14 m3 (CVODE's whole system
+  // 4.234950517e-14: 1.6e-7 apart; the flow scheme 4.21589059e-14, 4.5e-3), final air
+  // 1.820204465e-13 kg (CVODE 1.829807559e-13: 5.2e-3; the flow scheme 1.81532739e-13, 7.9e-3:
+  // the pores' geometry is refreshed at different moments, every increment here and at roots in
+  // CVODE). Bounds: water 1e-4 and 1e-2, air 2e-2 (the gas measured at 5e-3 and 8e-3).
+  RunRequest r;
+  r.scene_path = std::string(WETGRAIN_SOURCE_DIR) + "/bench/wetting_40.ini";
+  r.overrides = {"water.mode=full", "path.segment=ramp 20us s=10kPa", "path.segment=hold 100us min=100us"};
+  r.overwrite = true;
+  r.quiet = true;
+  r.program = "wetgrain test";
+  RunRequest q = r, f = r, c = r;
+  q.overrides.push_back("integrator=quasistatic");
+  q.out_dir = temp_dir();
+  f.overrides.insert(f.overrides.end(), {"integrator=quasistatic", "quasistatic.water=flow_step"});
+  f.out_dir = temp_dir();
+  c.overrides.push_back("integrator=cvode");
+  c.out_dir = temp_dir();
+  const RunResult qs = run_scene(q), flow = run_scene(f), cv = run_scene(c);
+  for (const RunResult* run : {&qs, &flow, &cv}) {
+    REQUIRE(run->status == RunResult::Status::complete);
+    REQUIRE(run->stats.water.has_value());
+    REQUIRE(run->stats.air.has_value());
+    CHECK(std::fabs(run->stats.water->balance_error) < 1e-12);
+    CHECK(std::fabs(run->stats.air->balance_error) < 1e-12);
+    CHECK(run->stats.water->boundary_inflow > 1.0 * run->stats.water->initial);
+  }
+  CHECK(qs.stats.water->final_amount == Approx(cv.stats.water->final_amount).epsilon(1e-4));
+  CHECK(flow.stats.water->final_amount == Approx(cv.stats.water->final_amount).epsilon(1e-2));
+  CHECK(qs.stats.air->final_amount == Approx(cv.stats.air->final_amount).epsilon(2e-2));
+  CHECK(flow.stats.air->final_amount == Approx(cv.stats.air->final_amount).epsilon(2e-2));
+  // The air left the sample (the water that came in displaced it), in all three.
+  for (const RunResult* run : {&qs, &flow, &cv}) CHECK(run->stats.air->boundary_inflow < 0.0);
+  CHECK(qs.stats.final_porosity == Approx(cv.stats.final_porosity).margin(1e-8));
+  REQUIRE(qs.stats.quasistatic.has_value());
+  CHECK(qs.stats.quasistatic->water_advances > 0);
 }
