@@ -258,6 +258,7 @@ void CvodeIntegrator::Impl::build() {
 
   check(CVodeSetMaxNumSteps(cvode, options.max_steps_per_call), "CVodeSetMaxNumSteps");
   check(CVodeSetMaxOrd(cvode, options.max_order), "CVodeSetMaxOrd");
+  if (options.stability_limit_detection) check(CVodeSetStabLimDet(cvode, SUNTRUE), "CVodeSetStabLimDet");
   // How far gamma = h beta may drift before CVODE sets the Newton matrix up again: every setup is
   // a KLU factorisation, the dominant cost on large samples.
   check(CVodeSetDeltaGammaMaxLSetup(cvode, options.delta_gamma_max_setup), "CVodeSetDeltaGammaMaxLSetup");

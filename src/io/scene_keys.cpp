@@ -148,6 +148,12 @@ std::vector<SceneKey> declare_keys() {
           "One step of iterative refinement after each Newton solve (a residual on the whole matrix and a second "
           "solve), so that the solve's rounding does not break the water and air balances; auto: in the liquid "
           "and full water modes, which have them."),
+      Declare("cvode.max_order", Kind::quantity).defaults("5").at_least("1").at_most("5").doc(
+          "The largest BDF order CVODE may use (1 to 5; orders 1 and 2 are A-stable, 3 to 5 are not: with lightly "
+          "damped oscillations, such as free spins, they can amplify what their error test accepts)."),
+      Declare("cvode.stability_limit_detection", Kind::boolean).defaults("false").doc(
+          "CVODE's BDF stability limit detection (CVodeSetStabLimDet): lowers the order where it detects that the "
+          "steps are at the stability limit of orders 3 to 5 (eigenvalues near the imaginary axis)."),
       Declare("cvode.restart_after_switches", Kind::boolean).defaults("true").doc(
           "true: CVODE re-initialises after every event. false: after events that only switch friction (stick/slip) "
           "or the normal law's branch, the modes switch and CVODE carries on with its history (an option to compare)."),

@@ -616,11 +616,22 @@ void MechanicsSystem::pair_roots(const Controls& c, const double* y, double* g) 
         r[2] = contact_law::coulomb_limit(c.friction, spring) - std::fabs(contact_law::tangential_spring(law, s[0])) +
                contact_law::tangential_spring(law, hysteresis);
       } else {
-        // Sliding ends when the relative motion reverses (by a thousandth of the velocity
-        // tolerance: a contact that has just slipped at v_t = 0 must not stick again at once, the
-        // stick <-> slip chatter of a reversal point, measured as an event storm on test 6.3's
-        // AEF); never at zero friction (T = 0 either way).
-        r[2] = c.friction != 0.0 ? k.slip_sign * vt + 1e-3 * velocity_tolerance : 1.0;
+        // Sliding ends when the plastic slip rate lambda = slip_sign v_t - (mu / K_S) dN/dt falls
+        // through zero: v_t less the rate at which the spring on the Coulomb limit moves
+        // (xi = slip_sign mu N / K_S follows N while sliding). Where N falls, the limit recedes
+        // and the contact keeps slipping although v_t may already unload the spring; where
+        // lambda < 0 the sliding force would do positive work (Coulomb friction feeding the
+        // motion: measured as spins that never decay after a flooding, with v_t alone as the
+        // root). A thousandth of the velocity tolerance keeps a contact that has just slipped at
+        // lambda = 0 from sticking again at once (the stick <-> slip chatter of a reversal
+        // point, measured as an event storm on test 6.3's AEF); never at zero friction (T = 0
+        // either way).
+        const bool unloading = plastic_relaxation_ > 0.0 ? -gap < s[1] : k.unloading;
+        const double stiffness = unloading ? law.unloading_stiffness : law.normal_stiffness;
+        const double spring = contact_law::branch_spring(law, -gap, s[1], unloading);
+        const double spring_rate = spring > 0.0 ? -stiffness * vn : 0.0;
+        const double lambda = k.slip_sign * vt - c.friction / law.tangential_stiffness * spring_rate;
+        r[2] = c.friction != 0.0 ? lambda + 1e-3 * velocity_tolerance : 1.0;
       }
     }
     if (liquid_ && wet_[q]) {

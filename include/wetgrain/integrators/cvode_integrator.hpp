@@ -34,6 +34,10 @@ struct CvodeOptions {
   double initial_step = 0;            // 0: CVODE estimates it (again after every re-initialisation)
   long max_steps_per_call = 100000;   // CVodeSetMaxNumSteps, per CVode call (default there is 500)
   int max_order = 5;                  // BDF order limit (1..5)
+  // CVODE's BDF stability limit detection (CVodeSetStabLimDet): orders 3 to 5 are not A-stable,
+  // and with eigenvalues near the imaginary axis (lightly damped oscillations) a step that their
+  // error test accepts can still grow them; the detection lowers the order where it sees that.
+  bool stability_limit_detection = false;
   int max_events_at_same_time = 1000; // beyond this the driver throws (event storm)
   // After an event, CVODE restarts at order 1 with this fraction of the step it was taking
   // before (0: CVODE's own initial-step estimate, which knows nothing of the previous steps).
