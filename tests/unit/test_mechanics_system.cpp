@@ -160,6 +160,55 @@ TEST_CASE("CVODE: sliding starts when the falling friction meets the tangential 
   }
 }
 
+TEST_CASE("CVODE: a sliding contact sticks when its plastic slip rate, not its sliding velocity, falls through zero",
+          "[cvode]") {
+  // A contact slides with its spring on the Coulomb limit, xi = slip_sign mu N / K_S, which
+  // follows N. Its plastic slip rate is lambda = slip_sign v_t - (mu / K_S) dN/dt, and the sliding
+  // force dissipates mu N lambda: sliding must end where lambda falls through zero. Where N falls
+  // (the pair separating), lambda > 0 although v_t may already unload the spring
+  // (slip_sign v_t < 0); a root on v_t alone then starts negative and never fires, and the sliding
+  // force feeds the motion (measured: spins that never decayed after a flooding).
+  const ContactParameters law = ContactParameters::stiff();
+  const double r = 20e-6, n0 = 2e-4, mu = 0.5;
+  GranularModel m = testing::pressed_pair(law, r, n0, 0.0);
+  m.contacts.front().tangential_displacement = -2.0 * mu * n0 / law.tangential_stiffness;  // beyond the limit
+  MechanicsSystem system(m, [&](double) { return constant(0, 0, mu); }, 1e-15);
+  const Contact& c = m.contacts.front();
+  REQUIRE(c.contact_mode);
+  REQUIRE(c.slip_sign == -1);  // the constructor put it on the limit, sliding
+  REQUIRE_FALSE(c.unloading);
+  std::vector<double> y(system.size()), g(system.root_count());
+  system.state(y.data());
+  auto entry = [&](const std::string& name) {
+    for (int i = 0; i < system.size(); ++i)
+      if (system.entry_name(i).rfind(name, 0) == 0) return i;
+    FAIL("no entry " << name);
+    return -1;
+  };
+  const int vx = entry("grain 1: vx"), vy = entry("grain 1: vy");
+  const double velocity_tolerance = 1e-15 * 1e6;  // the system's, from its position tolerance
+  // (v_x, v_y) of grain 1 (grain 0 is held): tangential and normal motion in turn.
+  const double cases[][2] = {{1e-3, 0.0}, {-1e-3, 0.0}, {1e-3, 1e-3}, {-1e-3, 1e-3}, {1e-3, -2e-4}, {2e-4, 1e-2}};
+  int feeding_before = 0;
+  for (const auto& v : cases) {
+    y[vx] = v[0];
+    y[vy] = v[1];
+    system.roots(0.0, y.data(), g.data());
+    const contact_law::PairKinematics kin = contact_law::pair_kinematics(
+        m.particles.position[1] - m.particles.position[0], {v[0], v[1]}, 0.0, 0.0, r, r);
+    const double lambda = c.slip_sign * kin.sliding_velocity -
+                          mu / law.tangential_stiffness * (-law.normal_stiffness * kin.normal_velocity);
+    INFO("v = (" << v[0] << ", " << v[1] << "): v_t " << kin.sliding_velocity << ", v_n " << kin.normal_velocity);
+    CHECK(g[2] == Approx(lambda + 1e-3 * velocity_tolerance).epsilon(1e-12));
+    // The cases the sliding velocity alone misjudged: it unloads the spring, yet N falls faster.
+    if (c.slip_sign * kin.sliding_velocity < 0.0 && lambda > 0.0) {
+      ++feeding_before;
+      CHECK(g[2] > 0.0);
+    }
+  }
+  CHECK(feeding_before >= 1);
+}
+
 TEST_CASE("CVODE carrying on after mode switches finds the impact's unloading at its analytic time",
           "[cvode]") {
   // set_continue_after_switches(true) (cvode.restart_after_switches = false): the unloading
