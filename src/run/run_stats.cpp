@@ -159,6 +159,18 @@ const std::array<const char*, 16> quasistatic_count_names{
     "residual_evaluations", "pattern_changes", "proximal_backoffs", "definiteness_checks", "definiteness_failures",
     "slips", "contacts_made", "contacts_lost", "menisci_formed", "menisci_ruptured"};
 
+// stats.json's quasistatic_water object: CVODE's counts over the water advances and the water's
+// events, by name.
+const std::array<std::pair<const char*, long CvodeStats::*>, 7> water_cvode_fields{{
+    {"steps", &CvodeStats::steps}, {"rhs_evaluations", &CvodeStats::rhs_evaluations},
+    {"linear_setups", &CvodeStats::linear_setups}, {"newton_iterations", &CvodeStats::newton_iterations},
+    {"newton_convergence_failures", &CvodeStats::newton_convergence_failures},
+    {"error_test_failures", &CvodeStats::error_test_failures}, {"roots_found", &CvodeStats::roots_found}}};
+const std::array<std::pair<const char*, long MechanicsEventCounts::*>, 3> water_event_fields{{
+    {"menisci_ruptured", &MechanicsEventCounts::menisci_ruptured},
+    {"water_settlements", &MechanicsEventCounts::water_settlements},
+    {"pore_changes", &MechanicsEventCounts::pore_changes}}};
+
 void write_quasistatic(std::ostream& out, const QuasiStaticRunStats& q) {
   const quasistatic::QuasiStaticStats& v = q.solver;
   out << ",\n  \"quasistatic\": {\"dynamics\": " << io::json_string(q.dynamics);
@@ -171,16 +183,11 @@ void write_quasistatic(std::ostream& out, const QuasiStaticRunStats& q) {
       << ", \"dynamic_wall_seconds\": " << q.dynamic_wall_seconds << ", \"return_attempts\": " << q.return_attempts
       << ", \"returns_refused\": " << q.returns_refused << "}";
   if (q.water_advances > 0) {
-    const CvodeStats& w = q.water.totals;
-    const MechanicsEventCounts& e = q.water.events;
     out << ",\n  \"quasistatic_water\": {\"advances\": " << q.water_advances << ", \"wall_seconds\": "
-        << q.water_wall_seconds << ", \"steps\": " << w.steps << ", \"rhs_evaluations\": " << w.rhs_evaluations
-        << ", \"linear_setups\": " << w.linear_setups << ", \"newton_iterations\": " << w.newton_iterations
-        << ", \"newton_convergence_failures\": " << w.newton_convergence_failures
-        << ", \"error_test_failures\": " << w.error_test_failures << ", \"roots_found\": " << w.roots_found
-        << ", \"menisci_ruptured\": " << e.menisci_ruptured << ", \"water_settlements\": " << e.water_settlements
-        << ", \"pore_changes\": " << e.pore_changes << ", \"worst_event_water_change\": " << e.worst_event_water_change
-        << "}";
+        << q.water_wall_seconds;
+    for (const auto& [name, field] : water_cvode_fields) out << ", \"" << name << "\": " << q.water.totals.*field;
+    for (const auto& [name, field] : water_event_fields) out << ", \"" << name << "\": " << q.water.events.*field;
+    out << ", \"worst_event_water_change\": " << q.water.events.worst_event_water_change << "}";
   }
   // Objects keyed by number, not arrays: the reader flattens objects.
   out << ",\n  \"handovers\": {";
@@ -216,19 +223,9 @@ QuasiStaticRunStats read_quasistatic(const FlatJson& j) {
   if (j.has_object("quasistatic_water")) {
     q.water_advances = j.count("quasistatic_water.advances");
     q.water_wall_seconds = j.number("quasistatic_water.wall_seconds");
-    CvodeStats& w = q.water.totals;
-    w.steps = j.count("quasistatic_water.steps");
-    w.rhs_evaluations = j.count("quasistatic_water.rhs_evaluations");
-    w.linear_setups = j.count("quasistatic_water.linear_setups");
-    w.newton_iterations = j.count("quasistatic_water.newton_iterations");
-    w.newton_convergence_failures = j.count("quasistatic_water.newton_convergence_failures");
-    w.error_test_failures = j.count("quasistatic_water.error_test_failures");
-    w.roots_found = j.count("quasistatic_water.roots_found");
-    MechanicsEventCounts& e = q.water.events;
-    e.menisci_ruptured = j.count("quasistatic_water.menisci_ruptured");
-    e.water_settlements = j.count("quasistatic_water.water_settlements");
-    e.pore_changes = j.count("quasistatic_water.pore_changes");
-    e.worst_event_water_change = j.number("quasistatic_water.worst_event_water_change");
+    for (const auto& [name, field] : water_cvode_fields) q.water.totals.*field = j.count(std::string("quasistatic_water.") + name);
+    for (const auto& [name, field] : water_event_fields) q.water.events.*field = j.count(std::string("quasistatic_water.") + name);
+    q.water.events.worst_event_water_change = j.number("quasistatic_water.worst_event_water_change");
   }
   for (std::size_t k = 1; j.has_object("handovers." + std::to_string(k)); ++k) {
     const std::string key = "handovers." + std::to_string(k) + ".";

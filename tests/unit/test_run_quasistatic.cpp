@@ -74,6 +74,30 @@ Rows timeseries(const RunResult& r) {
   return rows;
 }
 
+// bench/wetting_40.ini shortened (the boundary suction ramped 90 -> 10 kPa in 20 us, then held
+// 100 us) three ways: quasi-static with CVODE's water, quasi-static with the flow scheme, CVODE.
+struct Wettings {
+  RunResult qs, flow, cv;
+};
+
+Wettings three_wettings(const std::vector<std::string>& extra) {
+  RunRequest r;
+  r.scene_path = std::string(WETGRAIN_SOURCE_DIR) + "/bench/wetting_40.ini";
+  r.overrides = extra;
+  r.overrides.insert(r.overrides.end(), {"path.segment=ramp 20us s=10kPa", "path.segment=hold 100us min=100us"});
+  r.overwrite = true;
+  r.quiet = true;
+  r.program = "wetgrain test";
+  RunRequest q = r, f = r, c = r;
+  q.overrides.push_back("integrator=quasistatic");
+  q.out_dir = temp_dir();
+  f.overrides.insert(f.overrides.end(), {"integrator=quasistatic", "quasistatic.water=flow_step"});
+  f.out_dir = temp_dir();
+  c.overrides.push_back("integrator=cvode");
+  c.out_dir = temp_dir();
+  return {run_scene(q), run_scene(f), run_scene(c)};
+}
+
 }  // namespace
 
 TEST_CASE("quasistatic: the 40-grain loading and unloading lands on CVODE's final state", "[quasistatic][run]") {
@@ -194,20 +218,8 @@ TEST_CASE("quasistatic: liquid water staggered with the mechanics conserves the 
   // whole 1 ms wetting: final porosity 0.1420693643 for all three runs here and the explicit
   // scheme; final water 5.353242199e-14 m3 with the flow scheme (the explicit scheme's too),
   // 5.353238718e-14 with CVODE's water, 5.353245362e-14 with CVODE's whole system.
-  RunRequest r;
-  r.scene_path = std::string(WETGRAIN_SOURCE_DIR) + "/bench/wetting_40.ini";
-  r.overrides = {"path.segment=ramp 20us s=10kPa", "path.segment=hold 100us min=100us"};
-  r.overwrite = true;
-  r.quiet = true;
-  r.program = "wetgrain test";
-  RunRequest q = r, f = r, c = r;
-  q.overrides.push_back("integrator=quasistatic");
-  q.out_dir = temp_dir();
-  f.overrides.insert(f.overrides.end(), {"integrator=quasistatic", "quasistatic.water=flow_step"});
-  f.out_dir = temp_dir();
-  c.overrides.push_back("integrator=cvode");
-  c.out_dir = temp_dir();
-  const RunResult qs = run_scene(q), flow = run_scene(f), cv = run_scene(c);
+  const Wettings w = three_wettings({});
+  const RunResult &qs = w.qs, &flow = w.flow, &cv = w.cv;
   for (const RunResult* run : {&qs, &flow, &cv}) {
     REQUIRE(run->status == RunResult::Status::complete);
     REQUIRE(run->stats.water.has_value());
@@ -234,11 +246,11 @@ TEST_CASE("quasistatic: liquid water staggered with the mechanics conserves the 
   CHECK(flow.stats.quasistatic->solver.increments >= 240);  // at most one flow step (0.5 us) each
   CHECK(flow.stats.quasistatic->water_advances == 0);
   // CVODE's water: one advance per increment, and longer increments than the flow step.
-  const QuasiStaticRunStats& w = *qs.stats.quasistatic;
-  CHECK(w.water_advances > 0);
-  CHECK(w.water_advances <= w.solver.increments);
-  CHECK(w.solver.increments < flow.stats.quasistatic->solver.increments / 2);
-  CHECK(w.water.totals.steps >= w.water_advances);
+  const QuasiStaticRunStats& staggered = *qs.stats.quasistatic;
+  CHECK(staggered.water_advances > 0);
+  CHECK(staggered.water_advances <= staggered.solver.increments);
+  CHECK(staggered.solver.increments < flow.stats.quasistatic->solver.increments / 2);
+  CHECK(staggered.water.totals.steps >= staggered.water_advances);
 }
 
 TEST_CASE("quasistatic: the full water mode (pore gases) conserves water and air and follows CVODE",
@@ -251,20 +263,8 @@ TEST_CASE("quasistatic: the full water mode (pore gases) conserves water and air
   // 1.820204465e-13 kg (CVODE 1.829807559e-13: 5.2e-3; the flow scheme 1.81532739e-13, 7.9e-3:
   // the pores' geometry is refreshed at different moments, every increment here and at roots in
   // CVODE). Bounds: water 1e-4 and 1e-2, air 2e-2 (the gas measured at 5e-3 and 8e-3).
-  RunRequest r;
-  r.scene_path = std::string(WETGRAIN_SOURCE_DIR) + "/bench/wetting_40.ini";
-  r.overrides = {"water.mode=full", "path.segment=ramp 20us s=10kPa", "path.segment=hold 100us min=100us"};
-  r.overwrite = true;
-  r.quiet = true;
-  r.program = "wetgrain test";
-  RunRequest q = r, f = r, c = r;
-  q.overrides.push_back("integrator=quasistatic");
-  q.out_dir = temp_dir();
-  f.overrides.insert(f.overrides.end(), {"integrator=quasistatic", "quasistatic.water=flow_step"});
-  f.out_dir = temp_dir();
-  c.overrides.push_back("integrator=cvode");
-  c.out_dir = temp_dir();
-  const RunResult qs = run_scene(q), flow = run_scene(f), cv = run_scene(c);
+  const Wettings w = three_wettings({"water.mode=full"});
+  const RunResult &qs = w.qs, &flow = w.flow, &cv = w.cv;
   for (const RunResult* run : {&qs, &flow, &cv}) {
     REQUIRE(run->status == RunResult::Status::complete);
     REQUIRE(run->stats.water.has_value());
