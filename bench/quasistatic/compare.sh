@@ -32,18 +32,31 @@ for entry in $integrators; do
   fi
   dir="$out/${entry//[@=,]/_}"
   limit=()
-  [ -n "${RUN_TIMEOUT:-}" ] && limit=(timeout --signal=TERM "$RUN_TIMEOUT")
+  # SIGTERM first (a run stops at its next output row and checkpoints); killed a minute later if
+  # no row came (CVODE inside a storm of events).
+  [ -n "${RUN_TIMEOUT:-}" ] && limit=(timeout --kill-after=60 --signal=TERM "$RUN_TIMEOUT")
   started=$(date +%s.%N)
-  if ! "${limit[@]}" "$bin" run "$scene" --set integrator="$integrator" "${own[@]}" "${extra[@]}" --out "$dir" --overwrite --quiet > "$dir.log" 2>&1; then
-    if [ -n "${RUN_TIMEOUT:-}" ] && grep -q "interrupted by" "$dir.log"; then
-      python3 - "$dir.log" "$entry" "$started" <<'PY'
-import re, sys, time
-log, entry, started = open(sys.argv[1]).read(), sys.argv[2], float(sys.argv[3])
+  status=0
+  "${limit[@]}" "$bin" run "$scene" --set integrator="$integrator" "${own[@]}" "${extra[@]}" --out "$dir" --overwrite \
+    --quiet > "$dir.log" 2>&1 || status=$?
+  if [ "$status" -ne 0 ]; then
+    if [ -n "${RUN_TIMEOUT:-}" ] && { grep -q "interrupted by" "$dir.log" || [ "$status" -eq 137 ]; }; then
+      python3 - "$dir.log" "$entry" "$started" "$dir" <<'PY'
+import csv, glob, re, sys, time
+log, entry, started, d = open(sys.argv[1]).read(), sys.argv[2], float(sys.argv[3]), sys.argv[4]
 m = re.search(r"interrupted by \S+ at t = ([0-9.eE+-]+) s", log)
-t = float(m.group(1)) if m else 0.0
+how = "stopped"
+if m:
+    t = float(m.group(1))
+else:  # killed: the last row written (the time series is still a temporary file)
+    how = "killed (no output row for a minute after SIGTERM)"
+    files = glob.glob(d + "/timeseries.csv*")
+    lines = [l for l in open(files[0]) if not l.startswith('#')] if files else []
+    rows = list(csv.DictReader(lines))
+    t = float(rows[-1]['t']) if rows else 0.0
 wall = time.time() - started
-print("%-40s %10s   stopped after %.0f s wall at t = %.4g s (%.3g ms of path per wall minute)" % (
-      entry, "timeout", wall, t, 6e4 * t / wall if wall > 0 else 0))
+print("%-40s %10s   %s after %.0f s wall at t = %.4g s (%.3g ms of path per wall minute)" % (
+      entry, "timeout", how, wall, t, 6e4 * t / wall if wall > 0 else 0))
 PY
       continue
     fi
