@@ -144,9 +144,10 @@ double QuasiStaticStepper::advance_to(double t, double target, int segment, Cont
       equilibrated_ = true;
     }
     if (t >= target) break;
-    // Liquid water, staggered: the paper's flow scheme moves the water over one flow step with the
-    // grains fixed, then the mechanics follow to the step's end at the new meniscus volumes.
-    // The flow steps are on the grid n x flow_step (no drift from summing them).
+    // Water as state (liquid and full modes), staggered: the water moves with the grains held --
+    // by CVODE (quasistatic.water = cvode) or by the paper's flow scheme over one flow step, on
+    // the grid n x flow_step (no drift from summing them) -- then the mechanics follow to the
+    // increment's end at the new meniscus volumes.
     double until = target;
     if (water_state_ && water_cvode_) {
       // The water's increment grows (at most twice) while a meniscus's water changes by less than
@@ -178,7 +179,7 @@ double QuasiStaticStepper::advance_to(double t, double target, int segment, Cont
 }
 
 // The water alone over [t, until]: CVODE on the MechanicsSystem with the grains held
-// (set_grains_frozen), its events (rupture as a meniscus drains, flooding, draining) handled as in
+// (grains_frozen), its events (rupture as a meniscus drains, flooding, draining) handled as in
 // the dynamics; the state goes back to the model at `until`.
 double QuasiStaticStepper::advance_water(double t, double until, int segment) {
   const double wall = wall_now();
