@@ -148,7 +148,7 @@ std::vector<SceneKey> declare_keys() {
           "One step of iterative refinement after each Newton solve (a residual on the whole matrix and a second "
           "solve), so that the solve's rounding does not break the water and air balances; auto: in the liquid "
           "and full water modes, which have them."),
-      Declare("cvode.max_order", Kind::quantity).defaults("5").at_least("1").at_most("5").doc(
+      Declare("cvode.max_order", Kind::integer).defaults("5").at_least("1").at_most("5").doc(
           "The largest BDF order CVODE may use (1 to 5; orders 1 and 2 are A-stable, 3 to 5 are not: with lightly "
           "damped oscillations, such as free spins, they can amplify what their error test accepts)."),
       Declare("cvode.stability_limit_detection", Kind::boolean).defaults("false").doc(
@@ -183,9 +183,9 @@ std::vector<SceneKey> declare_keys() {
           "the load drives creeps at the global damping's rate, as in the dynamics, and a hold ends when the residual "
           "meets quasistatic.residual_tolerance; false: every increment an exact equilibrium F(du) = 0, where a "
           "mechanism is a loss of equilibrium (a dynamic episode)."),
-      Declare("quasistatic.max_iterations", Kind::quantity).defaults("10").at_least("1").at_most("1000").doc(
+      Declare("quasistatic.max_iterations", Kind::integer).defaults("10").at_least("1").at_most("1000").doc(
           "Newton iterations per solve (KINSOL); a solve that needs more fails and its increment is halved."),
-      Declare("quasistatic.jacobian_refresh", Kind::quantity).defaults("1").at_least("1").at_most("100").doc(
+      Declare("quasistatic.jacobian_refresh", Kind::integer).defaults("1").at_least("1").at_most("100").doc(
           "Newton iterations between Jacobian evaluations and KLU factorisations: 1 is the exact Newton method, more "
           "a modified Newton method (KINSOL's msbset)."),
       Declare("quasistatic.line_search", Kind::boolean).defaults("true").doc(

@@ -33,8 +33,8 @@ quasistatic::QuasiStaticOptions options_from(const Scene& scene) {
              : floppy == "none" ? quasistatic::QuasiStaticOptions::Floppy::none
                                 : quasistatic::QuasiStaticOptions::Floppy::proximal;
   o.drag = scene.boolean("quasistatic.drag");
-  o.newton_max_iterations = std::lround(scene.quantity("quasistatic.max_iterations"));
-  o.jacobian_refresh = std::lround(scene.quantity("quasistatic.jacobian_refresh"));
+  o.newton_max_iterations = scene.integer("quasistatic.max_iterations");
+  o.jacobian_refresh = scene.integer("quasistatic.jacobian_refresh");
   o.line_search = scene.boolean("quasistatic.line_search");
   const std::string hill = scene.text("quasistatic.hill_test");
   if (hill == "off") o.definiteness_max_unknowns = 0;

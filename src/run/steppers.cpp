@@ -84,7 +84,7 @@ CvodeStepper::CvodeStepper(GranularModel& model, const LoadingPath& path, const 
   options_.max_step = scene.quantity("cvode.max_step");
   options_.restart_step_fraction = scene.quantity("cvode.restart_step_fraction");
   options_.delta_gamma_max_setup = scene.quantity("cvode.setup_gamma_change");
-  options_.max_order = static_cast<int>(std::lround(scene.quantity("cvode.max_order")));
+  options_.max_order = static_cast<int>(scene.integer("cvode.max_order"));
   options_.stability_limit_detection = scene.boolean("cvode.stability_limit_detection");
   const std::string refine = scene.text("cvode.refine_solves");
   const WaterMode mode = model.settings.water_mode;
