@@ -253,6 +253,43 @@ TEST_CASE("quasistatic: liquid water staggered with the mechanics conserves the 
   CHECK(staggered.water.totals.steps >= staggered.water_advances);
 }
 
+TEST_CASE("a hold with water as state waits for the water when equilibrium.suction_spread is set",
+          "[quasistatic][run]") {
+  // The 40-grain wetting (boundary 90 -> 10 kPa in 20 us) held up to 2 ms, ending at equilibrium
+  // after 10 us. The grains are at rest long before the suction front has crossed the sample:
+  // measured, the hold ends at 125 us with the menisci's suction spread 0.74 (mean 12.4 kPa)
+  // without the water's criterion, and at 510 us with spread 0.0096 (mean 10.03 kPa) with it.
+  auto run = [](const std::string& spread) {
+    RunRequest r;
+    r.scene_path = std::string(WETGRAIN_SOURCE_DIR) + "/bench/wetting_40.ini";
+    r.overrides = {"integrator=quasistatic", "path.segment=ramp 20us s=10kPa", "path.segment=hold 2ms min=10us",
+                   "equilibrium.kinetic_energy=1e-16", "equilibrium.suction_spread=" + spread};
+    r.out_dir = temp_dir();
+    r.overwrite = true;
+    r.quiet = true;
+    r.program = "wetgrain test";
+    return run_scene(r);
+  };
+  const RunResult mechanical = run("0"), settled = run("0.01");
+  REQUIRE(mechanical.status == RunResult::Status::complete);
+  REQUIRE(settled.status == RunResult::Status::complete);
+  const Rows a = timeseries(mechanical), b = timeseries(settled);
+  const std::size_t spread = a.column("suction_spread"), t = a.column("t");
+  // Both holds ended at equilibrium, well before their 2 ms.
+  CHECK(mechanical.stats.simulated_time < 1e-3);
+  CHECK(settled.stats.simulated_time < 1e-3);
+  // Without the water's criterion the hold ends with the suction still spread ...
+  CHECK(a.values.back()[spread] > 0.1);
+  // ... with it, later, at the first row where every meniscus is within 1 % of the boundary's.
+  CHECK(settled.stats.simulated_time > mechanical.stats.simulated_time);
+  CHECK(b.values.back()[spread] < 0.01);
+  for (std::size_t k = 0; k + 1 < b.values.size(); ++k) {
+    if (b.values[k][t] >= mechanical.stats.simulated_time) CHECK(b.values[k][spread] >= 0.01);
+  }
+  // Water conserved through the longer hold.
+  CHECK(std::fabs(settled.stats.water->balance_error) < 1e-12);
+}
+
 TEST_CASE("quasistatic: the full water mode (pore gases) conserves water and air and follows CVODE",
           "[quasistatic][run]") {
   // The same shortened wetting with the pores' vapour and air (water.mode = full). The pore
