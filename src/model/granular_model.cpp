@@ -126,8 +126,9 @@ double GranularModel::water_balance_error() const {
 double GranularModel::suction_spread(double boundary_suction) const {
   const double scale = std::max(boundary_suction, settings.saturation_suction);
   double spread = 0.0;
+  if (!(scale > 0.0)) return spread;
   for (const Contact& c : contacts) {
-    if (c.has_meniscus && c.meniscus_volume > 0.0 && !c.submerged && scale > 0.0) {
+    if (c.has_meniscus && c.meniscus_volume > 0.0 && !c.submerged) {
       spread = std::max(spread, std::fabs(c.suction - boundary_suction) / scale);
     }
   }

@@ -644,6 +644,9 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       balance(balanced.data(), &moment);
       stats.largest_balancing_moment = std::max(stats.largest_balancing_moment, std::fabs(moment));
     }
+    // Full mode: a ruptured meniscus's dissolved air goes to the films (below).
+    const bool full = m.settings.water_mode == WaterMode::full;
+    if (full && m.grain_air.size() != m.particles.size()) m.grain_air.assign(m.particles.size(), 0.0);
     for (std::size_t k = 0; k < m.contacts.size(); ++k) {
       Contact& c = m.contacts[k];
       const double d[6] = {du[3 * c.i], du[3 * c.i + 1], du[3 * c.i + 2], du[3 * c.j], du[3 * c.j + 1], du[3 * c.j + 2]};
@@ -670,8 +673,6 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
         // The water is conserved: a ruptured meniscus gives its water (and in full mode its
         // dissolved air) to its grains' films, half each (as in the dynamics); a new one forms
         // empty and gets water when the water next moves.
-        const bool full = m.settings.water_mode == WaterMode::full;
-        if (full && m.grain_air.size() != m.particles.size()) m.grain_air.assign(m.particles.size(), 0.0);
         if (!p.meniscus && c.has_meniscus) release_meniscus(c, &m.grain_water, full ? &m.grain_air : nullptr);
         if (p.meniscus && !c.has_meniscus) c.meniscus_volume = c.dissolved_air = 0.0;
       }

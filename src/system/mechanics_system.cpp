@@ -420,18 +420,14 @@ int MechanicsSystem::rhs(double t, const double* y, double* ydot) {
   const Controls c = controls_(t);
   const int n = model_.particles.count();
   std::fill(ydot, ydot + layout_.size(), 0.0);
-  if (frozen_) {  // the water alone: the grains and histories stay where they are
-    if (liquid_ && !solve_menisci(y, false)) return 1;
-    if (liquid_) water_rhs(y, c.suction, ydot);
-    if (full_) gas_rhs(t, y, ydot);
-    return 0;
-  }
-  std::vector<Vec2> force(n);
-  std::vector<double> torque(n, 0.0);
   if (liquid_ && !solve_menisci(y, false)) return 1;
-  if (!pair_rhs(c, y, ydot, force, torque)) return 1;
+  // The water's and the gases' rows (the pairs' rows below are only xi and delta_max).
   if (liquid_) water_rhs(y, c.suction, ydot);
   if (full_) gas_rhs(t, y, ydot);
+  if (frozen_) return 0;  // the water alone: the grains and histories stay where they are
+  std::vector<Vec2> force(n);
+  std::vector<double> torque(n, 0.0);
+  if (!pair_rhs(c, y, ydot, force, torque)) return 1;
   boundary_forces(c, y, force);
   grain_rhs(y, force, torque, ydot);
   return 0;
