@@ -2,11 +2,23 @@
 // Shared set-ups of the system tests that drive a MechanicsSystem without a path: constant
 // controls, and the two-grain problems with analytic solutions.
 #include <cmath>
+#include <random>
 
 #include "wetgrain/model/granular_model.hpp"
 #include "wetgrain/model/loading_path.hpp"
 
 namespace wetgrain::testing {
+
+// Every grain given a random velocity (each component within +-0.01 m/s) and spin (within
+// +-300 rad/s), for the Jacobian checks that need the dashpots and the sliding directions
+// exercised.
+inline void random_motion(GranularModel& m, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (std::size_t k = 0; k < m.particles.size(); ++k) {
+    m.particles.velocity[k] = {0.01 * u(rng), 0.01 * u(rng)};
+    m.particles.spin[k] = 300 * u(rng);
+  }
+}
 
 // Seven grains: a centre and a ring of six, all touching (1 nm overlap), at rest, with water
 // (liquid or full mode) at 90 kPa and their pores built: six closed pores.

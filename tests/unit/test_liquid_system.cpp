@@ -48,10 +48,7 @@ void wet_ring(GranularModel& m, std::mt19937& rng) {
     const double d = 20e-6 + radii[k] - 0.08e-6 + (k == 2 ? 0.3e-6 : 0.02e-6 * u(rng));
     m.particles.add({d * std::cos(a), d * std::sin(a)}, radii[k], law.density);
   }
-  for (std::size_t k = 0; k < m.particles.size(); ++k) {
-    m.particles.velocity[k] = {0.01 * u(rng), 0.01 * u(rng)};
-    m.particles.spin[k] = 300 * u(rng);
-  }
+  testing::random_motion(m, rng);
   m.settings.law = law;
   m.settings.water_mode = WaterMode::liquid;
   m.settings.suction = 40e3;

@@ -33,10 +33,7 @@ TEST_CASE("mechanics Jacobian matches finite differences in every contact mode",
     m.particles.add({20e-6, 30.0e-6 + 0.05e-6 * u(rng)}, 15e-6, law.density);
     m.particles.add({-34.9e-6, 0.5e-6}, 15e-6, law.density);
     m.particles.add({5e-6, -35.2e-6}, 15e-6, law.density);
-    for (std::size_t k = 0; k < m.particles.size(); ++k) {
-      m.particles.velocity[k] = {0.01 * u(rng), 0.01 * u(rng)};
-      m.particles.spin[k] = 300 * u(rng);
-    }
+    testing::random_motion(m, rng);
     m.settings.law = law;
     m.settings.water_mode = WaterMode::uniform;
     m.settings.suction = 60e3;

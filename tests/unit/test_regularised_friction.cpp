@@ -34,10 +34,7 @@ TEST_CASE("regularised friction: Jacobian matches finite differences on and past
     m.particles.add({39.9e-6, 1e-6}, 20e-6, law.density);
     m.particles.add({20e-6, 29.9e-6}, 15e-6, law.density);
     m.particles.add({-34.9e-6, 0.5e-6}, 15e-6, law.density);
-    for (std::size_t k = 0; k < m.particles.size(); ++k) {
-      m.particles.velocity[k] = {0.01 * u(rng), 0.01 * u(rng)};
-      m.particles.spin[k] = 300 * u(rng);
-    }
+    testing::random_motion(m, rng);
     m.settings.law = law;
     m.settings.water_mode = WaterMode::dry;
     m.apply_boundary_stress = false;
