@@ -93,18 +93,11 @@ void explicit_contact_forces(const Particles& p, std::vector<Contact>& contacts,
       c.max_overlap = std::max(c.max_overlap, overlap);
       c.spring_force = contact_law::hysteretic_spring(law, overlap, c.max_overlap);
       c.damping_force = contact_law::normal_dashpot(law, v_n);
-      // Incremental tangential spring, truncated at the Coulomb limit on the mechanical
-      // (spring) normal force: eq 15, the paper's scheme.
-      c.tangential_displacement += v_t * dt;
-      const double limit = contact_law::coulomb_limit(s.friction, c.spring_force);
-      double spring_t = contact_law::tangential_spring(law, c.tangential_displacement);
-      if (std::fabs(spring_t) > limit) {
-        spring_t = std::copysign(limit, spring_t);
-        c.tangential_displacement = spring_t / law.tangential_stiffness;
-        c.sliding = true;
-        if (!was_sliding) ++events.slips;
-      }
-      c.tangential_force = spring_t + (c.sliding ? 0.0 : contact_law::tangential_dashpot(law, v_t));
+      // The tangential element (spring and dashpot) bounded by the Coulomb limit on the mechanical
+      // (spring) normal force: eq 15 on eq 17's T (contact_law::tangential_step).
+      c.tangential_force = contact_law::tangential_step(law, s.friction, c.spring_force, v_t, dt,
+                                                        c.tangential_displacement, c.sliding);
+      if (c.sliding && !was_sliding) ++events.slips;
     } else {
       if (was_touching) ++events.contacts_lost;
       // Separated solids: no spring memory survives (the paper leaves it open; docs/theory/mechanics.md).

@@ -93,9 +93,9 @@ PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const Con
       tangential = contact_law::sticking_tangential(law, v[10], vt);
       out.xi_rate = vt;
     } else {
-      // Sliding: T = +-mu N_delta; xi follows it so that it is consistent when sticking resumes.
+      // Sliding: T = +-mu N_delta, carried by the Kelvin element (contact_law::sliding_elongation_rate).
       tangential = contact_law::sliding_tangential(mode.slip_sign, friction, spring);
-      out.xi_rate = (mode.slip_sign * friction / law.tangential_stiffness) * spring_rate;
+      out.xi_rate = contact_law::sliding_elongation_rate(law, mode.slip_sign, friction, spring, spring_rate, v[10]);
     }
   }
   const T capillary_force = mode.has_meniscus ? capillary(-overlap, v[12]) : T(0.0);
@@ -105,6 +105,13 @@ PairOutput<T> pair_dynamics(const Contact& mode, double ri, double rj, const Con
   out.torque_i = f.torque_i;
   out.torque_j = f.torque_j;
   return out;
+}
+
+// A pair's sliding velocity from the grains' synced positions and velocities.
+double sliding_velocity(const Particles& p, const Contact& k) {
+  return contact_law::pair_kinematics(p.position[k.j] - p.position[k.i], p.velocity[k.j] - p.velocity[k.i], p.spin[k.i],
+                                      p.spin[k.j], p.radius[k.i], p.radius[k.j])
+      .sliding_velocity;
 }
 
 }  // namespace
@@ -180,16 +187,10 @@ void MechanicsSystem::initialise_modes() {
     }
     k.unloading = k.contact_mode && -gap < k.max_overlap;
     if (k.contact_mode && !k.unloading) k.max_overlap = -gap;
-    const double limit = c.friction * normal_spring_force(model_.settings.law, -gap, k.max_overlap);
     k.slip_sign = 0;
-    // Beyond the limit, or at a zero friction (where a spring at rest sits on the limit and the
-    // stick -> slip root, starting at zero, would never cross): sliding.
-    const bool beyond = std::fabs(model_.settings.law.tangential_stiffness * k.tangential_displacement) > limit ||
-                        c.friction == 0.0;
-    if (k.contact_mode && beyond) {
-      k.slip_sign = friction_relaxation_ > 0.0 ? 0 : (k.tangential_displacement > 0 ? 1 : -1);
-      const int side = k.tangential_displacement > 0 ? 1 : -1;
-      k.tangential_displacement = side * limit / model_.settings.law.tangential_stiffness;
+    if (k.contact_mode && friction_relaxation_ == 0.0) {
+      decide_friction_mode(k, c.friction, normal_spring_force(model_.settings.law, -gap, k.max_overlap),
+                           sliding_velocity(p, k), k.tangential_displacement);
     }
     if (!capillarity) k.has_meniscus = false;
     if (capillarity && k.contact_mode && !k.submerged) k.has_meniscus = true;
@@ -568,12 +569,8 @@ void MechanicsSystem::pair_roots(const Controls& c, const double* y, double* g) 
   const ContactParameters& law = model_.settings.law;
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
     const Contact& k = model_.contacts[q];
-    const double* gi = grains_.of(y, k.i);
-    const double* gj = grains_.of(y, k.j);
     const double* s = pairs_.of(y, q);
-    const Vec2 l{gj[0] + reference_[k.j].x - gi[0] - reference_[k.i].x, gj[1] + reference_[k.j].y - gi[1] - reference_[k.i].y};
-    const contact_law::PairKinematics kin =
-        contact_law::pair_kinematics(l, {gj[3] - gi[3], gj[4] - gi[4]}, gi[5], gj[5], p.radius[k.i], p.radius[k.j]);
+    const contact_law::PairKinematics kin = pair_kinematics_of(k, y);
     const double gap = kin.gap, vn = kin.normal_velocity, vt = kin.sliding_velocity;
     double* r = g + kPairRoots * q;
     if (frozen_) {  // the water alone: only its own roots (rupture as a meniscus drains, flooding)
@@ -609,24 +606,25 @@ void MechanicsSystem::pair_roots(const Controls& c, const double* y, double* g) 
       } else if (k.slip_sign == 0) {
         const bool unloading = plastic_relaxation_ > 0.0 ? -gap < s[1] : k.unloading;
         const double spring = contact_law::branch_spring(law, -gap, s[1], unloading);
-        r[2] = contact_law::coulomb_limit(c.friction, spring) - std::fabs(contact_law::tangential_spring(law, s[0])) +
+        r[2] = contact_law::coulomb_limit(c.friction, spring) - std::fabs(contact_law::sticking_tangential(law, s[0], vt)) +
                contact_law::tangential_spring(law, hysteresis);
       } else {
-        // Sliding ends when the plastic slip rate lambda = slip_sign v_t - (mu / K_S) dN/dt falls
-        // through zero: v_t less the rate at which the spring on the Coulomb limit moves
-        // (xi = slip_sign mu N / K_S follows N while sliding). Where N falls, the limit recedes
-        // and the contact keeps slipping although v_t may already unload the spring; where
-        // lambda < 0 the sliding force would do positive work (Coulomb friction feeding the
-        // motion: measured as spins that never decay after a flooding, with v_t alone as the
-        // root). A thousandth of the velocity tolerance keeps a contact that has just slipped at
-        // lambda = 0 from sticking again at once (the stick <-> slip chatter of a reversal
-        // point, measured as an event storm on test 6.3's AEF); never at zero friction (T = 0
-        // either way).
+        // Sliding ends when the plastic slip rate lambda = slip_sign (v_t - xi') falls through
+        // zero: v_t less the rate at which the Kelvin element carrying T = slip_sign mu N_delta
+        // elongates (contact_law::sliding_elongation_rate; without a dashpot, the rate at which
+        // xi = slip_sign mu N / K_S follows N). Where N falls the limit recedes and the contact
+        // keeps slipping although v_t may already unload the spring; where lambda < 0 the sliding
+        // force would do positive work (measured as spins that never decayed after a flooding,
+        // with v_t alone as the root). Force and xi' are continuous at lambda = 0 (the stick
+        // force there is mu N_delta), so the switch has no Filippov sliding mode. A thousandth of
+        // the velocity tolerance keeps a contact that has just slipped at lambda = 0 from sticking
+        // again at once; never at zero friction (T = 0 either way).
         const bool unloading = plastic_relaxation_ > 0.0 ? -gap < s[1] : k.unloading;
         const double stiffness = unloading ? law.unloading_stiffness : law.normal_stiffness;
         const double spring = contact_law::branch_spring(law, -gap, s[1], unloading);
         const double spring_rate = spring > 0.0 ? -stiffness * vn : 0.0;
-        const double lambda = k.slip_sign * vt - c.friction / law.tangential_stiffness * spring_rate;
+        const double lambda =
+            k.slip_sign * (vt - contact_law::sliding_elongation_rate(law, k.slip_sign, c.friction, spring, spring_rate, s[0]));
         r[2] = c.friction != 0.0 ? lambda + 1e-3 * velocity_tolerance : 1.0;
       }
     }
@@ -672,6 +670,29 @@ void MechanicsSystem::liquid_roots(const Controls& c, const Contact& k, double g
     } catch (const capillary::NoBridge&) {
     }
   }
+}
+
+contact_law::PairKinematics MechanicsSystem::pair_kinematics_of(const Contact& k, const double* y) const {
+  const Particles& p = model_.particles;
+  const double* gi = grains_.of(y, k.i);
+  const double* gj = grains_.of(y, k.j);
+  const Vec2 l{gj[0] + reference_[k.j].x - gi[0] - reference_[k.i].x, gj[1] + reference_[k.j].y - gi[1] - reference_[k.i].y};
+  return contact_law::pair_kinematics(l, {gj[3] - gi[3], gj[4] - gi[4]}, gi[5], gj[5], p.radius[k.i], p.radius[k.j]);
+}
+
+void MechanicsSystem::decide_friction_mode(Contact& k, double friction, double spring, double sliding_velocity,
+                                           double& xi) const {
+  const ContactParameters& law = model_.settings.law;
+  const double trial = contact_law::sticking_tangential(law, xi, sliding_velocity);
+  const double limit = contact_law::coulomb_limit(friction, spring);
+  // At zero friction a spring at rest sits on the limit and the stick -> slip root, starting at
+  // zero, would never cross: sliding.
+  if (!(std::fabs(trial) > limit || friction == 0.0)) {
+    k.slip_sign = 0;
+    return;
+  }
+  k.slip_sign = trial > 0.0 ? 1 : -1;
+  if (!(law.tangential_damping > 0.0)) xi = k.slip_sign * limit / law.tangential_stiffness;
 }
 
 // Neighbour-list expiry: some grain has moved half the skin since the last build.
@@ -812,26 +833,22 @@ double MechanicsSystem::liquid_rupture_margin(const Contact& k, double gap, doub
 }
 
 long MechanicsSystem::refresh_friction_modes(double t) {
-  // A sticking contact whose spring exceeds the Coulomb limit of the controls at t (the friction
+  // A sticking contact whose force exceeds the Coulomb limit of the controls at t (the friction
   // stepped or its slope changed at a path breakpoint) slides: its stick -> slip root is already
   // negative, so CVODE would never see it cross.
   if (friction_relaxation_ > 0.0) return 0;
   const ContactParameters& law = model_.settings.law;
   const Controls c = controls_(t);
-  const Particles& p = model_.particles;
   long switched = 0;
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
     Contact& k = model_.contacts[q];
     if (!k.contact_mode || k.slip_sign != 0) continue;
     double& xi = saved_state_[pairs_.index(q)];
     const double dmax = saved_state_[pairs_.index(q, 1)];
-    const Vec2 xi_pos = {saved_state_[grains_.index(k.i)] + reference_[k.i].x, saved_state_[grains_.index(k.i, 1)] + reference_[k.i].y};
-    const Vec2 xj_pos = {saved_state_[grains_.index(k.j)] + reference_[k.j].x, saved_state_[grains_.index(k.j, 1)] + reference_[k.j].y};
-    const double overlap = p.radius[k.i] + p.radius[k.j] - norm(xj_pos - xi_pos);
-    const double limit = c.friction * normal_spring_force(law, overlap, k.unloading ? dmax : overlap);
-    if (std::fabs(law.tangential_stiffness * xi) <= limit && c.friction != 0.0) continue;
-    k.slip_sign = xi > 0.0 ? 1 : -1;
-    xi = k.slip_sign * limit / law.tangential_stiffness;
+    const contact_law::PairKinematics kin = pair_kinematics_of(k, saved_state_.data());
+    decide_friction_mode(k, c.friction, normal_spring_force(law, -kin.gap, k.unloading ? dmax : -kin.gap),
+                         kin.sliding_velocity, xi);
+    if (k.slip_sign == 0) continue;
     ++counts_.slips;
     counts_.last_slip = t;
     ++switched;
@@ -870,7 +887,8 @@ MechanicsSystem::FiredRoots MechanicsSystem::classify_roots(const int* found) co
 
 // Contact onset or loss (root 0), decided by the mode, not by the sign of the gap: at a located
 // root the gap is zero to within CVODE's root tolerance, of either sign.
-void MechanicsSystem::contact_event(double t, std::size_t q, bool capillarity, std::vector<double>& state) {
+void MechanicsSystem::contact_event(double t, std::size_t q, double friction, bool capillarity,
+                                    std::vector<double>& state) {
   Contact& k = model_.contacts[q];
   double& xi = state[pairs_.index(q)];
   double& dmax = state[pairs_.index(q, 1)];
@@ -880,6 +898,12 @@ void MechanicsSystem::contact_event(double t, std::size_t q, bool capillarity, s
     k.slip_sign = 0;
     xi = 0.0;
     dmax = std::max(0.0, -k.gap);
+    // A new contact whose dashpot alone exceeds the limit (mu N_delta ~ 0 at onset) slides.
+    if (friction_relaxation_ == 0.0) {
+      decide_friction_mode(k, friction, normal_spring_force(model_.settings.law, -k.gap, dmax),
+                           sliding_velocity(model_.particles, k), xi);
+      if (k.slip_sign != 0) ++counts_.slips;
+    }
     ++counts_.contact_onsets;
     counts_.last_onset = t;
     if (capillarity && !k.has_meniscus && !k.submerged) {
@@ -922,9 +946,11 @@ void MechanicsSystem::friction_event(double t, std::size_t q, double friction, s
   double& xi = state[pairs_.index(q)];
   const double dmax = state[pairs_.index(q, 1)];
   if (k.slip_sign == 0) {
-    k.slip_sign = xi > 0.0 ? 1 : -1;
+    // At the root the sticking force is on the limit: the sign is its sign (the state is synced).
     const double spring = normal_spring_force(law, -k.gap, (k.unloading || plastic_relaxation_ > 0.0) ? dmax : -k.gap);
-    xi = k.slip_sign * friction * spring / law.tangential_stiffness;
+    const double trial = contact_law::sticking_tangential(law, xi, sliding_velocity(model_.particles, k));
+    k.slip_sign = trial > 0.0 ? 1 : -1;
+    if (!(law.tangential_damping > 0.0)) xi = k.slip_sign * friction * spring / law.tangential_stiffness;
     ++counts_.slips;
     counts_.last_slip = t;
   } else {
@@ -972,7 +998,7 @@ bool MechanicsSystem::pair_events(double t, const int* found, double friction, b
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
     const int* f = found + kPairRoots * q;
     if (f[0] != 0) {
-      contact_event(t, q, capillarity, state);
+      contact_event(t, q, friction, capillarity, state);
       bonds_changed = true;
     }
     const bool touching = model_.contacts[q].contact_mode;

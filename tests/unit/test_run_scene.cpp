@@ -590,10 +590,13 @@ TEST_CASE("run.json says failed, with the reason, when a run diverges", "[scene]
 }
 
 TEST_CASE("a blow-up the jump test misses is caught by the energy audit: exit 1, no result", "[scene][run][outdir]") {
-  // 20 ns is 10.5 times the critical step: the grains never jump 5 % of a radius in one step, but
-  // the kinetic energy climbs to 2 400 times the stable run's (the issue "Results you can trust").
+  // 26 ns is 17 times the critical step: the grains never jump 5 % of a radius in one step, but
+  // the kinetic energy climbs past twice what the run could have supplied by step 77 (the issue
+  // "Results you can trust"). (With the Coulomb limit on the whole tangential force the dashpot's
+  // instability is capped at mu N: 20 ns, which this test used before, now runs to the end, its
+  // kinetic energy peaking at 19 times the 10 ns run's.)
   const std::string dir = temp_dir();
-  const Outcome o = run(scene + " --set explicit.time_step=20ns --set explicit.allow_unstable=true --out " + dir);
+  const Outcome o = run(scene + " --set explicit.time_step=26ns --set explicit.allow_unstable=true --out " + dir);
   CHECK(o.exit_code == 1);
   CHECK(o.err.find("run diverged at t = ") != std::string::npos);
   CHECK(o.err.find("kinetic energy") != std::string::npos);

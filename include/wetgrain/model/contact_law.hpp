@@ -76,6 +76,40 @@ template <typename T>
 T sliding_tangential(int sign, double friction, const T& spring) {
   return (sign * friction) * spring;
 }
+// The tangential element is the slider in series with the Kelvin element (spring K_S in parallel
+// with the dashpot eta_S), and eq 15 bounds the force it carries, T = T_delta + T_eta (eq 17):
+// |K_S xi + eta_S v_t| <= mu N_delta while sticking (xi' = v_t). While sliding the Kelvin element
+// carries T = sign mu N_delta, so its elongation moves at xi' = (sign mu N_delta - K_S xi) / eta_S
+// and the slider slips at sign (v_t - xi') >= 0. Both the force and xi' are continuous through
+// either switch (docs/develop/decisions.md section 6). Without a dashpot (eta_S = 0) xi stays on
+// the limit, xi' = sign (mu / K_S) dN_delta/dt.
+template <typename T>
+T sliding_elongation_rate(const ContactParameters& law, int sign, double friction, const T& spring,
+                          const T& spring_rate, const T& elongation) {
+  if (law.tangential_damping > 0.0) {
+    return (sliding_tangential(sign, friction, spring) - tangential_spring(law, elongation)) / law.tangential_damping;
+  }
+  return (sign * friction / law.tangential_stiffness) * spring_rate;
+}
+// The explicit scheme's step of the tangential element over dt: the trial sticks (xi + v_t dt)
+// unless its force exceeds mu N_delta; then the element slides and the Kelvin element carries
+// T = sign mu N_delta over the step, by backward Euler: K_S xi_new + eta_S (xi_new - xi) / dt = T.
+// The step then slides exactly where the trial force exceeds the limit (xi_new - xi < v_t dt).
+// Returns T; xi is updated in place and sliding set.
+inline double tangential_step(const ContactParameters& law, double friction, double spring, double sliding_velocity,
+                              double dt, double& elongation, bool& sliding) {
+  const double trial_elongation = elongation + sliding_velocity * dt;
+  const double trial = sticking_tangential(law, trial_elongation, sliding_velocity);
+  const double limit = coulomb_limit(friction, spring);
+  sliding = std::fabs(trial) > limit;
+  if (!sliding) {
+    elongation = trial_elongation;
+    return trial;
+  }
+  const double force = std::copysign(limit, trial);
+  elongation = (force * dt + law.tangential_damping * elongation) / (law.tangential_stiffness * dt + law.tangential_damping);
+  return force;
+}
 
 // --- the pair's kinematics (on doubles) ---------------------------------------------------------
 struct PairKinematics {

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "wetgrain/capillary/bridge.hpp"
+#include "wetgrain/model/contact_law.hpp"
 #include "wetgrain/model/granular_model.hpp"
 #include "wetgrain/model/loading_path.hpp"
 #include "wetgrain/system/state_layout.hpp"
@@ -136,6 +137,12 @@ class MechanicsSystem : public System {
   // The components' root functions (roots assembles them).
   void pair_roots(const Controls& c, const double* y, double* g);
   double neighbour_root(const double* y) const;
+  // A pair's kinematics from the state y (its grains' displacements from the reference, velocities, spins).
+  contact_law::PairKinematics pair_kinematics_of(const Contact& k, const double* y) const;
+  // A touching contact's friction mode from its elongation, sliding velocity and normal spring:
+  // sliding (slip_sign +-1) where the sticking force exceeds the Coulomb limit (or at zero
+  // friction), else sticking; sliding without a tangential dashpot puts xi on the limit.
+  void decide_friction_mode(Contact& k, double friction, double spring, double sliding_velocity, double& xi) const;
   // The components' parts of the right-hand side (rhs sums them).
   bool pair_rhs(const Controls& c, const double* y, double* ydot, std::vector<Vec2>& force,
                 std::vector<double>& torque) const;
@@ -150,7 +157,7 @@ class MechanicsSystem : public System {
   };
   FiredRoots classify_roots(const int* found) const;
   bool pair_events(double t, const int* found, double friction, bool capillarity, std::vector<double>& state);
-  void contact_event(double t, std::size_t pair, bool capillarity, std::vector<double>& state);
+  void contact_event(double t, std::size_t pair, double friction, bool capillarity, std::vector<double>& state);
   void branch_event(double t, std::size_t pair, std::vector<double>& state);
   void friction_event(double t, std::size_t pair, double friction, std::vector<double>& state);
   bool rupture_event(double t, std::size_t pair, std::vector<double>& state);

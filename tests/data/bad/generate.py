@@ -345,7 +345,7 @@ def main():
     case('resume_missing_value', 2, "'--resume'", 'run --resume')
 
     # --- divergence: numerical failures exit 1 and say where
-    case('diverge_energy_20ns', 1, 'kinetic energy', "run {data}/small_loading.ini --quiet --out {out} --set explicit.time_step=20ns --set explicit.allow_unstable=true")
+    case('diverge_energy_26ns', 1, 'kinetic energy', "run {data}/small_loading.ini --quiet --out {out} --set explicit.time_step=26ns --set explicit.allow_unstable=true")
     case('diverge_jump_300ns', 1, 'diverged at t = ', "run {data}/small_loading.ini --quiet --out {out} --set explicit.time_step=300ns --set explicit.allow_unstable=true")
 
     with open(os.path.join(HERE, 'manifest.tsv'), 'w') as f:
