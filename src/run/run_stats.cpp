@@ -13,12 +13,13 @@
 
 namespace wetgrain::run {
 
-const std::array<long MechanicsEventCounts::*, 13>& event_count_fields() {
+const std::array<long MechanicsEventCounts::*, 14>& event_count_fields() {
   using E = MechanicsEventCounts;
-  static const std::array<long E::*, 13> fields{
+  static const std::array<long E::*, 14> fields{
       &E::contact_onsets, &E::contact_losses,     &E::unloadings,         &E::reloadings,  &E::slips,
       &E::sticks,         &E::menisci_formed,     &E::menisci_ruptured,   &E::neighbour_rebuilds,
-      &E::closest_approaches, &E::water_settlements, &E::pore_changes, &E::switches_without_restart};
+      &E::closest_approaches, &E::water_settlements, &E::pore_changes, &E::switches_without_restart,
+      &E::friction_corrections};
   return fields;
 }
 
@@ -276,6 +277,7 @@ std::string RunStats::to_json() const {
     out << ",\n  \"cvode\": " << cvode->totals.to_json() << ",\n  \"cvode_events\": {\"contact_onsets\": "
         << e.contact_onsets << ", \"contact_losses\": " << e.contact_losses << ", \"unloadings\": " << e.unloadings
         << ", \"reloadings\": " << e.reloadings << ", \"slips\": " << e.slips << ", \"sticks\": " << e.sticks
+        << ", \"friction_corrections\": " << e.friction_corrections
         << ", \"menisci_formed\": " << e.menisci_formed << ", \"menisci_ruptured\": " << e.menisci_ruptured
         << ", \"neighbour_rebuilds\": " << e.neighbour_rebuilds << ", \"water_settlements\": " << e.water_settlements
         << ", \"pore_changes\": " << e.pore_changes << ", \"pore_geometry_refreshes\": " << cvode->pore_geometry_refreshes
@@ -336,6 +338,7 @@ RunStats RunStats::from_json(const std::string& text, const std::string& origin)
     const std::pair<const char*, long*> counts[] = {
         {"contact_onsets", &e.contact_onsets}, {"contact_losses", &e.contact_losses}, {"unloadings", &e.unloadings},
         {"reloadings", &e.reloadings}, {"slips", &e.slips}, {"sticks", &e.sticks},
+        {"friction_corrections", &e.friction_corrections},
         {"menisci_formed", &e.menisci_formed}, {"menisci_ruptured", &e.menisci_ruptured},
         {"neighbour_rebuilds", &e.neighbour_rebuilds}, {"water_settlements", &e.water_settlements},
         {"pore_changes", &e.pore_changes}, {"pore_geometry_refreshes", &c.pore_geometry_refreshes}};

@@ -680,6 +680,11 @@ contact_law::PairKinematics MechanicsSystem::pair_kinematics_of(const Contact& k
   return contact_law::pair_kinematics(l, {gj[3] - gi[3], gj[4] - gi[4]}, gi[5], gj[5], p.radius[k.i], p.radius[k.j]);
 }
 
+double MechanicsSystem::mode_spring(const Contact& k, double overlap, double max_overlap) const {
+  const bool unloading = plastic_relaxation_ > 0.0 ? overlap < max_overlap : k.unloading;
+  return contact_law::branch_spring(model_.settings.law, overlap, max_overlap, unloading);
+}
+
 void MechanicsSystem::decide_friction_mode(Contact& k, double friction, double spring, double sliding_velocity,
                                            double& xi) const {
   const ContactParameters& law = model_.settings.law;
@@ -832,22 +837,22 @@ double MechanicsSystem::liquid_rupture_margin(const Contact& k, double gap, doub
          1.0;
 }
 
-long MechanicsSystem::refresh_friction_modes(double t) {
+long MechanicsSystem::refresh_friction_modes(double t) { return refresh_friction_modes(t, saved_state_); }
+
+long MechanicsSystem::refresh_friction_modes(double t, std::vector<double>& state) {
   // A sticking contact whose force exceeds the Coulomb limit of the controls at t (the friction
   // stepped or its slope changed at a path breakpoint) slides: its stick -> slip root is already
   // negative, so CVODE would never see it cross.
   if (friction_relaxation_ > 0.0) return 0;
-  const ContactParameters& law = model_.settings.law;
   const Controls c = controls_(t);
   long switched = 0;
   for (std::size_t q = 0; q < model_.contacts.size(); ++q) {
     Contact& k = model_.contacts[q];
     if (!k.contact_mode || k.slip_sign != 0) continue;
-    double& xi = saved_state_[pairs_.index(q)];
-    const double dmax = saved_state_[pairs_.index(q, 1)];
-    const contact_law::PairKinematics kin = pair_kinematics_of(k, saved_state_.data());
-    decide_friction_mode(k, c.friction, normal_spring_force(law, -kin.gap, k.unloading ? dmax : -kin.gap),
-                         kin.sliding_velocity, xi);
+    double& xi = state[pairs_.index(q)];
+    const double dmax = state[pairs_.index(q, 1)];
+    const contact_law::PairKinematics kin = pair_kinematics_of(k, state.data());
+    decide_friction_mode(k, c.friction, mode_spring(k, -kin.gap, dmax), kin.sliding_velocity, xi);
     if (k.slip_sign == 0) continue;
     ++counts_.slips;
     counts_.last_slip = t;
@@ -900,8 +905,7 @@ void MechanicsSystem::contact_event(double t, std::size_t q, double friction, bo
     dmax = std::max(0.0, -k.gap);
     // A new contact whose dashpot alone exceeds the limit (mu N_delta ~ 0 at onset) slides.
     if (friction_relaxation_ == 0.0) {
-      decide_friction_mode(k, friction, normal_spring_force(model_.settings.law, -k.gap, dmax),
-                           sliding_velocity(model_.particles, k), xi);
+      decide_friction_mode(k, friction, mode_spring(k, -k.gap, dmax), sliding_velocity(model_.particles, k), xi);
       if (k.slip_sign != 0) ++counts_.slips;
     }
     ++counts_.contact_onsets;
@@ -947,16 +951,25 @@ void MechanicsSystem::friction_event(double t, std::size_t q, double friction, s
   const double dmax = state[pairs_.index(q, 1)];
   if (k.slip_sign == 0) {
     // At the root the sticking force is on the limit: the sign is its sign (the state is synced).
-    const double spring = normal_spring_force(law, -k.gap, (k.unloading || plastic_relaxation_ > 0.0) ? dmax : -k.gap);
+    const double spring = mode_spring(k, -k.gap, dmax);
     const double trial = contact_law::sticking_tangential(law, xi, sliding_velocity(model_.particles, k));
     k.slip_sign = trial > 0.0 ? 1 : -1;
     if (!(law.tangential_damping > 0.0)) xi = k.slip_sign * friction * spring / law.tangential_stiffness;
     ++counts_.slips;
     counts_.last_slip = t;
   } else {
-    k.slip_sign = 0;
-    ++counts_.sticks;
-    counts_.last_stick = t;
+    // The slider stops (lambda fell through zero). Sticking carries T = sign (mu N_delta + eta_S
+    // lambda): inside the limit unless mu N_delta < eta_S |lambda| (a slack or just-touching
+    // contact), where the force beyond the limit has turned: it slides the other way.
+    const int before = k.slip_sign;
+    decide_friction_mode(k, friction, mode_spring(k, -k.gap, dmax), sliding_velocity(model_.particles, k), xi);
+    if (k.slip_sign == 0) {
+      ++counts_.sticks;
+      counts_.last_stick = t;
+    } else if (k.slip_sign != before) {
+      ++counts_.slips;
+      counts_.last_slip = t;
+    }
   }
 }
 
@@ -1141,6 +1154,10 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
     return out;
   }
   out.state_changed = true;
+  // CVODE restarts here: every sticking contact must start inside its limit (a stick -> slip root
+  // that starts at or below zero never falls through it).
+  const long corrected = refresh_friction_modes(t, state);
+  counts_.friction_corrections += corrected;
   // Full mode: a switch of friction or of the normal law's branch changes no bond and no water,
   // so the pores keep their field and their frozen geometry (a refresh would start a fast gas
   // transient at every such event); the liquid mode checks its pores at every event.

@@ -8,6 +8,7 @@
 
 #include "wetgrain/capillary/toroidal_bridge.hpp"
 #include "wetgrain/integrators/cvode_integrator.hpp"
+#include "wetgrain/model/sample.hpp"
 #include "wetgrain/system/jacobian_check.hpp"
 #include "wetgrain/system/mechanics_system.hpp"
 #include "system_test_helpers.hpp"
@@ -365,4 +366,66 @@ TEST_CASE("CVODE: a meniscus held at 90 kPa ruptures where the gap can no longer
   CHECK(e.last_rupture_gap == Approx(lo).epsilon(5e-3));
   CHECK(e.last_rupture_gap < lo);  // early, never past the end of the bridge
   CHECK_FALSE(m.contacts.front().has_meniscus);
+}
+
+TEST_CASE("CVODE: no contact carries a tangential force beyond mu N_delta on a soft wetting (Coulomb holds along the run)",
+          "[cvode]") {
+  // The 40-grain test sample with soft grains, its menisci at a uniform suction lowered 90 -> 2 kPa
+  // in 100 us and held: the menisci weaken, contacts slide and stick and some go slack. Every
+  // 1 us every touching contact must satisfy eq 15, |T| <= mu N_delta, to the root-finding
+  // accuracy: a switch located by CVODE overshoots by the force's rate times the root's time
+  // tolerance (~1e-13 N here, against mu N_delta ~ 1e-6..1e-5 N), so the bound is 1e-9 mu N_delta
+  // plus 1e-12 N. A contact left sticking beyond its limit (a stick -> slip root that started at or
+  // below zero, or a slack contact stopped with its force turned) breaks it by the dashpot force
+  // eta_S v_t, ~1e-9..1e-7 N.
+  const ContactParameters law = ContactParameters::soft();
+  const SampleFile sample = read_sample(std::string(WETGRAIN_SOURCE_DIR) + "/tests/data/small_40.sample", law.density);
+  GranularModel m;
+  m.particles = sample.particles;
+  m.contacts = sample.contacts;
+  m.settings.law = law;
+  m.settings.water_mode = WaterMode::uniform;
+  m.settings.saturation_suction = 1e3;
+  m.settings.suction = 90e3;
+  m.settings.friction = law.friction;
+  m.thickness = m.particles.mean_diameter();
+  m.stress.p = 2e3;
+  m.update_neighbours(true);
+  m.update_boundary();
+  auto controls = [](double t) { return Controls{2e3, 0.0, 90e3 - 88e3 * std::min(t / 100e-6, 1.0), 0.5}; };
+  MechanicsSystem system(m, controls, 1e-12);
+  CvodeIntegrator cvode(system, CvodeOptions{});
+  long checked = 0, sliding = 0;
+  double worst = 0.0;
+  std::vector<double> g;
+  for (int k = 1; k <= 150; ++k) {
+    cvode.advance_to(k * 1e-6);
+    // And every sliding contact's slider dissipates: its slip rate lambda (the stick root, 4 roots
+    // per pair, the third) is not below its 1e-3-of-the-velocity-tolerance offset. A contact put
+    // to slide while inside its limit slips backwards (lambda < 0) and feeds the motion: measured
+    // on 6.1 when a mode decision used the history's spring instead of the mode's.
+    const std::vector<double> y = cvode.state();
+    g.assign(static_cast<std::size_t>(system.root_count()), 0.0);
+    system.roots(k * 1e-6, y.data(), g.data());
+    for (std::size_t q = 0; q < m.contacts.size(); ++q) {
+      if (m.contacts[q].contact_mode && m.contacts[q].slip_sign != 0) CHECK(g[4 * q + 2] >= -1e-12);
+    }
+    for (const Contact& c : m.contacts) {
+      if (!c.contact_mode) continue;
+      const double limit = m.settings.friction * c.spring_force;
+      const double excess = std::fabs(c.tangential_force) - limit;
+      worst = std::max(worst, excess / (limit + 1e-12));
+      INFO("t = " << k << " us, pair " << c.i << "-" << c.j << ": |T| " << std::fabs(c.tangential_force) << ", mu N " << limit
+                  << (c.slip_sign != 0 ? " (sliding)" : " (sticking)"));
+      CHECK(excess <= 1e-9 * limit + 1e-12);
+      ++checked;
+      if (c.slip_sign != 0) ++sliding;
+    }
+  }
+  INFO("worst relative excess " << worst);
+  CHECK(checked > 1000);
+  CHECK(sliding > 0);                     // the wetting made contacts slide
+  CHECK(system.event_counts().sticks > 0);  // and stop again
+  // No sticking contact was found beyond its limit at a restart (every crossing located).
+  CHECK(system.event_counts().friction_corrections == 0);
 }

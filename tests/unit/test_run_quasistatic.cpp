@@ -158,16 +158,16 @@ TEST_CASE("quasistatic: the 40-grain loading and unloading lands on CVODE's fina
 }
 
 TEST_CASE("quasistatic: equilibrium lost at a limit point goes to CVODE, and comes back at rest", "[quasistatic][run]") {
-  // The dry 40-grain sample (rolling free, no menisci) under a deviatoric ramp to 10.5 degrees
-  // with exact equilibria (drag = false): equilibrium is lost near 9.6 degrees (as
-  // QuasiStaticSolver's own test finds); CVODE carries the failure until the scene's criterion
-  // holds (kinetic energy below 1e-18 J and unbalanced force below 1 %), an exact equilibrium
-  // solve then succeeds, and the rest of the path (the end of the hold and an unloading ramp) is
-  // quasi-static again. (At 11 and 12 degrees the failure keeps flowing through the hold, to
-  // porosity 0.13998, every return refused: no return to test. With the Coulomb limit on the
-  // spring alone, session 7, 11 degrees still came back.)
+  // The dry 40-grain sample (rolling free, no menisci) under a deviatoric ramp to 10 degrees with
+  // exact equilibria (drag = false): equilibrium is lost near 9.6 degrees (as QuasiStaticSolver's
+  // own test finds); CVODE carries the failure until the scene's criterion holds (kinetic energy
+  // below 1e-18 J and unbalanced force below 1 %), an exact equilibrium solve then succeeds, and
+  // the rest of the path (the end of the hold and an unloading ramp) is quasi-static again.
+  // (Measured in session 8, with the Coulomb limit on the whole tangential force: at 10.5 degrees
+  // it returns and loses equilibrium again, two episodes; at 11 and 11.5 degrees the failure keeps
+  // flowing through the hold to porosity 0.13998, every return refused: nothing to test there.)
   const RunResult r = run_small({"water.mode=dry", "integrator=quasistatic", "quasistatic.drag=false",
-                                 "quasistatic.dynamics=cvode", "path.segment=ramp 100us phi=10.5deg",
+                                 "quasistatic.dynamics=cvode", "path.segment=ramp 100us phi=10deg",
                                  "path.segment=hold 3ms min=10us", "path.segment=ramp 50us phi=0deg",
                                  "equilibrium.kinetic_energy=1e-18", "equilibrium.unbalanced_force=1e-2",
                                  "quasistatic.return_check_interval=10us", "output.interval=10us"});
@@ -178,7 +178,7 @@ TEST_CASE("quasistatic: equilibrium lost at a limit point goes to CVODE, and com
   REQUIRE(q.log.size() == 1);
   const DynamicEpisode& e = q.log[0];
   CHECK(e.reason.find("smallest increment") != std::string::npos);
-  const double phi_at_loss = 10.5 * e.start / 100e-6;  // the ramp is linear in phi
+  const double phi_at_loss = 10.0 * e.start / 100e-6;  // the ramp is linear in phi
   CHECK(phi_at_loss > 2.0);
   CHECK(phi_at_loss < 12.0);
   // It came back before the end, after some dynamics.

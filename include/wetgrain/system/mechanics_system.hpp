@@ -41,6 +41,9 @@ struct MechanicsEventCounts {
   long water_settlements = 0;   // liquid mode: events at which pending menisci or grain films got water
   long pore_changes = 0;        // liquid mode with pores: floods, drains and submerged menisci at events
   long switches_without_restart = 0;  // mode switches carried on without a restart (set_continue_after_switches)
+  // Sticking contacts found beyond their Coulomb limit at a restart (a stick -> slip crossing
+  // CVODE's root finding did not see) and put to slide there: 0 when every crossing is located.
+  long friction_corrections = 0;
   // Largest change an event made to (water - inflow) and to (air - air inflow), relative to the
   // larger of the totals before and after it: 0 to rounding when every carry is exact.
   double worst_event_water_change = 0.0, worst_event_air_change = 0.0;
@@ -100,6 +103,7 @@ class MechanicsSystem : public System {
   // At the start of an integration session (a path breakpoint): sticking contacts beyond the
   // Coulomb limit of the controls at t are switched to sliding. Returns how many.
   long refresh_friction_modes(double t);
+  long refresh_friction_modes(double t, std::vector<double>& state);
   // Full mode: the pore geometry is refreshed when some grain has moved this far [m] (or a
   // meniscus's water changed by 10 %) since the last refresh. Default: 1 % of the mean radius.
   void set_pore_refresh_distance(double metres);
@@ -143,6 +147,10 @@ class MechanicsSystem : public System {
   // sliding (slip_sign +-1) where the sticking force exceeds the Coulomb limit (or at zero
   // friction), else sticking; sliding without a tangential dashpot puts xi on the limit.
   void decide_friction_mode(Contact& k, double friction, double spring, double sliding_velocity, double& xi) const;
+  // The normal spring force N_delta of a touching contact's mode (its branch, as the right-hand
+  // side and the roots use it; the history's own rule differs at delta = delta_max): the Coulomb
+  // limit a mode decision must use, or a contact inside its limit is put to slide backwards.
+  double mode_spring(const Contact& k, double overlap, double max_overlap) const;
   // The components' parts of the right-hand side (rhs sums them).
   bool pair_rhs(const Controls& c, const double* y, double* ydot, std::vector<Vec2>& force,
                 std::vector<double>& torque) const;
