@@ -625,7 +625,13 @@ void MechanicsSystem::pair_roots(const Controls& c, const double* y, double* g) 
         const double spring_rate = spring > 0.0 ? -stiffness * vn : 0.0;
         const double lambda =
             k.slip_sign * (vt - contact_law::sliding_elongation_rate(law, k.slip_sign, c.friction, spring, spring_rate, s[0]));
-        r[2] = c.friction != 0.0 ? lambda + 1e-3 * velocity_tolerance : 1.0;
+        // A slack contact (N_delta = 0) slides with T = 0 whichever way: its lambda's sign means
+        // nothing until N_delta returns, so its root does not fire (|lambda|); when N_delta
+        // returns with lambda < 0 the root jumps below zero and the slider's direction is decided
+        // there (friction_event). Without this every sign change of a slack contact's lambda was
+        // an event (ACDG: 4 780 of 6 250 slips, measured).
+        const double rate = spring > 0.0 ? lambda : std::fabs(lambda);
+        r[2] = c.friction != 0.0 ? rate + 1e-3 * velocity_tolerance : 1.0;
       }
     }
     if (liquid_ && wet_[q]) {
