@@ -6,8 +6,30 @@
 
 #include "wetgrain/model/granular_model.hpp"
 #include "wetgrain/model/loading_path.hpp"
+#include "wetgrain/model/sample.hpp"
 
 namespace wetgrain::testing {
+
+// A sample of the repository (a path below its root) with the given grains, its menisci at a
+// uniform suction (s_sat = 1 kPa), friction the material's, the boundary stress p, its neighbours
+// and boundary built.
+inline GranularModel repository_sample(const std::string& sample_path, const ContactParameters& law, double suction,
+                                       double p) {
+  const SampleFile sample = read_sample(std::string(WETGRAIN_SOURCE_DIR) + "/" + sample_path, law.density);
+  GranularModel m;
+  m.particles = sample.particles;
+  m.contacts = sample.contacts;
+  m.settings.law = law;
+  m.settings.water_mode = WaterMode::uniform;
+  m.settings.saturation_suction = 1e3;
+  m.thickness = m.particles.mean_diameter();
+  m.settings.suction = suction;
+  m.settings.friction = law.friction;
+  m.stress.p = p;
+  m.update_neighbours(true);
+  m.update_boundary();
+  return m;
+}
 
 // Every grain given a random velocity (each component within +-0.01 m/s) and spin (within
 // +-300 rad/s), for the Jacobian checks that need the dashpots and the sliding directions

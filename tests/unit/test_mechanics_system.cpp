@@ -8,7 +8,6 @@
 
 #include "wetgrain/capillary/toroidal_bridge.hpp"
 #include "wetgrain/integrators/cvode_integrator.hpp"
-#include "wetgrain/model/sample.hpp"
 #include "wetgrain/system/jacobian_check.hpp"
 #include "wetgrain/system/mechanics_system.hpp"
 #include "system_test_helpers.hpp"
@@ -379,19 +378,7 @@ TEST_CASE("CVODE: no contact carries a tangential force beyond mu N_delta on a s
   // below zero, or a slack contact stopped with its force turned) breaks it by the dashpot force
   // eta_S v_t, ~1e-9..1e-7 N.
   const ContactParameters law = ContactParameters::soft();
-  const SampleFile sample = read_sample(std::string(WETGRAIN_SOURCE_DIR) + "/tests/data/small_40.sample", law.density);
-  GranularModel m;
-  m.particles = sample.particles;
-  m.contacts = sample.contacts;
-  m.settings.law = law;
-  m.settings.water_mode = WaterMode::uniform;
-  m.settings.saturation_suction = 1e3;
-  m.settings.suction = 90e3;
-  m.settings.friction = law.friction;
-  m.thickness = m.particles.mean_diameter();
-  m.stress.p = 2e3;
-  m.update_neighbours(true);
-  m.update_boundary();
+  GranularModel m = testing::repository_sample("tests/data/small_40.sample", law, 90e3, 2e3);
   auto controls = [](double t) { return Controls{2e3, 0.0, 90e3 - 88e3 * std::min(t / 100e-6, 1.0), 0.5}; };
   MechanicsSystem system(m, controls, 1e-12);
   CvodeIntegrator cvode(system, CvodeOptions{});

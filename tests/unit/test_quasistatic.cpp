@@ -21,6 +21,7 @@
 #include "wetgrain/model/sample.hpp"
 #include "wetgrain/quasistatic/pair_law.hpp"
 #include "wetgrain/quasistatic/quasistatic_solver.hpp"
+#include "system_test_helpers.hpp"
 
 using namespace wetgrain;
 using namespace wetgrain::quasistatic;
@@ -71,20 +72,7 @@ Controls pair_controls(bool wet) { return Controls{0.0, 0.0, wet ? kSuction : 0.
 // A sample of the repository (a path below its root) at point A: stiff grains, menisci at the
 // uniform suction, p = 2 kPa, the forces and the boundary of its state.
 GranularModel model_of(const std::string& sample_path) {
-  const ContactParameters law = ContactParameters::stiff();
-  const SampleFile sample = read_sample(std::string(WETGRAIN_SOURCE_DIR) + "/" + sample_path, law.density);
-  GranularModel m;
-  m.particles = sample.particles;
-  m.contacts = sample.contacts;
-  m.settings.law = law;
-  m.settings.water_mode = WaterMode::uniform;
-  m.settings.saturation_suction = 1e3;
-  m.thickness = m.particles.mean_diameter();
-  m.settings.suction = kSuction;
-  m.settings.friction = law.friction;
-  m.stress.p = 2e3;
-  m.update_neighbours(true);
-  m.update_boundary();
+  GranularModel m = testing::repository_sample(sample_path, ContactParameters::stiff(), kSuction, 2e3);
   m.evaluate_explicit_forces(0.0);
   m.update_boundary();
   return m;
