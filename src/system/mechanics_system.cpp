@@ -596,7 +596,7 @@ void MechanicsSystem::pair_roots(const Controls& c, const double* y, double* g) 
     if (k.contact_mode) {
       // Loading ends when the overlap stops growing; reloading starts past delta_max.
       // (Carrying on after switches, the next mode's root starts at exactly zero where the
-      // state is consistent with the switch, delta_max = delta or |K_S xi| = mu N; CVODE, not
+      // state is consistent with the switch, delta_max = delta or |K_S xi + eta_S v_t| = mu N; CVODE, not
       // re-initialised, cannot start from a zero: a thousandth of the position tolerance
       // keeps it off zero. The restarts' own probe handles the zero otherwise.)
       const double hysteresis = continue_after_switches_ ? 1e-3 * position_tolerance_ : 0.0;
@@ -1151,8 +1151,9 @@ EventOutcome MechanicsSystem::handle_events(double t, const double* y, const int
                            (liquid_ || c.suction > model_.settings.saturation_suction);
   bool bonds_changed = pair_events(t, found, c.friction, capillarity, state);
   if (continue_after_switches_ && fired.only_switches) {
-    // Stick <-> slip and loading <-> unloading only: the state is continuous through them (xi is
-    // at the Coulomb limit, delta_max at delta, to the root's accuracy) and is left untouched;
+    // Stick <-> slip and loading <-> unloading only: the state and the force are continuous
+    // through them (the tangential force on the limit, delta_max at delta, to the root's
+    // accuracy) and the state is left untouched;
     // the new modes take over and CVODE keeps its history (EventOutcome::keep_history).
     saved_state_.assign(y, y + layout_.size());
     out.keep_history = true;
