@@ -189,8 +189,8 @@ void MechanicsSystem::initialise_modes() {
     if (k.contact_mode && !k.unloading) k.max_overlap = -gap;
     k.slip_sign = 0;
     if (k.contact_mode && friction_relaxation_ == 0.0) {
-      decide_friction_mode(k, c.friction, normal_spring_force(model_.settings.law, -gap, k.max_overlap),
-                           sliding_velocity(p, k), k.tangential_displacement);
+      decide_friction_mode(k, c.friction, mode_spring(k, -gap, k.max_overlap), sliding_velocity(p, k),
+                           k.tangential_displacement);
     }
     if (!capillarity) k.has_meniscus = false;
     if (capillarity && k.contact_mode && !k.submerged) k.has_meniscus = true;
@@ -604,8 +604,7 @@ void MechanicsSystem::pair_roots(const Controls& c, const double* y, double* g) 
       if (friction_relaxation_ > 0.0) {
         r[2] = 1.0;  // regularised friction: no stick/slip events
       } else if (k.slip_sign == 0) {
-        const bool unloading = plastic_relaxation_ > 0.0 ? -gap < s[1] : k.unloading;
-        const double spring = contact_law::branch_spring(law, -gap, s[1], unloading);
+        const double spring = mode_spring(k, -gap, s[1]);
         r[2] = contact_law::coulomb_limit(c.friction, spring) - std::fabs(contact_law::sticking_tangential(law, s[0], vt)) +
                contact_law::tangential_spring(law, hysteresis);
       } else {
@@ -702,6 +701,11 @@ void MechanicsSystem::decide_friction_mode(Contact& k, double friction, double s
     k.slip_sign = 0;
     return;
   }
+  start_sliding(k, trial, limit, xi);
+}
+
+void MechanicsSystem::start_sliding(Contact& k, double trial, double limit, double& xi) const {
+  const ContactParameters& law = model_.settings.law;
   k.slip_sign = trial > 0.0 ? 1 : -1;
   if (!(law.tangential_damping > 0.0)) xi = k.slip_sign * limit / law.tangential_stiffness;
 }
@@ -957,10 +961,8 @@ void MechanicsSystem::friction_event(double t, std::size_t q, double friction, s
   const double dmax = state[pairs_.index(q, 1)];
   if (k.slip_sign == 0) {
     // At the root the sticking force is on the limit: the sign is its sign (the state is synced).
-    const double spring = mode_spring(k, -k.gap, dmax);
     const double trial = contact_law::sticking_tangential(law, xi, sliding_velocity(model_.particles, k));
-    k.slip_sign = trial > 0.0 ? 1 : -1;
-    if (!(law.tangential_damping > 0.0)) xi = k.slip_sign * friction * spring / law.tangential_stiffness;
+    start_sliding(k, trial, contact_law::coulomb_limit(friction, mode_spring(k, -k.gap, dmax)), xi);
     ++counts_.slips;
     counts_.last_slip = t;
   } else {

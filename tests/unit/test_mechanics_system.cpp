@@ -18,6 +18,13 @@ namespace {
 
 using testing::constant;
 
+// The index of the first state entry whose name starts with name (-1: none).
+int entry_index(const MechanicsSystem& system, const std::string& name) {
+  for (int i = 0; i < system.size(); ++i)
+    if (system.entry_name(i).rfind(name, 0) == 0) return i;
+  return -1;
+}
+
 }  // namespace
 
 TEST_CASE("mechanics Jacobian matches finite differences in every contact mode", "[cvode][jacobian]") {
@@ -180,13 +187,11 @@ TEST_CASE("CVODE: a sliding contact sticks when its plastic slip rate, not its s
     REQUIRE_FALSE(c.unloading);
     std::vector<double> y(system.size()), ydot(system.size()), g(system.root_count());
     system.state(y.data());
-    auto entry = [&](const std::string& name) {
-      for (int i = 0; i < system.size(); ++i)
-        if (system.entry_name(i).rfind(name, 0) == 0) return i;
-      FAIL("no entry " << name);
-      return -1;
-    };
-    const int vx = entry("grain 1: vx"), vy = entry("grain 1: vy"), xi = entry("pair 0-1: xi");
+    const int vx = entry_index(system, "grain 1: vx"), vy = entry_index(system, "grain 1: vy"),
+              xi = entry_index(system, "pair 0-1: xi");
+    REQUIRE(vx >= 0);
+    REQUIRE(vy >= 0);
+    REQUIRE(xi >= 0);
     // Without a dashpot the constructor put xi on the limit; with one, xi is left where it was
     // (the Kelvin element relaxes towards the limit while sliding).
     CHECK(y[xi] == Approx((damping > 0.0 ? -2.0 : -1.0) * mu * n0 / law.tangential_stiffness).epsilon(1e-9));
@@ -236,9 +241,7 @@ TEST_CASE("CVODE: the tangential force and xi' are continuous through stick <-> 
     REQUIRE(c.contact_mode);
     std::vector<double> y(system.size()), stick(system.size()), slip(system.size()), g(system.root_count());
     system.state(y.data());
-    int xi = -1;
-    for (int i = 0; i < system.size(); ++i)
-      if (system.entry_name(i).rfind("pair 0-1: xi", 0) == 0) xi = i;
+    const int xi = entry_index(system, "pair 0-1: xi");
     REQUIRE(xi >= 0);
     const double spring = normal_spring_force(law, -c.gap, c.max_overlap);
     const contact_law::PairKinematics kin = contact_law::pair_kinematics(

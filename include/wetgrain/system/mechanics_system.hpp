@@ -147,6 +147,9 @@ class MechanicsSystem : public System {
   // sliding (slip_sign +-1) where the sticking force exceeds the Coulomb limit (or at zero
   // friction), else sticking; sliding without a tangential dashpot puts xi on the limit.
   void decide_friction_mode(Contact& k, double friction, double spring, double sliding_velocity, double& xi) const;
+  // Puts a touching contact to slide in the direction of its sticking force trial; without a
+  // tangential dashpot xi goes onto the limit (with one, xi is continuous).
+  void start_sliding(Contact& k, double trial, double limit, double& xi) const;
   // The normal spring force N_delta of a touching contact's mode (its branch, as the right-hand
   // side and the roots use it; the history's own rule differs at delta = delta_max): the Coulomb
   // limit a mode decision must use, or a contact inside its limit is put to slide backwards.
