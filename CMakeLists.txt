@@ -15,7 +15,7 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 option(WETGRAIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(WETGRAIN_WERROR "Treat warnings as errors (scripts/test.sh and .ci/run turn it on)" OFF)
 
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode kinsol nvecserial sunmatrixsparse sunlinsolklu)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode ida kinsol nvecserial sunmatrixsparse sunlinsolklu)
 find_package(KLU REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.70 REQUIRED COMPONENTS program_options)
@@ -44,7 +44,7 @@ target_compile_options(wetgrain_core PRIVATE ${WETGRAIN_WARNINGS})
 # The solver libraries are the core's own business: no public header includes them, so they are
 # PRIVATE (a program linking wetgrain_core gets them on its link line, not on its include path).
 target_link_libraries(wetgrain_core PRIVATE Boost::program_options
-  SUNDIALS::cvode SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu KLU::KLU)
+  SUNDIALS::cvode SUNDIALS::ida SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu KLU::KLU)
 
 file(GLOB WETGRAIN_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/app/*.cpp)
 add_executable(wetgrain ${WETGRAIN_APP_SOURCES})

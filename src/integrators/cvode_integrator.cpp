@@ -25,6 +25,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "driver_support.hpp"
 #include "klu_schur_solver.hpp"
 #include "wetgrain/system/jacobian_check.hpp"
 
@@ -38,31 +39,9 @@ static_assert(std::is_same<realtype, double>::value, "SUNDIALS must be built in 
 namespace {
 
 constexpr double machine_epsilon = std::numeric_limits<double>::epsilon();
-
-std::string owned_name(char* name, long flag) {
-  // CVodeGet*ReturnFlagName return malloc'd strings.
-  std::string result = name ? std::string(name) : "flag " + std::to_string(flag);
-  std::free(name);
-  return result;
-}
-
-std::string entry_label(const System& system, int i) {
-  std::ostringstream out;
-  out << "[" << i << "] " << system.entry_name(i);
-  return out.str();
-}
-
-class WallClock {
- public:
-  explicit WallClock(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
-  ~WallClock() { total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
-  WallClock(const WallClock&) = delete;
-  WallClock& operator=(const WallClock&) = delete;
-
- private:
-  double& total_;
-  std::chrono::steady_clock::time_point start_;
-};
+using driver::entry_label;
+using driver::owned_name;
+using driver::WallClock;
 
 }  // namespace
 
@@ -78,7 +57,8 @@ std::string CvodeStats::to_json() const {
       << ", \"switches_without_restart\": " << switches_without_restart
       << ", \"klu_analyses\": " << klu_analyses << ", \"klu_factorisations\": " << klu_factorisations
       << ", \"klu_full_factorisations\": " << klu_full_factorisations
-      << ", \"warnings\": " << warnings;
+      << ", \"warnings\": " << warnings << ", \"restart_flips\": " << restart_flips
+      << ", \"unresolved_flips\": " << unresolved_flips;
   out.precision(6);
   out << ", \"wall_seconds\": " << wall_seconds << "}";
   return out.str();
@@ -101,6 +81,8 @@ CvodeStats& CvodeStats::operator+=(const CvodeStats& s) {
   klu_factorisations += s.klu_factorisations;
   klu_full_factorisations += s.klu_full_factorisations;
   warnings += s.warnings;
+  restart_flips += s.restart_flips;
+  unresolved_flips += s.unresolved_flips;
   wall_seconds += s.wall_seconds;
   return *this;
 }
@@ -521,20 +503,7 @@ void CvodeIntegrator::Impl::fail(const std::string& call, long flag, const std::
   msg << "CVODE: " << call << " failed with " << flag_name << " (" << flag << ") at t = " << at;
   if (!cvode_message.empty()) msg << ": " << cvode_message;
   cvode_message.clear();
-  if (callback_error) {
-    const std::exception_ptr inner = callback_error;
-    callback_error = nullptr;
-    try {
-      std::rethrow_exception(inner);
-    } catch (const std::exception& e) {
-      msg << "; the system threw: " << e.what();
-      std::throw_with_nested(std::runtime_error(msg.str()));
-    } catch (...) {
-      msg << "; the system threw a non-standard exception";
-      std::throw_with_nested(std::runtime_error(msg.str()));
-    }
-  }
-  throw std::runtime_error(msg.str());
+  driver::throw_failure(msg.str(), callback_error);
 }
 
 void CvodeIntegrator::Impl::check(int flag, const char* call) const {

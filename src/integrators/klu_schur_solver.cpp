@@ -198,7 +198,12 @@ int counting_setup(SUNLinearSolver solver, SUNMatrix matrix) {
   return SUNLS_SUCCESS;
 }
 int counting_solve(SUNLinearSolver solver, SUNMatrix matrix, N_Vector x, N_Vector b, realtype tol) {
-  if (counters_of(solver)->schur.enabled) return schur_solve(counters_of(solver), matrix, x, b);
+  KluCounters* counters = counters_of(solver);
+  if (!counters->scaled_rows.empty() && counters->rhs_row_scale != 1.0) {
+    double* bb = N_VGetArrayPointer(b);
+    for (const int row : counters->scaled_rows) bb[row] *= counters->rhs_row_scale;
+  }
+  if (counters->schur.enabled) return schur_solve(counters_of(solver), matrix, x, b);
   return SUNLinSolSolve(counters_of(solver)->klu, matrix, x, b, tol);
 }
 sunindextype counting_last_flag(SUNLinearSolver solver) { return SUNLinSolLastFlag(counters_of(solver)->klu); }

@@ -62,6 +62,12 @@ struct KluCounters {
   // setup still factors afresh when the refactorisation's condition estimate is poor.
   bool keep_analysis = false;
   SchurReduction schur;
+  // IDA's Newton matrix cj dF/dy' + dF/dy has position rows [cj at x, -1 at v]. Its driver writes
+  // them divided by cj -- the form [1, -gamma] of CVODE's I - gamma J, with gamma = 1/cj, which
+  // the Schur reduction and KLU's diagonal pivots expect -- and sets rhs_row_scale = 1/cj, so that
+  // every solve divides the same rows of b alike (the solution is unchanged). Empty for CVODE.
+  std::vector<int> scaled_rows;
+  double rhs_row_scale = 1.0;
 };
 
 // Sets the Schur reduction up for a system of `size` entries whose kinematic pairs (position,

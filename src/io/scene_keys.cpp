@@ -71,8 +71,10 @@ std::vector<SceneKey> declare_keys() {
           "Sample file to start from (point A); a relative path is relative to this scene file's directory."),
       Declare("material", Kind::choice).required().choices({"stiff", "soft"}).doc(
           "Grain parameters of Table III: stiff (tests 6.1-6.2) or soft (6.3-6.6)."),
-      Declare("integrator", Kind::choice).defaults("explicit").choices({"explicit", "cvode", "quasistatic"}).doc(
-          "explicit: the paper's central differences at a fixed step; cvode: implicit BDF with events; quasistatic: "
+      Declare("integrator", Kind::choice).defaults("explicit").choices({"explicit", "cvode", "ida", "quasistatic"}).doc(
+          "explicit: the paper's central differences at a fixed step; cvode: implicit BDF with events; ida: the "
+          "inertia-free DAE by IDA (force and moment balance algebraic, with the dashpots; positions, contact history and "
+          "water differential; the cvode.* keys apply); quasistatic: "
           "the path as a sequence of equilibria (KINSOL and KLU), with dynamic episodes where equilibrium is lost "
           "(water.mode dry, uniform or liquid)."),
 

@@ -173,7 +173,8 @@ Inputs read_inputs(const RunRequest& request) {
   in.water_state = in.mode == WaterMode::liquid || in.mode == WaterMode::full;
   const std::string integrator = scene.text("integrator");
   if (in.mode == WaterMode::uniform &&
-      (integrator == "cvode" || (integrator == "quasistatic" && scene.text("quasistatic.dynamics") == "cvode"))) {
+      (integrator == "cvode" || integrator == "ida" ||
+       (integrator == "quasistatic" && scene.text("quasistatic.dynamics") == "cvode"))) {
     check_saturation_breakpoints(in, scene.quantity("water.saturation_suction"));
   }
   try {
@@ -811,8 +812,9 @@ void announce(const Inputs& in, const GranularModel& model, bool explicit_run, d
     std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, explicit dt = %.3g s, critical step %.3g s\n",
                  name, model.particles.size(), in.law.name.c_str(), in.mode_name.c_str(), dt, critical);
   } else {
-    std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, CVODE rtol = %.3g\n", name,
-                 model.particles.size(), in.law.name.c_str(), in.mode_name.c_str(), in.scene.quantity("cvode.rtol"));
+    std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, %s rtol = %.3g\n", name,
+                 model.particles.size(), in.law.name.c_str(), in.mode_name.c_str(),
+                 in.scene.text("integrator") == "ida" ? "IDA (inertia-free DAE)" : "CVODE", in.scene.quantity("cvode.rtol"));
   }
   if (explicit_run && dt > critical) {
     std::fprintf(stderr, "wetgrain run: warning: the step %.3g s is %.2f x the estimated critical step %.3g s "

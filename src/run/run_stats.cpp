@@ -23,13 +23,13 @@ const std::array<long MechanicsEventCounts::*, 14>& event_count_fields() {
   return fields;
 }
 
-const std::array<long CvodeStats::*, 16>& cvode_count_fields() {
+const std::array<long CvodeStats::*, 18>& cvode_count_fields() {
   using C = CvodeStats;
-  static const std::array<long C::*, 16> fields{
+  static const std::array<long C::*, 18> fields{
       &C::steps, &C::rhs_evaluations, &C::jacobian_evaluations, &C::linear_setups, &C::newton_iterations,
       &C::newton_convergence_failures, &C::error_test_failures, &C::root_function_evaluations, &C::roots_found,
       &C::reinitialisations, &C::reallocations, &C::switches_without_restart, &C::klu_analyses,
-      &C::klu_factorisations, &C::klu_full_factorisations, &C::warnings};
+      &C::klu_factorisations, &C::klu_full_factorisations, &C::warnings, &C::restart_flips, &C::unresolved_flips};
   return fields;
 }
 
@@ -331,7 +331,7 @@ RunStats RunStats::from_json(const std::string& text, const std::string& origin)
         {"reinitialisations", &t.reinitialisations}, {"reallocations", &t.reallocations},
         {"switches_without_restart", &t.switches_without_restart}, {"klu_analyses", &t.klu_analyses},
         {"klu_factorisations", &t.klu_factorisations}, {"klu_full_factorisations", &t.klu_full_factorisations},
-        {"warnings", &t.warnings}};
+        {"warnings", &t.warnings}, {"restart_flips", &t.restart_flips}, {"unresolved_flips", &t.unresolved_flips}};
     for (const auto& [key, field] : totals) *field = j.count(std::string("cvode.") + key);
     t.wall_seconds = j.number("cvode.wall_seconds");
     MechanicsEventCounts& e = c.events;

@@ -4,6 +4,8 @@
 
 #include "wetgrain/run/stepper.hpp"
 
+#include "wetgrain/integrators/ida_integrator.hpp"
+
 #include "stepper_checkpoint.hpp"
 
 namespace wetgrain::run {
@@ -78,8 +80,9 @@ void ExplicitStepper::restore(const io::CheckpointData& data) {
 
 // --- CVODE ---
 
-CvodeStepper::CvodeStepper(GranularModel& model, const LoadingPath& path, const Scene& scene, const int& segment)
-    : model_(model), path_(path), scene_(scene), segment_(segment) {
+CvodeStepper::CvodeStepper(GranularModel& model, const LoadingPath& path, const Scene& scene, const int& segment,
+                           bool inertia_free)
+    : model_(model), path_(path), scene_(scene), segment_(segment), inertia_free_(inertia_free) {
   options_.rtol = scene.quantity("cvode.rtol");
   options_.max_step = scene.quantity("cvode.max_step");
   options_.restart_step_fraction = scene.quantity("cvode.restart_step_fraction");
@@ -114,7 +117,13 @@ double CvodeStepper::advance_to(double t, double target, int segment, Controls& 
                                 const std::function<bool()>& /*stop_requested: checked by the driver at rows*/) {
   if (!cvode_) {
     system_->refresh_friction_modes(t);  // a friction changed at the breakpoint (path segment)
-    cvode_ = std::make_unique<CvodeIntegrator>(*system_, options_, t);
+    if (inertia_free_) {
+      IdaOptions o;
+      o.common = options_;
+      cvode_ = std::make_unique<IdaIntegrator>(*system_, o, t);
+    } else {
+      cvode_ = std::make_unique<CvodeIntegrator>(*system_, options_, t);
+    }
   }
   cvode_->advance_to(target);
   controls = path_.at(target, segment);
@@ -172,7 +181,7 @@ void CvodeStepper::restore(const io::CheckpointData& c) { totals_ = read_cvode_r
 std::unique_ptr<Stepper> make_dynamic_stepper(const std::string& kind, GranularModel& model, const LoadingPath& path,
                                               const Scene& scene, const int& segment, double time_step,
                                               const ExplicitOptions& options, double critical_step, double origin) {
-  if (kind == "cvode") return std::make_unique<CvodeStepper>(model, path, scene, segment);
+  if (kind == "cvode" || kind == "ida") return std::make_unique<CvodeStepper>(model, path, scene, segment, kind == "ida");
   const long flow_every = std::max(1L, std::lround(scene.quantity("explicit.flow_time_step") / time_step));
   return std::make_unique<ExplicitStepper>(model, path, time_step, options, flow_every, critical_step, origin);
 }

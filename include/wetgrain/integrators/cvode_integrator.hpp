@@ -84,6 +84,11 @@ struct CvodeStats {
   // refactorisation with the kept pivot order failed or grew its pivots past 1 / klu_min_rgrowth.
   long klu_full_factorisations = 0;
   long warnings = 0;  // CVODE warnings (also printed to stderr)
+  // IDA only (ida_integrator.hpp): root functions that the consistent velocities of a restart
+  // moved across zero, handled as events there; and restarts where such flips were still found
+  // after IdaOptions::max_flip_rounds rounds at the same time, and the state was taken as it was.
+  long restart_flips = 0;
+  long unresolved_flips = 0;
   double wall_seconds = 0.0;  // inside advance_to
 
   std::string to_json() const;
@@ -93,28 +98,39 @@ struct CvodeStats {
 
 enum class AdvanceResult { reached_output_time, stopped_by_event };
 
-class CvodeIntegrator {
+// What a stepper needs of an implicit integrator of a System: CVODE on the ODE, or IDA on the
+// inertia-free DAE (ida_integrator.hpp). Both report their counters as CvodeStats.
+class ImplicitIntegrator {
+ public:
+  virtual ~ImplicitIntegrator() = default;
+  virtual double time() const = 0;
+  virtual AdvanceResult advance_to(double t_out) = 0;
+  virtual const CvodeStats& stats() const = 0;
+  virtual std::vector<double> state() const = 0;
+};
+
+class CvodeIntegrator : public ImplicitIntegrator {
  public:
   // Reads size, pattern, tolerances, roots and state from `system` (which must outlive this).
   // Throws std::invalid_argument on a bad pattern, tolerance or state, std::runtime_error on a
   // SUNDIALS failure.
   explicit CvodeIntegrator(System& system, const CvodeOptions& options = {}, double initial_time = 0.0);
-  ~CvodeIntegrator();
+  ~CvodeIntegrator() override;
   CvodeIntegrator(const CvodeIntegrator&) = delete;
   CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
 
-  double time() const;
+  double time() const override;
   // Integrates to exactly t_out (a stop time, never past it), handling every event on the way,
   // then calls System::observe(t_out, y). Returns early, at the event's time and after calling
   // observe there with the post-event state, when an event sets EventOutcome::stop; calling
   // advance_to again continues from there. t_out < time() is an error; t_out == time() only observes.
   // Every SUNDIALS failure throws std::runtime_error with the flag's name and the time; an exception
   // thrown by the System inside CVODE's callbacks is rethrown nested in that error.
-  AdvanceResult advance_to(double t_out);
+  AdvanceResult advance_to(double t_out) override;
 
-  const CvodeStats& stats() const;      // totals since construction
+  const CvodeStats& stats() const override;  // totals since construction
   CvodeStats session_stats() const;     // CVODE's counters since the last (re)initialisation only
-  std::vector<double> state() const;    // the current state (at time())
+  std::vector<double> state() const override;  // the current state (at time())
 
  private:
   struct Impl;

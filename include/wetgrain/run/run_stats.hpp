@@ -15,7 +15,7 @@ namespace wetgrain::run {
 // counts are summed, saved and restored through the first list; the CVODE counts are saved and
 // restored through the second (CvodeStats::operator+= sums them).
 const std::array<long MechanicsEventCounts::*, 14>& event_count_fields();
-const std::array<long CvodeStats::*, 16>& cvode_count_fields();
+const std::array<long CvodeStats::*, 18>& cvode_count_fields();
 
 // Sums the counts of two MechanicsEventCounts (the worst changes: the larger of the two).
 MechanicsEventCounts& operator+=(MechanicsEventCounts& sum, const MechanicsEventCounts& e);

@@ -85,15 +85,18 @@ class ExplicitStepper : public Stepper {
   double origin_;
 };
 
-// CVODE on the model's MechanicsSystem: one integrator per path segment (it restarts at every
-// breakpoint), and a new system after every checkpoint (a re-initialisation, so that a resumed
-// run is the run that went on from the checkpoint).
+// CVODE on the model's MechanicsSystem (`integrator = cvode`), or IDA on its inertia-free DAE
+// (`integrator = ida`, ida_integrator.hpp: force balance algebraic, positions, contact history and
+// water differential; the same cvode.* keys). One integrator per path segment (it restarts at
+// every breakpoint), and a new system after every checkpoint (a re-initialisation, so that a
+// resumed run is the run that went on from the checkpoint).
 class CvodeStepper : public Stepper {
  public:
   // `segment` is the driver's current segment (the system's controls read the path with it).
-  CvodeStepper(GranularModel& model, const LoadingPath& path, const Scene& scene, const int& segment);
+  CvodeStepper(GranularModel& model, const LoadingPath& path, const Scene& scene, const int& segment,
+               bool inertia_free = false);
   ~CvodeStepper() override;
-  std::string name() const override { return "cvode"; }
+  std::string name() const override { return inertia_free_ ? "ida" : "cvode"; }
   double advance_to(double t, double target, int segment, Controls& controls,
                     const std::function<bool()>& stop_requested) override;
   void begin_segment(int segment) override;
@@ -114,8 +117,9 @@ class CvodeStepper : public Stepper {
   const Scene& scene_;
   const int& segment_;
   CvodeOptions options_;
+  bool inertia_free_;
   std::unique_ptr<MechanicsSystem> system_;
-  std::unique_ptr<CvodeIntegrator> cvode_;
+  std::unique_ptr<ImplicitIntegrator> cvode_;
   CvodeRunStats totals_;  // of the integrators and systems already replaced
 };
 
