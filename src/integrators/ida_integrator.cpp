@@ -41,6 +41,11 @@ using VectorOwner = std::unique_ptr<std::remove_pointer<N_Vector>::type, void (*
 
 int sign_of(double v) { return v > 0.0 ? 1 : (v < 0.0 ? -1 : 0); }
 
+// A counter read inside a callback cannot fail on a live IDA memory; if it does, say so.
+void check_counter(int flag) {
+  if (flag < 0) throw std::runtime_error("IDA: reading a counter failed inside the Jacobian callback");
+}
+
 }  // namespace
 
 struct IdaIntegrator::Impl {
@@ -78,6 +83,10 @@ struct IdaIntegrator::Impl {
   long ic_solves = 0;
   int flip_rounds = 0;     // rounds of restart flips at flip_time
   double flip_time = 0.0;
+  // The System's J kept between setups (jacobian_reuse_steps): valid until a restart.
+  std::vector<double> kept_jacobian;
+  bool jacobian_kept = false;
+  long kept_at_step = 0, kept_at_failures = 0;
 
   CvodeStats banked;
   mutable CvodeStats totals;
@@ -98,6 +107,7 @@ struct IdaIntegrator::Impl {
   bool check_zero_roots(const std::vector<double>& g);
   void handle_event(const int* found);
   double time_resolution() const;
+  bool fresh_jacobian_needed() const;
 
   [[noreturn]] void fail(const std::string& call, long flag, const std::string& flag_name, double at) const;
   void check(int flag, const char* call) const;
@@ -218,6 +228,7 @@ void IdaIntegrator::Impl::build() {
   analysed_pattern = pattern;
   session_has_stepped = false;
   restart_pending = true;
+  jacobian_kept = false;
 }
 
 // y from the System; y' a first guess for IDACalcIC: f on the differential entries (exact for
@@ -273,7 +284,8 @@ CvodeStats IdaIntegrator::Impl::read_session() const {
   check(IDAGetNumNonlinSolvIters(ida, &s.newton_iterations), "IDAGetNumNonlinSolvIters");
   check(IDAGetNumNonlinSolvConvFails(ida, &s.newton_convergence_failures), "IDAGetNumNonlinSolvConvFails");
   check(IDAGetNumGEvals(ida, &s.root_function_evaluations), "IDAGetNumGEvals");
-  check_linear(IDAGetNumJacEvals(ida, &s.jacobian_evaluations), "IDAGetNumJacEvals");
+  // jacobian_evaluations: the System's J evaluated afresh, counted by the callback (IDA's own
+  // count is of its setups, linear_setups here).
   check_linear(IDAGetNumLinResEvals(ida, &linear_residuals), "IDAGetNumLinResEvals");
   s.rhs_evaluations += linear_residuals;
   return s;
@@ -290,6 +302,7 @@ void IdaIntegrator::Impl::reinitialise() {
   bank_session();
   load_state_from_system();
   check(IDAReInit(ida, t, y, yp), "IDAReInit");
+  jacobian_kept = false;
   check(IDASetInitStep(ida, last_step > 0.0 ? common.restart_step_fraction * last_step : common.initial_step),
         "IDASetInitStep");
   register_roots();
@@ -316,6 +329,15 @@ void IdaIntegrator::Impl::reanalyse_pattern() {
   check_solver(SUNLinSol_KLUReInit(klu, matrix, pattern.nonzeros(), SUNKLU_REINIT_FULL), "SUNLinSol_KLUReInit");
   klu_counters.schur.needs_analysis = true;
   analysed_pattern = pattern;
+}
+
+// Whether the Jacobian callback evaluates the System's J afresh (IdaOptions::jacobian_reuse_steps).
+bool IdaIntegrator::Impl::fresh_jacobian_needed() const {
+  if (!jacobian_kept || options.jacobian_reuse_steps <= 0) return true;
+  long steps = 0, failures = 0;
+  check_counter(IDAGetNumSteps(ida, &steps));
+  check_counter(IDAGetNumNonlinSolvConvFails(ida, &failures));
+  return failures != kept_at_failures || steps - kept_at_step >= options.jacobian_reuse_steps;
 }
 
 double IdaIntegrator::Impl::time_resolution() const {
@@ -553,8 +575,19 @@ int IdaIntegrator::Impl::jacobian_callback(realtype t, realtype cj, N_Vector y, 
     std::copy(pattern.row_start.begin(), pattern.row_start.end(), SUNSparseMatrix_IndexPointers(jacobian));
     std::copy(pattern.columns.begin(), pattern.columns.end(), SUNSparseMatrix_IndexValues(jacobian));
     double* values = SUNSparseMatrix_Data(jacobian);
-    const int flag = self->system.jacobian(t, N_VGetArrayPointer(y), values);
-    if (flag != 0) return flag;
+    if (!self->fresh_jacobian_needed()) {
+      std::copy(self->kept_jacobian.begin(), self->kept_jacobian.end(), values);
+    } else {
+      const int flag = self->system.jacobian(t, N_VGetArrayPointer(y), values);
+      if (flag != 0) return flag;
+      ++self->banked.jacobian_evaluations;
+      if (self->options.jacobian_reuse_steps > 0) {
+        self->kept_jacobian.assign(values, values + nonzeros);
+        self->jacobian_kept = true;
+        check_counter(IDAGetNumSteps(self->ida, &self->kept_at_step));
+        check_counter(IDAGetNumNonlinSolvConvFails(self->ida, &self->kept_at_failures));
+      }
+    }
     for (int row = 0; row < self->size; ++row) {
       const bool diff = self->differential[static_cast<std::size_t>(row)] != 0;
       for (std::int64_t k = pattern.row_start[row]; k < pattern.row_start[row + 1]; ++k) {

@@ -120,6 +120,7 @@ double CvodeStepper::advance_to(double t, double target, int segment, Controls& 
     if (inertia_free_) {
       IdaOptions o;
       o.common = options_;
+      o.common.restart_step_fraction = scene_.quantity("cvode.ida_restart_step_fraction");
       cvode_ = std::make_unique<IdaIntegrator>(*system_, o, t);
     } else {
       cvode_ = std::make_unique<CvodeIntegrator>(*system_, options_, t);

@@ -34,6 +34,12 @@ struct IdaOptions {
   // of them at one time (each switch flipping another root back) the state is taken as it is and
   // the flips left are counted (CvodeStats::unresolved_flips).
   int max_flip_rounds = 8;
+  // IDA evaluates the Jacobian at every linear setup (each change of cj beyond
+  // delta_gamma_max_setup), where CVODE keeps J and only forms I - gamma J anew. The driver keeps
+  // the System's J for up to this many steps and forms cj D - J from it, evaluating it afresh
+  // after a restart, a Newton convergence failure, or this many steps (CVODE's rule, with 20 for its 50).
+  // 0: a fresh J at every setup.
+  int jacobian_reuse_steps = 20;
 };
 
 class IdaIntegrator : public ImplicitIntegrator {
