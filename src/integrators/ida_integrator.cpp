@@ -435,6 +435,12 @@ bool IdaIntegrator::Impl::restart() {
     if (flip_rounds <= options.max_flip_rounds) {
       ++banked.restart_flips;
       handle_event(found.data());
+      if (restart_pending || stop_requested) return true;  // re-initialised: the next restart looks again
+      // Nothing was re-initialised (a closest approach, say): the roots exactly zero at this
+      // restart must still be probed, or IDA would deactivate them and miss their crossing.
+      system.roots(t, N_VGetArrayPointer(y), after.data());
+      ++banked.root_function_evaluations;
+      check_zero_roots(after);
       return true;
     }
     ++banked.unresolved_flips;

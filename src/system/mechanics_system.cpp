@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include "wetgrain/capillary/psychrometry.hpp"
@@ -1086,7 +1087,11 @@ void MechanicsSystem::rebuild_neighbours(const std::vector<double>& state, Event
     const double gap = norm(model_.particles.position[k.j] - model_.particles.position[k.i]) -
                        model_.particles.radius[k.i] - model_.particles.radius[k.j];
     if (!k.contact_mode && gap < 0.0) {
-      throw std::runtime_error("MechanicsSystem: a pair entered the neighbour list already overlapping");
+      std::ostringstream msg;
+      msg << "MechanicsSystem: grains " << k.i << " and " << k.j << " are in the rebuilt neighbour list overlapping by "
+          << -gap << " m without a contact (skin " << model_.neighbours.skin()
+          << " m): their contact onset was missed, or they closed a gap larger than the skin between two rebuilds";
+      throw std::runtime_error(msg.str());
     }
     k.gap = gap;
   }
