@@ -83,6 +83,7 @@ struct IdaIntegrator::Impl {
   long ic_solves = 0;
   int flip_rounds = 0;     // rounds of restart flips at flip_time
   double flip_time = 0.0;
+  std::vector<int> fired_in_burst;  // per root: events handled at burst_time
   // The System's J kept between setups (jacobian_reuse_steps): valid until a restart.
   std::vector<double> kept_jacobian;
   bool jacobian_kept = false;
@@ -105,7 +106,7 @@ struct IdaIntegrator::Impl {
   AdvanceResult advance_to(double t_out);
   bool restart();
   bool check_zero_roots(const std::vector<double>& g);
-  void handle_event(const int* found);
+  void handle_event(const int* found_by_ida);
   double time_resolution() const;
   bool fresh_jacobian_needed() const;
 
@@ -311,6 +312,7 @@ void IdaIntegrator::Impl::reinitialise() {
 }
 
 void IdaIntegrator::Impl::reallocate() {
+  fired_in_burst.assign(fired_in_burst.size(), 0);  // the roots' indices change with the layout
   bank_session();
   destroy();
   build();
@@ -345,14 +347,33 @@ double IdaIntegrator::Impl::time_resolution() const {
          std::max({std::abs(t), std::abs(target - call_start), std::numeric_limits<double>::min()});
 }
 
-void IdaIntegrator::Impl::handle_event(const int* found) {
-  ++banked.roots_found;
-  if (burst_events > 0 && std::abs(t - burst_time) <= time_resolution()) {
-    ++burst_events;
-  } else {
+void IdaIntegrator::Impl::handle_event(const int* found_by_ida) {
+  const bool same_time = burst_events > 0 && std::abs(t - burst_time) <= time_resolution();
+  if (!same_time) {
     burst_time = t;
-    burst_events = 1;
+    burst_events = 0;
+    fired_in_burst.assign(static_cast<std::size_t>(registered_roots), 0);
   }
+  fired_in_burst.resize(static_cast<std::size_t>(registered_roots), 0);
+  // A root that has fired max_flip_rounds times at this one time (a contact whose stick and slip
+  // modes are each inconsistent with the velocities the other gives) is left as it is: its event
+  // is not handled again at this time, and IDA goes on with the mode it has (unresolved_flips).
+  std::vector<int> found(found_by_ida, found_by_ida + registered_roots);
+  bool any = false, dropped = false;
+  for (int k = 0; k < registered_roots; ++k) {
+    if (found[k] == 0) continue;
+    if (fired_in_burst[static_cast<std::size_t>(k)] >= options.max_flip_rounds) {
+      found[k] = 0;
+      dropped = true;
+    } else {
+      ++fired_in_burst[static_cast<std::size_t>(k)];
+      any = true;
+    }
+  }
+  if (dropped) ++banked.unresolved_flips;
+  if (!any) return;
+  ++banked.roots_found;
+  ++burst_events;
   if (burst_events > common.max_events_at_same_time) {
     std::ostringstream msg;
     msg.precision(15);
@@ -364,7 +385,7 @@ void IdaIntegrator::Impl::handle_event(const int* found) {
     msg << ").";
     throw std::runtime_error(msg.str());
   }
-  const EventOutcome outcome = system.handle_events(t, N_VGetArrayPointer(y), found);
+  const EventOutcome outcome = system.handle_events(t, N_VGetArrayPointer(y), found.data());
   if (outcome.layout_changed) {
     reallocate();
   } else {

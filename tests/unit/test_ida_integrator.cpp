@@ -22,8 +22,8 @@ namespace {
 // root x_0 - reset_at (falling) whose event puts x_0 back to 1.
 class Dashpots : public System {
  public:
-  Dashpots(std::vector<double> k, std::vector<double> c, double mass, double reset_at = 0.0)
-      : k_(std::move(k)), c_(std::move(c)), mass_(mass), reset_at_(reset_at), y_(2 * k_.size(), 0.0) {
+  Dashpots(std::vector<double> k, std::vector<double> c, double mass, double reset_at = 0.0, bool pin = false)
+      : k_(std::move(k)), c_(std::move(c)), mass_(mass), reset_at_(reset_at), pin_(pin), y_(2 * k_.size(), 0.0) {
     for (std::size_t i = 0; i < k_.size(); ++i) y_[2 * i] = 1.0;
     pattern_.row_start.push_back(0);
     for (std::size_t i = 0; i < k_.size(); ++i) {
@@ -69,7 +69,7 @@ class Dashpots : public System {
     EventOutcome out;
     if (found[0] != 0) {
       event_times.push_back(t);
-      y_[0] = 1.0;
+      y_[0] = pin_ ? reset_at_ : 1.0;  // pinned: back onto the root, which it leaves falling again
       out.state_changed = true;
     }
     return out;
@@ -80,6 +80,7 @@ class Dashpots : public System {
  private:
   std::vector<double> k_, c_;
   double mass_, reset_at_;
+  bool pin_;
   std::vector<double> y_;
   SparsityPattern pattern_;
 };
@@ -149,4 +150,21 @@ TEST_CASE("IDA resets at a root: event times, restarts and consistent velocities
   CHECK(ida.stats().roots_found == 5);
   CHECK(ida.stats().reinitialisations == 5);
   CHECK(ida.initial_condition_solves() == 6);
+}
+
+TEST_CASE("IDA leaves a root that keeps firing at one time after max_flip_rounds, and goes on", "[ida]") {
+  // The handler puts x_0 back exactly onto its root (x_0 = 1/2) at every event, and the decay
+  // leaves it falling again at once: without the guard an endless storm at t = ln 2 / 10 (the
+  // CVODE driver throws there, by design). IDA's driver handles it max_flip_rounds times, then
+  // goes on with the state it has; the decay then continues from 1/2.
+  Dashpots system({10.0}, {1.0}, 1e-4, 0.5, true);
+  IdaOptions options;
+  options.common.rtol = 1e-8;
+  IdaIntegrator ida(system, options);
+  REQUIRE(ida.advance_to(0.2) == AdvanceResult::reached_output_time);
+  const double first = std::log(2.0) / 10.0;
+  REQUIRE(system.event_times.size() == static_cast<std::size_t>(options.max_flip_rounds));
+  for (const double t : system.event_times) CHECK(t == Approx(first).epsilon(1e-6));
+  CHECK(ida.stats().unresolved_flips >= 1);
+  CHECK(ida.state()[0] == Approx(0.5 * std::exp(-10.0 * (0.2 - first))).epsilon(1e-5));
 }

@@ -31,8 +31,11 @@ struct IdaOptions {
   // Without inertia the velocities jump wherever the forces do, and a restart's consistent
   // velocities can move a root function that sits near zero across it (two contacts at their
   // Coulomb limits at once, say). Such a flip is an event at the restart; after this many rounds
-  // of them at one time (each switch flipping another root back) the state is taken as it is and
-  // the flips left are counted (CvodeStats::unresolved_flips).
+  // of them at one time (each switch flipping another root back) the state is taken as it is.
+  // Likewise a root that fires this many times at one time (a contact whose stick mode gives
+  // velocities that make it slip and whose slip mode gives velocities that make it stick) is not
+  // handled again at that time: IDA goes on in the mode it has. Both are counted
+  // (CvodeStats::unresolved_flips).
   int max_flip_rounds = 8;
   // IDA evaluates the Jacobian at every linear setup (each change of cj beyond
   // delta_gamma_max_setup), where CVODE keeps J and only forms I - gamma J anew. The driver keeps
