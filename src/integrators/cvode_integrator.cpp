@@ -150,17 +150,7 @@ struct CvodeIntegrator::Impl {
 };
 
 CvodeIntegrator::Impl::Impl(System& s, const CvodeOptions& o, double t0) : system(s), options(o), t(t0) {
-  if (!(options.rtol > 0.0) || !std::isfinite(options.rtol)) {
-    throw std::invalid_argument("CvodeIntegrator: rtol must be positive and finite");
-  }
-  if (options.max_order < 1 || options.max_order > 5) {
-    throw std::invalid_argument("CvodeIntegrator: max_order must be within 1..5 (BDF)");
-  }
-  if (options.max_events_at_same_time < 1 || options.max_steps_per_call < 1 || options.max_step < 0.0 ||
-      options.initial_step < 0.0) {
-    throw std::invalid_argument("CvodeIntegrator: step and event limits must be positive");
-  }
-  if (!std::isfinite(t0)) throw std::invalid_argument("CvodeIntegrator: initial time must be finite");
+  driver::validate_options(options, t0, "CvodeIntegrator");
   if (SUNContext_Create(nullptr, &context) != 0) throw std::runtime_error("CvodeIntegrator: SUNContext_Create failed");
 }
 
@@ -204,17 +194,7 @@ void CvodeIntegrator::Impl::build() {
     std::unique_ptr<std::remove_pointer<N_Vector>::type, void (*)(N_Vector)> atol(N_VNew_Serial(size, context),
                                                                                    N_VDestroy);
     if (!atol) throw std::runtime_error("CvodeIntegrator: N_VNew_Serial failed");
-    double* a = N_VGetArrayPointer(atol.get());
-    system.absolute_tolerances(a);
-    for (int i = 0; i < size; ++i) {
-      // A zero tolerance on an entry that can be zero makes its error weight infinite.
-      if (!(a[i] > 0.0) || !std::isfinite(a[i])) {
-        std::ostringstream msg;
-        msg << "CvodeIntegrator: absolute tolerance of " << entry_label(system, i) << " is " << a[i]
-            << " (must be positive and finite)";
-        throw std::invalid_argument(msg.str());
-      }
-    }
+    driver::read_tolerances(system, N_VGetArrayPointer(atol.get()), size, "CvodeIntegrator");
     check(CVodeSVtolerances(cvode, options.rtol, atol.get()), "CVodeSVtolerances");
   }
 
@@ -274,11 +254,7 @@ void CvodeIntegrator::Impl::register_roots() {
   root_directions.assign(count, 0);
   if (count == 0) return;
   system.root_directions(root_directions.data());
-  for (int k = 0; k < count; ++k) {
-    if (root_directions[k] < -1 || root_directions[k] > 1) {
-      throw std::invalid_argument("CvodeIntegrator: root directions must be -1, 0 or +1");
-    }
-  }
+  driver::check_root_directions(root_directions, "CvodeIntegrator");
   check(CVodeSetRootDirection(cvode, root_directions.data()), "CVodeSetRootDirection");
   // The driver looks at roots that are zero at a restart itself (check_roots_at_restart).
   check(CVodeSetNoInactiveRootWarn(cvode), "CVodeSetNoInactiveRootWarn");
@@ -412,38 +388,15 @@ bool CvodeIntegrator::Impl::check_roots_at_restart() {
   ++banked.root_function_evaluations;
   if (std::none_of(g.begin(), g.end(), [](double v) { return v == 0.0; })) return false;
 
-  // Which way does each zero root leave zero? An explicit Euler probe y + d ydot of 0.1 of the
-  // smallest tolerance unit (rtol |y_i| + atol_i) along the motion: below anything the
-  // integrator resolves, yet above rounding in g for states well above their rounding level.
-  // The step is also kept below 1e-6 of the interval for root functions of time.
-  std::vector<double> ydot(size), atol(size), probe(size), g_probe(registered_roots);
+  // Which way does each zero root leave zero? An explicit Euler probe along the motion
+  // (driver::probe_zero_roots): below anything the integrator resolves, yet above rounding in g
+  // for states well above their rounding level.
+  std::vector<double> ydot(size);
   ++banked.rhs_evaluations;
   if (system.rhs(t, values, ydot.data()) != 0) return false;  // CVODE will report the failure
-  system.absolute_tolerances(atol.data());
-  double tolerance_time = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < size; ++i) {
-    if (ydot[i] != 0.0) {
-      tolerance_time = std::min(tolerance_time, (options.rtol * std::abs(values[i]) + atol[i]) / std::abs(ydot[i]));
-    }
-  }
-  double probe_step = 0.1 * tolerance_time;
-  if (target > t) probe_step = std::min(probe_step, 1e-6 * (target - t));
-  if (!(probe_step > 0.0) || !std::isfinite(probe_step)) return false;  // at rest: nothing leaves zero
-  for (int i = 0; i < size; ++i) probe[i] = values[i] + probe_step * ydot[i];
-  system.roots(t + probe_step, probe.data(), g_probe.data());
-  ++banked.root_function_evaluations;
-
-  std::vector<int> found(registered_roots, 0);
-  bool any = false;
-  for (int k = 0; k < registered_roots; ++k) {
-    if (g[k] != 0.0) continue;
-    const int leaving = g_probe[k] > 0.0 ? 1 : (g_probe[k] < 0.0 ? -1 : 0);
-    if (leaving != 0 && (root_directions[k] == 0 || root_directions[k] == leaving)) {
-      found[k] = leaving;
-      any = true;
-    }
-  }
-  if (!any) return false;
+  const std::vector<int> found = driver::probe_zero_roots(system, t, target, options.rtol, size, values, ydot.data(),
+                                                          nullptr, g, root_directions, banked.root_function_evaluations);
+  if (found.empty()) return false;
   handle_event(found.data());
   return true;
 }
@@ -533,20 +486,8 @@ int CvodeIntegrator::Impl::jacobian_callback(realtype t, N_Vector y, N_Vector, S
                                              N_Vector, N_Vector, N_Vector) {
   auto* self = static_cast<Impl*>(data);
   try {
-    const SparsityPattern& pattern = self->system.pattern();
-    if (!(pattern == self->analysed_pattern)) {
-      throw std::runtime_error(
-          "the Jacobian pattern changed without EventOutcome::pattern_changed (KLU would refactor "
-          "with a stale analysis)");
-    }
-    const sunindextype nonzeros = pattern.nonzeros();
-    if (SUNSparseMatrix_NNZ(jacobian) < nonzeros && SUNSparseMatrix_Reallocate(jacobian, nonzeros) != 0) {
-      throw std::runtime_error("SUNSparseMatrix_Reallocate failed");
-    }
-    // CVODE zeroes the matrix, index arrays included, before every call: write the whole pattern.
-    std::copy(pattern.row_start.begin(), pattern.row_start.end(), SUNSparseMatrix_IndexPointers(jacobian));
-    std::copy(pattern.columns.begin(), pattern.columns.end(), SUNSparseMatrix_IndexValues(jacobian));
-    return self->system.jacobian(t, N_VGetArrayPointer(y), SUNSparseMatrix_Data(jacobian));
+    double* values = driver::write_pattern(self->system.pattern(), self->analysed_pattern, jacobian);
+    return self->system.jacobian(t, N_VGetArrayPointer(y), values);
   } catch (...) {
     self->callback_error = std::current_exception();
     return -1;
@@ -567,17 +508,7 @@ int CvodeIntegrator::Impl::root_callback(realtype t, N_Vector y, realtype* g, vo
 void CvodeIntegrator::Impl::error_callback(int code, const char* module, const char* function, char* message,
                                            void* data) {
   auto* self = static_cast<Impl*>(data);
-  try {
-    const std::string where = std::string(module ? module : "?") + "/" + (function ? function : "?");
-    if (code == CV_WARNING) {
-      ++self->banked.warnings;
-      std::cerr << "CVODE warning (" << where << "): " << (message ? message : "") << "\n";
-    } else {
-      self->cvode_message = where + ": " + (message ? message : "");
-    }
-  } catch (...) {
-    // Nothing may escape into CVODE; the failing call still returns its flag.
-  }
+  driver::note_message(code == CV_WARNING, module, function, message, "CVODE", self->banked.warnings, self->cvode_message);
 }
 
 CvodeIntegrator::CvodeIntegrator(System& system, const CvodeOptions& options, double initial_time)
@@ -593,14 +524,8 @@ AdvanceResult CvodeIntegrator::advance_to(double t_out) { return impl_->advance_
 
 const CvodeStats& CvodeIntegrator::stats() const {
   const Impl& m = *impl_;
-  const CvodeStats session = m.read_session();
-  CvodeStats& s = m.totals;
-  s = m.banked;
-  s += session;
-  s.klu_analyses = m.klu_counters.analyses;
-  s.klu_factorisations = m.klu_counters.factorisations;
-  s.klu_full_factorisations = m.klu_counters.full_factorisations;
-  return s;
+  driver::total_stats(m.totals, m.banked, m.read_session(), m.klu_counters);
+  return m.totals;
 }
 
 CvodeStats CvodeIntegrator::session_stats() const { return impl_->read_session(); }

@@ -2,13 +2,22 @@
 // What the CVODE and IDA drivers share (internal to src/integrators): naming a state entry, the
 // wall clock of a call, SUNDIALS' malloc'd flag names, and the failure report that carries an
 // exception the System threw inside a SUNDIALS callback.
+#include <sunmatrix/sunmatrix_sparse.h>
+
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <exception>
+#include <iostream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "klu_schur_solver.hpp"
+#include "wetgrain/integrators/cvode_integrator.hpp"
 #include "wetgrain/system/system.hpp"
 
 namespace wetgrain::driver {
@@ -56,6 +65,119 @@ class WallClock {
     }
   }
   throw std::runtime_error(message);
+}
+
+// The options both drivers take (`who`: "CvodeIntegrator" or "IdaIntegrator", for the message).
+inline void validate_options(const CvodeOptions& o, double t0, const char* who) {
+  const std::string name(who);
+  if (!(o.rtol > 0.0) || !std::isfinite(o.rtol)) throw std::invalid_argument(name + ": rtol must be positive and finite");
+  if (o.max_order < 1 || o.max_order > 5) throw std::invalid_argument(name + ": max_order must be within 1..5 (BDF)");
+  if (o.max_events_at_same_time < 1 || o.max_steps_per_call < 1 || o.max_step < 0.0 || o.initial_step < 0.0) {
+    throw std::invalid_argument(name + ": step and event limits must be positive");
+  }
+  if (!std::isfinite(t0)) throw std::invalid_argument(name + ": initial time must be finite");
+}
+
+// The System's absolute tolerances into `atol` (size entries), each checked: a zero tolerance on an
+// entry that can be zero makes its error weight infinite.
+inline void read_tolerances(const System& system, double* atol, int size, const char* who) {
+  system.absolute_tolerances(atol);
+  for (int i = 0; i < size; ++i) {
+    if (!(atol[i] > 0.0) || !std::isfinite(atol[i])) {
+      std::ostringstream msg;
+      msg << who << ": absolute tolerance of " << entry_label(system, i) << " is " << atol[i]
+          << " (must be positive and finite)";
+      throw std::invalid_argument(msg.str());
+    }
+  }
+}
+
+inline void check_root_directions(const std::vector<int>& directions, const char* who) {
+  for (const int d : directions) {
+    if (d < -1 || d > 1) throw std::invalid_argument(std::string(who) + ": root directions must be -1, 0 or +1");
+  }
+}
+
+// The Jacobian callbacks' first half: the pattern KLU analysed written into the matrix (SUNDIALS
+// zeroes it, index arrays included, before every call). Throws if the System changed its pattern
+// without saying so.
+inline double* write_pattern(const SparsityPattern& pattern, const SparsityPattern& analysed, SUNMatrix jacobian) {
+  if (!(pattern == analysed)) {
+    throw std::runtime_error(
+        "the Jacobian pattern changed without EventOutcome::pattern_changed (KLU would refactor with a stale analysis)");
+  }
+  const sunindextype nonzeros = pattern.nonzeros();
+  if (SUNSparseMatrix_NNZ(jacobian) < nonzeros && SUNSparseMatrix_Reallocate(jacobian, nonzeros) != 0) {
+    throw std::runtime_error("SUNSparseMatrix_Reallocate failed");
+  }
+  std::copy(pattern.row_start.begin(), pattern.row_start.end(), SUNSparseMatrix_IndexPointers(jacobian));
+  std::copy(pattern.columns.begin(), pattern.columns.end(), SUNSparseMatrix_IndexValues(jacobian));
+  return SUNSparseMatrix_Data(jacobian);
+}
+
+// SUNDIALS' error handler: a warning is counted and printed, an error kept for the failure report.
+// Nothing may escape into SUNDIALS' C frames; the failing call still returns its flag.
+inline void note_message(bool warning, const char* module, const char* function, const char* message,
+                         const char* package, long& warnings, std::string& last_error) noexcept {
+  try {
+    const std::string where = std::string(module ? module : "?") + "/" + (function ? function : "?");
+    if (warning) {
+      ++warnings;
+      std::cerr << package << " warning (" << where << "): " << (message ? message : "") << "\n";
+    } else {
+      last_error = where + ": " + (message ? message : "");
+    }
+  } catch (...) {
+  }
+}
+
+// The counters a driver reports: its banked sessions, the live session, and KLU's own counts.
+inline void total_stats(CvodeStats& out, const CvodeStats& banked, const CvodeStats& session, const KluCounters& klu) {
+  out = banked;
+  out += session;
+  out.klu_analyses = klu.analyses;
+  out.klu_factorisations = klu.factorisations;
+  out.klu_full_factorisations = klu.full_factorisations;
+}
+
+// Roots exactly zero at a (re)start: which way each leaves zero, from an explicit Euler probe
+// y + d rates of 0.1 of the smallest tolerance unit (rtol |y_i| + atol_i) along the motion, kept
+// below 1e-6 of the interval to `target`. `moving` (optional) masks the entries that move (IDA:
+// the differential ones). Returns found[k] = +1 / -1 for each zero root leaving in an accepted
+// direction, empty when none does; counts its root evaluations in `root_evaluations`.
+inline std::vector<int> probe_zero_roots(System& system, double t, double target, double rtol, int size,
+                                         const double* values, const double* rates, const std::vector<char>* moving,
+                                         const std::vector<double>& g, const std::vector<int>& directions,
+                                         long& root_evaluations) {
+  const int count = static_cast<int>(g.size());
+  std::vector<double> atol(static_cast<std::size_t>(size)), probe(static_cast<std::size_t>(size)),
+      g_probe(static_cast<std::size_t>(count));
+  system.absolute_tolerances(atol.data());
+  auto moves = [&](int i) { return moving == nullptr || (*moving)[static_cast<std::size_t>(i)] != 0; };
+  double tolerance_time = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < size; ++i) {
+    if (moves(i) && rates[i] != 0.0) {
+      tolerance_time = std::min(tolerance_time, (rtol * std::abs(values[i]) + atol[i]) / std::abs(rates[i]));
+    }
+  }
+  double probe_step = 0.1 * tolerance_time;
+  if (target > t) probe_step = std::min(probe_step, 1e-6 * (target - t));
+  if (!(probe_step > 0.0) || !std::isfinite(probe_step)) return {};  // at rest: nothing leaves zero
+  for (int i = 0; i < size; ++i) probe[i] = values[i] + (moves(i) ? probe_step * rates[i] : 0.0);
+  system.roots(t + probe_step, probe.data(), g_probe.data());
+  ++root_evaluations;
+  std::vector<int> found(static_cast<std::size_t>(count), 0);
+  bool any = false;
+  for (int k = 0; k < count; ++k) {
+    if (g[k] != 0.0) continue;
+    const int leaving = g_probe[k] > 0.0 ? 1 : (g_probe[k] < 0.0 ? -1 : 0);
+    if (leaving != 0 && (directions[k] == 0 || directions[k] == leaving)) {
+      found[k] = leaving;
+      any = true;
+    }
+  }
+  if (!any) found.clear();
+  return found;
 }
 
 }  // namespace wetgrain::driver

@@ -124,17 +124,7 @@ struct IdaIntegrator::Impl {
 
 IdaIntegrator::Impl::Impl(System& s, const IdaOptions& o, double t0)
     : system(s), options(o), common(options.common), t(t0) {
-  if (!(common.rtol > 0.0) || !std::isfinite(common.rtol)) {
-    throw std::invalid_argument("IdaIntegrator: rtol must be positive and finite");
-  }
-  if (common.max_order < 1 || common.max_order > 5) {
-    throw std::invalid_argument("IdaIntegrator: max_order must be within 1..5 (BDF)");
-  }
-  if (common.max_events_at_same_time < 1 || common.max_steps_per_call < 1 || common.max_step < 0.0 ||
-      common.initial_step < 0.0) {
-    throw std::invalid_argument("IdaIntegrator: step and event limits must be positive");
-  }
-  if (!std::isfinite(t0)) throw std::invalid_argument("IdaIntegrator: initial time must be finite");
+  driver::validate_options(common, t0, "IdaIntegrator");
   if (SUNContext_Create(nullptr, &context) != 0) throw std::runtime_error("IdaIntegrator: SUNContext_Create failed");
 }
 
@@ -187,16 +177,7 @@ void IdaIntegrator::Impl::build() {
     VectorOwner atol(N_VNew_Serial(size, context), N_VDestroy);
     VectorOwner id(N_VNew_Serial(size, context), N_VDestroy);
     if (!atol || !id) throw std::runtime_error("IdaIntegrator: N_VNew_Serial failed");
-    double* a = N_VGetArrayPointer(atol.get());
-    system.absolute_tolerances(a);
-    for (int i = 0; i < size; ++i) {
-      if (!(a[i] > 0.0) || !std::isfinite(a[i])) {
-        std::ostringstream msg;
-        msg << "IdaIntegrator: absolute tolerance of " << entry_label(system, i) << " is " << a[i]
-            << " (must be positive and finite)";
-        throw std::invalid_argument(msg.str());
-      }
-    }
+    driver::read_tolerances(system, N_VGetArrayPointer(atol.get()), size, "IdaIntegrator");
     check(IDASVtolerances(ida, common.rtol, atol.get()), "IDASVtolerances");
     double* d = N_VGetArrayPointer(id.get());
     for (int i = 0; i < size; ++i) d[i] = differential[static_cast<std::size_t>(i)] ? 1.0 : 0.0;
@@ -265,11 +246,7 @@ void IdaIntegrator::Impl::register_roots() {
   root_directions.assign(count, 0);
   if (count == 0) return;
   system.root_directions(root_directions.data());
-  for (int k = 0; k < count; ++k) {
-    if (root_directions[k] < -1 || root_directions[k] > 1) {
-      throw std::invalid_argument("IdaIntegrator: root directions must be -1, 0 or +1");
-    }
-  }
+  driver::check_root_directions(root_directions, "IdaIntegrator");
   check(IDASetRootDirection(ida, root_directions.data()), "IDASetRootDirection");
   check(IDASetNoInactiveRootWarn(ida), "IDASetNoInactiveRootWarn");
 }
@@ -471,38 +448,11 @@ bool IdaIntegrator::Impl::restart() {
 
 bool IdaIntegrator::Impl::check_zero_roots(const std::vector<double>& g) {
   if (std::none_of(g.begin(), g.end(), [](double v) { return v == 0.0; })) return false;
-  // The probe y + d y' along the differential entries (the velocities kept): 0.1 of the
-  // smallest tolerance unit, below 1e-6 of the interval.
-  const double* values = N_VGetArrayPointer(y);
-  const double* rates = N_VGetArrayPointer(yp);
-  std::vector<double> atol(static_cast<std::size_t>(size)), probe(static_cast<std::size_t>(size)),
-      g_probe(static_cast<std::size_t>(registered_roots));
-  system.absolute_tolerances(atol.data());
-  double tolerance_time = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < size; ++i) {
-    if (differential[static_cast<std::size_t>(i)] && rates[i] != 0.0) {
-      tolerance_time = std::min(tolerance_time, (common.rtol * std::abs(values[i]) + atol[i]) / std::abs(rates[i]));
-    }
-  }
-  double probe_step = 0.1 * tolerance_time;
-  if (target > t) probe_step = std::min(probe_step, 1e-6 * (target - t));
-  if (!(probe_step > 0.0) || !std::isfinite(probe_step)) return false;
-  for (int i = 0; i < size; ++i) {
-    probe[i] = values[i] + (differential[static_cast<std::size_t>(i)] ? probe_step * rates[i] : 0.0);
-  }
-  system.roots(t + probe_step, probe.data(), g_probe.data());
-  ++banked.root_function_evaluations;
-  std::vector<int> found(static_cast<std::size_t>(registered_roots), 0);
-  bool any = false;
-  for (int k = 0; k < registered_roots; ++k) {
-    if (g[k] != 0.0) continue;
-    const int leaving = sign_of(g_probe[k]);
-    if (leaving != 0 && (root_directions[k] == 0 || root_directions[k] == leaving)) {
-      found[k] = leaving;
-      any = true;
-    }
-  }
-  if (!any) return false;
+  // The probe moves the differential entries along y' and keeps the velocities.
+  const std::vector<int> found =
+      driver::probe_zero_roots(system, t, target, common.rtol, size, N_VGetArrayPointer(y), N_VGetArrayPointer(yp),
+                               &differential, g, root_directions, banked.root_function_evaluations);
+  if (found.empty()) return false;
   handle_event(found.data());
   return true;
 }
@@ -592,16 +542,8 @@ int IdaIntegrator::Impl::jacobian_callback(realtype t, realtype cj, N_Vector y, 
   auto* self = static_cast<Impl*>(data);
   try {
     const SparsityPattern& pattern = self->system.pattern();
-    if (!(pattern == self->analysed_pattern)) {
-      throw std::runtime_error("the Jacobian pattern changed without EventOutcome::pattern_changed");
-    }
     const sunindextype nonzeros = pattern.nonzeros();
-    if (SUNSparseMatrix_NNZ(jacobian) < nonzeros && SUNSparseMatrix_Reallocate(jacobian, nonzeros) != 0) {
-      throw std::runtime_error("SUNSparseMatrix_Reallocate failed");
-    }
-    std::copy(pattern.row_start.begin(), pattern.row_start.end(), SUNSparseMatrix_IndexPointers(jacobian));
-    std::copy(pattern.columns.begin(), pattern.columns.end(), SUNSparseMatrix_IndexValues(jacobian));
-    double* values = SUNSparseMatrix_Data(jacobian);
+    double* values = driver::write_pattern(pattern, self->analysed_pattern, jacobian);
     if (!self->fresh_jacobian_needed()) {
       std::copy(self->kept_jacobian.begin(), self->kept_jacobian.end(), values);
     } else {
@@ -647,16 +589,7 @@ int IdaIntegrator::Impl::root_callback(realtype t, N_Vector y, N_Vector, realtyp
 void IdaIntegrator::Impl::error_callback(int code, const char* module, const char* function, char* message,
                                          void* data) {
   auto* self = static_cast<Impl*>(data);
-  try {
-    const std::string where = std::string(module ? module : "?") + "/" + (function ? function : "?");
-    if (code == IDA_WARNING) {
-      ++self->banked.warnings;
-      std::cerr << "IDA warning (" << where << "): " << (message ? message : "") << "\n";
-    } else {
-      self->ida_message = where + ": " + (message ? message : "");
-    }
-  } catch (...) {
-  }
+  driver::note_message(code == IDA_WARNING, module, function, message, "IDA", self->banked.warnings, self->ida_message);
 }
 
 IdaIntegrator::IdaIntegrator(System& system, const IdaOptions& options, double initial_time)
@@ -672,14 +605,8 @@ AdvanceResult IdaIntegrator::advance_to(double t_out) { return impl_->advance_to
 
 const CvodeStats& IdaIntegrator::stats() const {
   const Impl& m = *impl_;
-  const CvodeStats session = m.read_session();
-  CvodeStats& s = m.totals;
-  s = m.banked;
-  s += session;
-  s.klu_analyses = m.klu_counters.analyses;
-  s.klu_factorisations = m.klu_counters.factorisations;
-  s.klu_full_factorisations = m.klu_counters.full_factorisations;
-  return s;
+  driver::total_stats(m.totals, m.banked, m.read_session(), m.klu_counters);
+  return m.totals;
 }
 
 std::vector<double> IdaIntegrator::state() const {

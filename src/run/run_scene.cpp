@@ -513,6 +513,10 @@ void SceneRun::check_state() {
   };
   const std::string non_finite = first_non_finite(model_);
   if (!non_finite.empty()) throw BlowUp(where() + non_finite);
+  // Without inertia (integrator = ida) the velocities are algebraic, F / damping at every instant:
+  // 1/2 m v^2 is not energy the grains store, and a force that changes at once (a flooding step)
+  // makes it jump without any work done. The audit's premise does not hold there.
+  if (stepper_->name() == "ida") return;
   EnergyAudit& audit = *audit_;
   audit.update(model_);
   if (audit_trace_) {
