@@ -95,3 +95,20 @@ TEST_CASE("ida: water (and air) as differential state are conserved and follow C
     }
   }
 }
+
+TEST_CASE("ida: a flooding step (the capillary forces gone at once) collapses the sample to rest", "[ida][run]") {
+  // bench/flooding_40.ini: 40 soft grains, suction ramped to s_sat and stepped to 0, held 400 us.
+  // Without inertia the velocities jump to F / damping at the step (the energy audit, whose
+  // premise that 1/2 m v^2 is stored energy fails here, is off for IDA) and the collapse takes
+  // another path: measured, final porosity 0.12672 against CVODE's 0.12649 and the explicit
+  // scheme's 0.12650 (2.2e-4), from 0.14207 at the start. Bound: 1e-3, a twentieth of the
+  // collapse itself (0.0156), so that a run that does not collapse, or collapses elsewhere, fails.
+  const RunResult ida = run_with("bench/flooding_40.ini", {"integrator=ida"});
+  const RunResult cv = run_with("bench/flooding_40.ini", {"integrator=cvode"});
+  REQUIRE(ida.status == RunResult::Status::complete);
+  REQUIRE(cv.status == RunResult::Status::complete);
+  CHECK(ida.stats.final_porosity == Approx(cv.stats.final_porosity).margin(1e-3));
+  CHECK(ida.stats.final_porosity < 0.14207 - 0.01);  // it collapsed
+  REQUIRE(ida.stats.cvode.has_value());
+  CHECK(ida.stats.cvode->events.slips > 0);
+}
