@@ -136,7 +136,7 @@ std::vector<SceneKey> declare_keys() {
           "After an event CVODE restarts with this fraction of its previous step; 0: CVODE's own initial-step estimate."),
       Declare("cvode.ida_restart_step_fraction", Kind::quantity).defaults("0.5").at_least("0").at_most("1").doc(
           "integrator = ida: after an event IDA restarts with this fraction of its previous step; 0: IDA's own first step "
-          "(a thousandth of the interval to the next output, which knows nothing of the solution: 2.4 times the wall time "
+          "(a thousandth of the interval to the next output, which knows nothing of the solution: 1.5 times the wall time "
           "on a window of test 6.1, measured)."),
       Declare("cvode.friction_relaxation_time", Kind::quantity, Dimension::time).defaults("0").at_least("0").doc(
           "0: stick and slip are modes switched by events (the model). > 0: regularised friction, the tangential spring's "
