@@ -48,7 +48,7 @@ TEST_CASE("ida: the 40-grain loading and unloading lands on CVODE's final state"
   // tests/data/small_loading.ini: 2 -> 6 -> 2 kPa at s = 90 kPa, holds ended by the equilibrium
   // criterion. Without inertia the grains move at the pace of their dashpots; at the end of the
   // holds both are at rest on the same equilibrium. Measured: porosity 1.3e-8 apart (the
-  // quasi-static integrator 1.6e-8, CVODE and the explicit scheme 2.5e-9), positions 3.6e-12 m,
+  // quasi-static integrator 1.6e-8, CVODE and the explicit scheme 2.5e-9), positions 3.3e-12 m,
   // against a porosity change of 1.6e-5 on the loading and a typical overlap of 3e-10 m. Bounds
   // as for the quasi-static integrator: 1e-7 and 3e-11 m.
   const RunResult ida = run_with("tests/data/small_loading.ini", {"integrator=ida"});
@@ -58,7 +58,7 @@ TEST_CASE("ida: the 40-grain loading and unloading lands on CVODE's final state"
   CHECK(ida.stats.integrator == "ida");
   REQUIRE(ida.stats.cvode.has_value());
   CHECK(ida.stats.cvode->totals.steps == ida.stats.steps);
-  // The normal law's branch switches happen as events (79 unloadings and 79 reloadings measured:
+  // The normal law's branch switches happen as events (127 unloadings and 127 reloadings measured:
   // the loading's overlaps unload on the way back to 2 kPa).
   CHECK(ida.stats.cvode->events.unloadings > 0);
   CHECK(ida.stats.cvode->events.reloadings > 0);
