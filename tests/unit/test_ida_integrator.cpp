@@ -106,7 +106,7 @@ TEST_CASE("IDA integrates the inertia-free dashpots: exponential decay at k / c"
         INFO("eliminate positions " << eliminate << ", t = " << t_out << ", rate " << rate << ": x = " << y[2 * i]
                                     << ", exact " << exact);
         // While a decay keeps 1 % of its start, the global error is within 20 x the local
-        // tolerance (BDF's error over a few time constants; measured below 3 x); beyond, within
+        // tolerance (BDF's error over a few time constants; measured up to 6.8 x); beyond, within
         // the absolute tolerance's order.
         if (exact >= 1e-2) {
           CHECK(std::abs(y[2 * i] - exact) <= 20.0 * (options.common.rtol * exact + 1e-12));
@@ -114,7 +114,8 @@ TEST_CASE("IDA integrates the inertia-free dashpots: exponential decay at k / c"
           CHECK(std::abs(y[2 * i]) <= 1e-2);
         }
         // The velocity is algebraic: force balance -k x - c v = 0 holds to IDA's Newton
-        // tolerance on the differential entries (relative 1e-4 of |k x|, measured 1e-9).
+        // tolerance on the differential entries (relative 1e-4 of |k x|; measured 2.5e-8 while
+        // x keeps 1 % of its start, 4.5e-9 absolute after).
         CHECK(std::abs(k[i] * y[2 * i] + c[i] * y[2 * i + 1]) <= 1e-4 * std::abs(k[i] * y[2 * i]) + 1e-9);
       }
     }
@@ -140,7 +141,7 @@ TEST_CASE("IDA resets at a root: event times, restarts and consistent velocities
   REQUIRE(system.event_times.size() == 5);  // 5 periods in 0.3466; the 6th at 0.4159
   for (std::size_t n = 0; n < system.event_times.size(); ++n) {
     // Each period is integrated afresh from its reset: its error is one decay's at rtol 1e-8
-    // (measured 1e-9 relative); 1e-6 bounds the sum of five.
+    // (measured up to 2.9e-8 relative); 1e-6 bounds the sum of five.
     CHECK(system.event_times[n] == Approx(static_cast<double>(n + 1) * period).epsilon(1e-6));
   }
   const std::vector<double> y = ida.state();

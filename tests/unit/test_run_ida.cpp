@@ -69,9 +69,9 @@ TEST_CASE("ida: the 40-grain loading and unloading lands on CVODE's final state"
 TEST_CASE("ida: water (and air) as differential state are conserved and follow CVODE", "[ida][run]") {
   // bench/wetting_40.ini shortened (boundary suction 90 -> 10 kPa in 20 us, held 100 us): the
   // water enters through the boundary films while the grains are in force balance at every
-  // instant. Measured against CVODE's whole system: final water 6.5e-7 apart (liquid) and
-  // 1.2e-7 (full), air 7e-6, porosity equal to 10 digits. Bounds: water 1e-5, air 1e-4 (ten
-  // times what was measured), porosity 1e-8 (the wetting moves it by 2.3e-8 in all).
+  // instant. Measured against CVODE's whole system: final water 7.1e-7 apart (liquid) and
+  // 5.7e-9 (full), air 1.8e-6, porosity equal to 10 digits. Bounds: water 1e-5, air 1e-4 (over
+  // ten times what was measured), porosity 1e-8 (the wetting moves it by 2.3e-8 in all).
   for (const std::string mode : {"liquid", "full"}) {
     const std::vector<std::string> path{"water.mode=" + mode, "path.segment=ramp 20us s=10kPa",
                                         "path.segment=hold 100us min=100us"};
