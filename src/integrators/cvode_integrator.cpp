@@ -131,7 +131,6 @@ struct CvodeIntegrator::Impl {
   CvodeStats read_session() const;
   void reinitialise();
   void reallocate();
-  void reanalyse_pattern();
   AdvanceResult advance_to(double t_out);
   bool check_roots_at_restart();
   void handle_event(const int* found);
@@ -309,28 +308,8 @@ void CvodeIntegrator::Impl::reallocate() {
   ++banked.reinitialisations;
 }
 
-void CvodeIntegrator::Impl::reanalyse_pattern() {
-  const SparsityPattern& pattern = system.pattern();
-  const std::string defect = pattern_defect(pattern, size);
-  if (!defect.empty()) {
-    std::ostringstream msg;
-    msg << "CvodeIntegrator: invalid Jacobian pattern after the event at t = " << t << ": " << defect;
-    throw std::runtime_error(msg.str());
-  }
-  // KLU refactors with its old symbolic analysis unless told; FULL also resizes the matrix. The
-  // CVodeReInit that follows would force an analysis too (it re-initialises the linear solver),
-  // but only this call makes the dependence explicit and sizes the matrix to the new pattern.
-  check_solver(SUNLinSol_KLUReInit(klu, matrix, pattern.nonzeros(), SUNKLU_REINIT_FULL), "SUNLinSol_KLUReInit");
-  klu_counters.schur.needs_analysis = true;
-  analysed_pattern = pattern;
-}
 
-double CvodeIntegrator::Impl::time_resolution() const {
-  // Events closer than this are "at the same time": CVODE itself locates roots only to
-  // 100 eps (|t| + |h|), and h is at most the span being integrated.
-  return 1000.0 * machine_epsilon *
-         std::max({std::abs(t), std::abs(target - call_start), std::numeric_limits<double>::min()});
-}
+double CvodeIntegrator::Impl::time_resolution() const { return driver::time_resolution(t, target, call_start); }
 
 void CvodeIntegrator::Impl::handle_event(const int* found) {
   ++banked.roots_found;
@@ -341,39 +320,13 @@ void CvodeIntegrator::Impl::handle_event(const int* found) {
     burst_events = 1;
   }
   if (burst_events > options.max_events_at_same_time) {
-    std::ostringstream msg;
-    msg.precision(15);
-    msg << "CvodeIntegrator: event storm: " << burst_events << " events at t = " << t
-        << " without time advancing (roots firing:";
-    for (int k = 0; k < registered_roots; ++k) {
-      if (found[k] != 0) msg << " " << k << (found[k] > 0 ? " rising" : " falling");
-    }
-    msg << "). After handling an event the system must move its root function away from zero "
-           "(switch the mode or the root direction) so that the same root is not found again.";
-    throw std::runtime_error(msg.str());
+    driver::throw_event_storm("CvodeIntegrator", burst_events, t, found, registered_roots,
+                              " After handling an event the system must move its root function away from zero "
+                              "(switch the mode or the root direction) so that the same root is not found again.");
   }
 
   const EventOutcome outcome = system.handle_events(t, N_VGetArrayPointer(y), found);
-  if (outcome.layout_changed) {
-    reallocate();
-  } else {
-    if (system.size() != size) {
-      std::ostringstream msg;
-      msg << "CvodeIntegrator: the system's size changed from " << size << " to " << system.size()
-          << " at the event at t = " << t << " without EventOutcome::layout_changed";
-      throw std::runtime_error(msg.str());
-    }
-    const bool roots_changed = system.root_count() != registered_roots;
-    if (outcome.pattern_changed) reanalyse_pattern();
-    const bool carry_on = outcome.keep_history && !outcome.pattern_changed && !outcome.state_changed && !roots_changed;
-    if (carry_on) {
-      ++banked.switches_without_restart;
-    } else if (outcome.pattern_changed || outcome.state_changed || outcome.modes_changed || roots_changed) {
-      klu_counters.keep_analysis = !outcome.pattern_changed && !outcome.layout_changed;
-      reinitialise();
-    }
-  }
-  if (outcome.stop) stop_requested = true;
+  driver::act_on_outcome(*this, outcome, "CvodeIntegrator");
 }
 
 bool CvodeIntegrator::Impl::check_roots_at_restart() {

@@ -18,6 +18,7 @@
 
 #include "klu_schur_solver.hpp"
 #include "wetgrain/integrators/cvode_integrator.hpp"
+#include "wetgrain/system/jacobian_check.hpp"
 #include "wetgrain/system/system.hpp"
 
 namespace wetgrain::driver {
@@ -178,6 +179,74 @@ inline std::vector<int> probe_zero_roots(System& system, double t, double target
   }
   if (!any) found.clear();
   return found;
+}
+
+// Events closer than this are "at the same time": SUNDIALS locates roots only to 100 eps (|t| +
+// |h|), and h is at most the span being integrated, [call_start, target].
+inline double time_resolution(double t, double target, double call_start) {
+  return 1000.0 * std::numeric_limits<double>::epsilon() *
+         std::max({std::abs(t), std::abs(target - call_start), std::numeric_limits<double>::min()});
+}
+
+[[noreturn]] inline void throw_event_storm(const char* who, int events, double t, const int* found, int count,
+                                           const char* advice) {
+  std::ostringstream msg;
+  msg.precision(15);
+  msg << who << ": event storm: " << events << " events at t = " << t << " without time advancing (roots firing:";
+  for (int k = 0; k < count; ++k) {
+    if (found[k] != 0) msg << " " << k << (found[k] > 0 ? " rising" : " falling");
+  }
+  msg << ")." << advice;
+  throw std::runtime_error(msg.str());
+}
+
+// The two drivers' Impl structs share the members these use by name (system, size, t, klu,
+// matrix, klu_counters, analysed_pattern, registered_roots, banked, stop_requested, check_solver,
+// reallocate, reinitialise): the logic below is the same for CVODE and IDA.
+
+// The pattern changed at an event: KLU analyses it again. KLU refactors with its old symbolic
+// analysis unless told; FULL also resizes the matrix. The re-initialisation that follows would
+// force an analysis too (it re-initialises the linear solver), but only this call makes the
+// dependence explicit and sizes the matrix to the new pattern.
+template <class Driver>
+void reanalyse_pattern(Driver& d, const char* who) {
+  const SparsityPattern& pattern = d.system.pattern();
+  const std::string defect = pattern_defect(pattern, d.size);
+  if (!defect.empty()) {
+    std::ostringstream msg;
+    msg << who << ": invalid Jacobian pattern after the event at t = " << d.t << ": " << defect;
+    throw std::runtime_error(msg.str());
+  }
+  d.check_solver(SUNLinSol_KLUReInit(d.klu, d.matrix, pattern.nonzeros(), SUNKLU_REINIT_FULL), "SUNLinSol_KLUReInit");
+  d.klu_counters.schur.needs_analysis = true;
+  d.analysed_pattern = pattern;
+}
+
+// What the driver redoes after System::handle_events: reallocate on a layout change; otherwise
+// re-analyse a changed pattern, and re-initialise unless only modes changed and the system asks to
+// keep the history (EventOutcome::keep_history).
+template <class Driver>
+void act_on_outcome(Driver& d, const EventOutcome& outcome, const char* who) {
+  if (outcome.layout_changed) {
+    d.reallocate();
+  } else {
+    if (d.system.size() != d.size) {
+      std::ostringstream msg;
+      msg << who << ": the system's size changed from " << d.size << " to " << d.system.size()
+          << " at the event at t = " << d.t << " without EventOutcome::layout_changed";
+      throw std::runtime_error(msg.str());
+    }
+    const bool roots_changed = d.system.root_count() != d.registered_roots;
+    if (outcome.pattern_changed) reanalyse_pattern(d, who);
+    const bool carry_on = outcome.keep_history && !outcome.pattern_changed && !outcome.state_changed && !roots_changed;
+    if (carry_on) {
+      ++d.banked.switches_without_restart;
+    } else if (outcome.pattern_changed || outcome.state_changed || outcome.modes_changed || roots_changed) {
+      d.klu_counters.keep_analysis = !outcome.pattern_changed;
+      d.reinitialise();
+    }
+  }
+  if (outcome.stop) d.stop_requested = true;
 }
 
 }  // namespace wetgrain::driver

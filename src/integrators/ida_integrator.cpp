@@ -102,7 +102,6 @@ struct IdaIntegrator::Impl {
   void bank_session();
   void reinitialise();
   void reallocate();
-  void reanalyse_pattern();
   AdvanceResult advance_to(double t_out);
   bool restart();
   bool check_zero_roots(const std::vector<double>& g);
@@ -297,18 +296,6 @@ void IdaIntegrator::Impl::reallocate() {
   ++banked.reinitialisations;
 }
 
-void IdaIntegrator::Impl::reanalyse_pattern() {
-  const SparsityPattern& pattern = system.pattern();
-  const std::string defect = pattern_defect(pattern, size);
-  if (!defect.empty()) {
-    std::ostringstream msg;
-    msg << "IdaIntegrator: invalid Jacobian pattern after the event at t = " << t << ": " << defect;
-    throw std::runtime_error(msg.str());
-  }
-  check_solver(SUNLinSol_KLUReInit(klu, matrix, pattern.nonzeros(), SUNKLU_REINIT_FULL), "SUNLinSol_KLUReInit");
-  klu_counters.schur.needs_analysis = true;
-  analysed_pattern = pattern;
-}
 
 // Whether the Jacobian callback evaluates the System's J afresh (IdaOptions::jacobian_reuse_steps).
 bool IdaIntegrator::Impl::fresh_jacobian_needed() const {
@@ -319,10 +306,7 @@ bool IdaIntegrator::Impl::fresh_jacobian_needed() const {
   return failures != kept_at_failures || steps - kept_at_step >= options.jacobian_reuse_steps;
 }
 
-double IdaIntegrator::Impl::time_resolution() const {
-  return 1000.0 * machine_epsilon *
-         std::max({std::abs(t), std::abs(target - call_start), std::numeric_limits<double>::min()});
-}
+double IdaIntegrator::Impl::time_resolution() const { return driver::time_resolution(t, target, call_start); }
 
 void IdaIntegrator::Impl::handle_event(const int* found_by_ida) {
   const bool same_time = burst_events > 0 && std::abs(t - burst_time) <= time_resolution();
@@ -352,37 +336,10 @@ void IdaIntegrator::Impl::handle_event(const int* found_by_ida) {
   ++banked.roots_found;
   ++burst_events;
   if (burst_events > common.max_events_at_same_time) {
-    std::ostringstream msg;
-    msg.precision(15);
-    msg << "IdaIntegrator: event storm: " << burst_events << " events at t = " << t
-        << " without time advancing (roots firing:";
-    for (int k = 0; k < registered_roots; ++k) {
-      if (found[k] != 0) msg << " " << k << (found[k] > 0 ? " rising" : " falling");
-    }
-    msg << ").";
-    throw std::runtime_error(msg.str());
+    driver::throw_event_storm("IdaIntegrator", burst_events, t, found.data(), registered_roots, "");
   }
   const EventOutcome outcome = system.handle_events(t, N_VGetArrayPointer(y), found.data());
-  if (outcome.layout_changed) {
-    reallocate();
-  } else {
-    if (system.size() != size) {
-      std::ostringstream msg;
-      msg << "IdaIntegrator: the system's size changed from " << size << " to " << system.size()
-          << " at the event at t = " << t << " without EventOutcome::layout_changed";
-      throw std::runtime_error(msg.str());
-    }
-    const bool roots_changed = system.root_count() != registered_roots;
-    if (outcome.pattern_changed) reanalyse_pattern();
-    const bool carry_on = outcome.keep_history && !outcome.pattern_changed && !outcome.state_changed && !roots_changed;
-    if (carry_on) {
-      ++banked.switches_without_restart;
-    } else if (outcome.pattern_changed || outcome.state_changed || outcome.modes_changed || roots_changed) {
-      klu_counters.keep_analysis = !outcome.pattern_changed;
-      reinitialise();
-    }
-  }
-  if (outcome.stop) stop_requested = true;
+  driver::act_on_outcome(*this, outcome, "IdaIntegrator");
 }
 
 // At every (re)start: the velocities are made consistent with force balance (IDACalcIC), which

@@ -203,8 +203,8 @@ int counting_solve(SUNLinearSolver solver, SUNMatrix matrix, N_Vector x, N_Vecto
     double* bb = N_VGetArrayPointer(b);
     for (const int row : counters->scaled_rows) bb[row] *= counters->rhs_row_scale;
   }
-  if (counters->schur.enabled) return schur_solve(counters_of(solver), matrix, x, b);
-  return SUNLinSolSolve(counters_of(solver)->klu, matrix, x, b, tol);
+  if (counters->schur.enabled) return schur_solve(counters, matrix, x, b);
+  return SUNLinSolSolve(counters->klu, matrix, x, b, tol);
 }
 sunindextype counting_last_flag(SUNLinearSolver solver) { return SUNLinSolLastFlag(counters_of(solver)->klu); }
 int counting_space(SUNLinearSolver solver, long* real_words, long* integer_words) {

@@ -85,8 +85,9 @@ struct CvodeStats {
   long klu_full_factorisations = 0;
   long warnings = 0;  // CVODE warnings (also printed to stderr)
   // IDA only (ida_integrator.hpp): root functions that the consistent velocities of a restart
-  // moved across zero, handled as events there; and restarts where such flips were still found
-  // after IdaOptions::max_flip_rounds rounds at the same time, and the state was taken as it was.
+  // moved across zero, handled as events there; and the times the driver left events unhandled
+  // (IdaOptions::max_flip_rounds): restarts whose flips were still found after that many rounds at
+  // one time, and roots dropped after firing that many times at one time.
   long restart_flips = 0;
   long unresolved_flips = 0;
   double wall_seconds = 0.0;  // inside advance_to
