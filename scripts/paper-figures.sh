@@ -56,6 +56,16 @@ if have wetting_drying_ACDG && have loading_wetting_AEF; then
   fi
 fi
 
+# Figure 19c with water as state: AC and AEF wetted from the boundary through the films.
+if have wetting_AC_liquid && have loading_wetting_AEF_liquid; then
+  d=$fig/loading_wetting; mkdir -p "$d"
+  acl=$out/wetting_AC_liquid; aefl=$out/loading_wetting_AEF_liquid
+  scripts/path-states.sh "$acl" "A:1 C:3"
+  scripts/path-states.sh "$aefl" "A:1 E:3 F:5"
+  gp "files='$acl/timeseries.csv $aefl/timeseries.csv'; titles='AC_(water_as_state) AEF_(water_as_state)'; states='$acl/states.csv $aefl/states.csv'; out='$d/figure19c_liquid_porosity_vs_t.png'; name='Porosity along AC and AEF with water as state (cf. Figure 19c)'" paths
+  cp "$acl/states.csv" "$d/states_AC_liquid.csv"; cp "$aefl/states.csv" "$d/states_AEF_liquid.csv"
+fi
+
 # --- 6.4 loading-drying (Figure 22) ---
 if have wetting_drying_ACDG && have wetting_drying_ACHI; then
   d=$fig/loading_drying; mkdir -p "$d"

@@ -13,8 +13,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/paper}
 scenes=${WETGRAIN_SCENES:-"isotropic_loading collapse collapse_control wetting_drying_ACDG loading_wetting_AEF
-  friction_loss wetting_AC_liquid wetting_drying_ACHI suction_cycles deviatoric_wetting_10 deviatoric_wetting_20
-  deviatoric_wetting_30"}
+  loading_wetting_AEF_liquid friction_loss wetting_AC_liquid wetting_drying_ACHI suction_cycles deviatoric_wetting_10
+  deviatoric_wetting_20 deviatoric_wetting_30"}
 if [ ! -x build/wetgrain ]; then
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 fi

@@ -20,8 +20,8 @@ column_at() {  # run column t: the value of a timeseries column in the last row 
   awk -F, -v name="$2" -v t="$3" '/^#/ { next } !h { for (k = 1; k <= NF; ++k) c[$k] = k; h = 1; next }
     $c["t"] <= t + 1e-12 { v = $c[name] } END { print v }' "$out/$1/timeseries.csv"
 }
-for run in isotropic_loading collapse wetting_drying_ACDG loading_wetting_AEF friction_loss wetting_drying_ACHI \
-           suction_cycles deviatoric_wetting_10 deviatoric_wetting_20 deviatoric_wetting_30; do
+for run in isotropic_loading collapse collapse_control wetting_drying_ACDG loading_wetting_AEF loading_wetting_AEF_liquid \
+           wetting_AC_liquid friction_loss wetting_drying_ACHI suction_cycles deviatoric_wetting_10 deviatoric_wetting_20 deviatoric_wetting_30; do
   [ -f "$out/$run/timeseries.csv" ] || continue
   section "$run: states"
   states "$run"

@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
 # The measurements behind docs/develop/decisions.md, "Session 4: the wetting collapse".
-#   usage: scripts/wetting-checks.sh [dt|rolling|seeds|all] [OUT]    (default: all, out/wetting-checks)
+#   usage: scripts/wetting-checks.sh [dt|rolling|seeds|consolidation|all] [OUT]
+#            (default: all, out/wetting-checks)
 #   dt       the explicit step with rolling free: a 200 us hold of the old soft point A and a 40 us
 #            hold of the old stiff one at several steps (final porosity, unbalanced force)
 #   rolling  the old soft point A (git history: the session-3 generator) re-equilibrated 5 ms with
 #            rolling free, then wetted (AC); and AC on the shipped sample with the printed eta_Gtheta
 #   seeds    point A from seeds 1, 2 and 3 and their AC wetting (expansion, then net collapse?)
-# Prints one line per run; about 6 minutes in all on the 2-core VM.
+#   consolidation  the share of contacts on the virgin branch (scripts/virgin-share.py): the shipped
+#            samples, the session-9 ones (git history), and the shipped stiff A loaded
+#            quasi-statically to 2.2, 3, 4 and 10 kPa (decisions.md section 8)
+# Prints one line per run; about 10 minutes in all on the 2-core VM.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what=${1:-all}
@@ -59,5 +63,17 @@ if [ "$what" = seeds ] || [ "$what" = all ]; then
       | sed "s/^/seed $seed: /"
     run "$out/AC_seed$seed" models/wetting_drying_ACDG.ini --set sample="$abs/soft_seed$seed.sample" "${AC[@]}"
     echo "seed $seed AC: $(ac_summary "$out/AC_seed$seed")"
+  done
+fi
+if [ "$what" = consolidation ] || [ "$what" = all ]; then
+  python3 scripts/virgin-share.py models/samples/point_a_soft.sample models/samples/point_a_stiff.sample
+  for m in soft stiff; do
+    git show "6cd831b:models/samples/point_a_$m.sample" >"$out/session9_$m.sample"
+    python3 scripts/virgin-share.py "$out/session9_$m.sample"
+  done
+  for p in 2.2kPa 3kPa 4kPa 10kPa; do
+    run "$out/stiff_to_$p" models/isotropic_loading.ini --set integrator=quasistatic --set output.snapshot_interval=0 \
+      --set "path.segment=ramp 100us p=$p"
+    echo "stiff A loaded quasi-statically to $p: $(python3 scripts/virgin-share.py "$out/stiff_to_$p/final.sample" | cut -d: -f2-)"
   done
 fi

@@ -16,7 +16,8 @@ int generate_sample_command(int argc, char** argv) {
   po::options_description options(
       "wetgrain generate-sample: point A, normally consolidated. The grains are deposited towards the\n"
       "centre in random order (geometry alone: no contact is loaded), the menisci form at s, the\n"
-      "boundary tractions rise from 0 to p, and the sample is held until at rest. Options");
+      "boundary tractions rise from 0 to p (quasi-statically by default, --integrator), and the sample\n"
+      "is held until at rest. Options");
   options.add_options()
       ("grains", po::value<int>()->default_value(592), "number of grains (equal numbers of 30, 40, 50 um)")
       ("seed", po::value<std::string>()->default_value("1"), "random seed (the output is deterministic for it)")
@@ -30,6 +31,13 @@ int generate_sample_command(int argc, char** argv) {
        "from the centre by this factor (>= 1); 0: a random sequential placement at --placement-fraction instead")
       ("placement-fraction", po::value<double>()->default_value(0.45), "membrane with --dilation 0: solid fraction of the random placement, in (0, 0.55]")
       ("ramp-time", po::value<std::string>()->default_value("100us"), "the stress rises from 0 to p over this time")
+      ("integrator", po::value<std::string>()->default_value("quasistatic"),
+       "quasistatic: the membrane protocol with the quasi-static integrator with drag (no inertia, so no "
+       "impact loads a contact beyond what (p, s) holds): to rest at --preload-fraction p, then the stress "
+       "raised to p over --ramp-time and to rest again | explicit: the explicit scheme raises the stress to p "
+       "and holds it until at rest (at most 2 ms; the samples of sessions 4-9)")
+      ("preload-fraction", po::value<double>()->default_value(0.9),
+       "quasistatic: the stress of the first rest over p, in [0.5, 1)")
       ("out", po::value<std::string>(), "sample file to write (required)")
       ("help", "this help");
   po::variables_map vm;
@@ -71,6 +79,21 @@ int generate_sample_command(int argc, char** argv) {
   }
   if (!(g.placement_fraction > 0.0 && g.placement_fraction <= 0.55)) {
     throw CliError("--placement-fraction " + std::to_string(g.placement_fraction) + ": expected a value in (0, 0.55]");
+  }
+  const std::string integrator = vm["integrator"].as<std::string>();
+  if (integrator == "quasistatic") {
+    g.integrator = GeneratorSettings::Integrator::quasistatic;
+  } else if (integrator == "explicit") {
+    g.integrator = GeneratorSettings::Integrator::explicit_scheme;
+  } else {
+    throw CliError("--integrator " + integrator + ": expected quasistatic or explicit");
+  }
+  if (g.integrator == GeneratorSettings::Integrator::quasistatic && g.protocol == GeneratorSettings::Protocol::deposition) {
+    throw CliError("--protocol deposition: the quasi-static preparation is for the membrane protocol; add --integrator explicit");
+  }
+  g.preload_fraction = vm["preload-fraction"].as<double>();
+  if (!(g.preload_fraction >= 0.5 && g.preload_fraction < 1.0)) {
+    throw CliError("--preload-fraction " + std::to_string(g.preload_fraction) + ": expected a fraction in [0.5, 1)");
   }
   ContactParameters law;
   try {

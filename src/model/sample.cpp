@@ -13,9 +13,11 @@
 #include "wetgrain/geometry/pore_network.hpp"
 #include "wetgrain/io/csv_writer.hpp"
 #include "wetgrain/model/deposition.hpp"
+#include "wetgrain/model/state_checks.hpp"
 #include "wetgrain/physics/constants.hpp"
 #include "wetgrain/io/bounded_read.hpp"
 #include "wetgrain/physics/units.hpp"
+#include "wetgrain/quasistatic/quasistatic_solver.hpp"
 
 namespace wetgrain {
 
@@ -327,57 +329,150 @@ std::string format_point_a_report(const PointAReport& r) {
   return h.str();
 }
 
-SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& law,
-                           const std::function<void(double, const char*, double)>& progress) {
-  if (g.grains < 3) throw std::invalid_argument("generate_sample: at least 3 grains");
-  std::mt19937_64 rng(g.seed);
-  // Equal numbers of each diameter, in random order.
-  std::vector<double> radii;
-  for (int k = 0; k < g.grains; ++k) radii.push_back(0.5 * g.diameters[k % g.diameters.size()]);
-  std::shuffle(radii.begin(), radii.end(), rng);
-  GranularModel m;
-  int one_support = 0;
-  const bool deposition = g.protocol == GeneratorSettings::Protocol::deposition;
-  if (deposition || g.dilation > 0.0) {
-    // Geometry only: the grains, in random order and from random directions, fall towards the
-    // centre and roll on the cluster to a place where two grains hold them (deposition.hpp). No
-    // force acts, so no contact is loaded: every contact starts at zero overlap. The membrane
-    // protocol moves them apart from the centre by the factor `dilation`, a loose placement in
-    // which every grain has neighbours at gaps of a few per cent of a diameter.
-    const DepositionResult placed = deposit_towards_centre(radii, rng);
-    one_support = placed.unstable;
-    const double scale = deposition ? 1.0 : g.dilation;
-    for (std::size_t k = 0; k < radii.size(); ++k) m.particles.add(scale * placed.centres[k], radii[k], law.density);
-  } else {
-    // A loose random placement: uniform in a circle, rejected on overlap (random sequential
-    // addition at the solid fraction placement_fraction, gaps of at least 2 % of a radius).
-    double solid = 0.0;
-    for (double r : radii) solid += constants::pi * r * r;
-    const double circle = std::sqrt(solid / g.placement_fraction / constants::pi);
-    std::uniform_real_distribution<double> unit(-1.0, 1.0);
-    for (double r : radii) {
-      for (int attempt = 0;; ++attempt) {
-        if (attempt > 200000) throw std::runtime_error("generate_sample: cannot place grains loosely; lower placement_fraction");
-        const Vec2 c{unit(rng) * (circle - r), unit(rng) * (circle - r)};
-        if (norm(c) > circle - r) continue;
-        bool free = true;
-        for (std::size_t k = 0; k < m.particles.size() && free; ++k) {
-          free = norm(c - m.particles.position[k]) > r + m.particles.radius[k] + 0.02 * r;
-        }
-        if (free) {
-          m.particles.add(c, r, law.density);
-          break;
-        }
-      }
+namespace {
+
+// The quasi-static preparation of point A (GeneratorSettings::Integrator::quasistatic).
+std::string to_text(double x) {
+  std::ostringstream o;
+  o << x;
+  return o.str();
+}
+
+struct QuasiStaticPreparation {
+  bool at_rest = false;
+  double t = 0.0, t_membrane_released = 0.0, t_preload_rest = 0.0;
+  long increments = 0;
+};
+
+// Follows the model with the quasi-static integrator under `controls` from t, in chunks of a tenth
+// of the creep window, until at rest: the kinetic energy (of du / h) and the unbalanced force (the
+// drag) below the thresholds and the porosity creep test met over the last window, at least one
+// window after t and not before `not_before`. Returns the time reached, and whether at rest.
+std::pair<double, bool> quasistatic_rest(quasistatic::QuasiStaticSolver& solver, GranularModel& m,
+                                         const GeneratorSettings& g, double t,
+                                         const std::function<Controls(double)>& controls, double not_before,
+                                         const std::function<void(double, const char*, double)>& progress,
+                                         const char* phase) {
+  const double start = t, chunk = 0.1 * g.creep_window;
+  std::vector<std::pair<double, double>> rows{{t, m.measure().boundary.porosity}};
+  while (t < start + g.max_quasistatic_time) {
+    const quasistatic::AdvanceResult r = solver.advance(t + chunk, controls);
+    if (r.status != quasistatic::AdvanceResult::Status::reached) {
+      throw std::runtime_error("generate_sample: the quasi-static preparation lost equilibrium at t = " +
+                               std::to_string(r.t) + " s (" + r.reason + "); try --integrator explicit");
+    }
+    t = r.t;
+    const SampleMeasures s = m.measure();
+    rows.emplace_back(t, s.boundary.porosity);
+    if (progress) progress(t, phase, s.kinetic_energy);
+    if (t < not_before || t - start < g.creep_window) continue;
+    if (s.kinetic_energy >= g.kinetic_energy_threshold || m.unbalanced_force_ratio() >= g.unbalanced_threshold) continue;
+    std::size_t k = rows.size();
+    while (k > 0 && rows[k - 1].first > t - g.creep_window) --k;
+    if (k > 0 && std::fabs(rows.back().second - rows[k - 1].second) < g.porosity_rate * (t - rows[k - 1].first)) {
+      return {t, true};
     }
   }
-  m.settings.law = law;
-  m.settings.water_mode = WaterMode::uniform;
-  m.settings.suction = g.suction;
-  m.settings.friction = law.friction;
-  m.thickness = m.particles.mean_diameter();
-  m.update_neighbours(true);
-  const double dt = g.time_step > 0.0 ? g.time_step : law.explicit_time_step;
+  return {t, false};
+}
+
+// The membrane protocol with the quasi-static integrator with drag (overdamped increments, no
+// inertia): the tractions rise to preload_fraction x p on the convex hull of the centres, the
+// grains outside the cluster drawn in, until one bonded cluster; then on its outer face, to rest;
+// then the tractions rise to p over ramp_time, and the sample goes to rest again. With no inertia
+// no grain arrives at a contact faster than the load drives it, so no contact is loaded beyond
+// what (p, s) holds: the explicit preparation's impacts overload the stiff contacts (their
+// largest overlap a median 1.18 times the final one).
+QuasiStaticPreparation prepare_quasistatically(GranularModel& m, const GeneratorSettings& g, const ContactParameters& law,
+                                               const std::function<void(double, const char*, double)>& progress) {
+  QuasiStaticPreparation out;
+  const double p0 = g.preload_fraction * g.p;
+  double ramp_start = 1e300;  // of the final rise to p: set when the preload is at rest
+  const auto controls = [&](double time) {
+    Controls c;
+    c.p = time <= ramp_start ? p0 * std::min(1.0, time / g.ramp_time)
+                             : p0 + (g.p - p0) * std::min(1.0, (time - ramp_start) / g.ramp_time);
+    c.suction = g.suction;
+    c.friction = law.friction;
+    return c;
+  };
+  // The membrane: loads computed from the committed positions at each increment's start.
+  std::vector<int> stragglers = grains_outside(m);
+  quasistatic::QuasiStaticOptions membrane;
+  membrane.drag = true;
+  // With drag every increment is well posed (D du / h), and a creeping mechanism is what the
+  // preparation follows: Hill's test of the static tangent does not apply.
+  membrane.definiteness_max_unknowns = 0;
+  membrane.force_scale = g.p * m.thickness * m.particles.mean_diameter();  // the traction on one mean segment at p
+  membrane.external_load = [&](double time, std::vector<Vec2>& force) {
+    const double p = controls(time).p;
+    Boundary hull;
+    hull.walk = convex_hull(m.particles.position);
+    add_boundary_tractions(hull, m.particles.position, p, p, m.thickness, force);
+    Vec2 centre;
+    for (const Vec2& x : m.particles.position) centre += x;
+    centre *= 1.0 / static_cast<double>(m.particles.size());
+    const double quarter_load = 0.25 * p * m.thickness * m.particles.mean_diameter();
+    const double pull = time < g.ramp_time ? quarter_load : std::max(quarter_load, law.global_damping * g.straggler_speed);
+    for (int k : stragglers) {
+      const Vec2 in = centre - m.particles.position[static_cast<std::size_t>(k)];
+      const double d = norm(in);
+      if (d > 0.0) force[static_cast<std::size_t>(k)] += (pull / d) * in;
+    }
+  };
+  m.apply_boundary_stress = false;
+  m.external_force.clear();
+  double t = 0.0;
+  {
+    quasistatic::QuasiStaticSolver solver(m, membrane, t);
+    const double chunk = 0.02 * g.creep_window;
+    while (true) {
+      if (t > g.ramp_time + g.max_compaction_time) {
+        throw std::runtime_error("generate_sample: the grains did not form one bonded cluster within " +
+                                 std::to_string(g.max_compaction_time) + " s at p; raise max_compaction_time");
+      }
+      const quasistatic::AdvanceResult r = solver.advance(t + chunk, controls);
+      if (r.status != quasistatic::AdvanceResult::Status::reached) {
+        throw std::runtime_error("generate_sample: the quasi-static membrane lost equilibrium at t = " +
+                                 std::to_string(r.t) + " s (" + r.reason + "); try --integrator explicit");
+      }
+      t = r.t;
+      stragglers = grains_outside(m);
+      if (progress) progress(t, "membrane", kinetic_energy(m.particles));
+      if (t >= g.ramp_time && stragglers.empty()) break;
+    }
+    out.increments += solver.stats().increments;
+  }
+  out.t_membrane_released = t;
+  m.apply_boundary_stress = true;  // one cluster: from now on its outer face carries the stress
+  m.update_boundary();
+  quasistatic::QuasiStaticOptions o;
+  o.drag = true;
+  o.force_scale = membrane.force_scale;
+  o.definiteness_max_unknowns = 0;
+  quasistatic::QuasiStaticSolver solver(m, o, t);
+  const auto [t_pre, rest_pre] = quasistatic_rest(solver, m, g, t, controls, g.ramp_time, progress, "preload");
+  if (!rest_pre) {
+    throw std::runtime_error("generate_sample: not at rest at the preload after " + std::to_string(g.max_quasistatic_time) +
+                             " s of quasi-static creep");
+  }
+  out.t_preload_rest = t_pre;
+  ramp_start = t_pre;
+  solver.new_segment();
+  const auto [t_end, rest_end] = quasistatic_rest(solver, m, g, t_pre, controls, t_pre + g.ramp_time, progress, "to p");
+  out.t = t_end;
+  out.at_rest = rest_end;
+  out.increments += solver.stats().increments;
+  return out;
+}
+
+}  // namespace
+
+// The membrane protocol (or the deposition protocol) with the explicit scheme, as in sessions 4-9:
+// the stress rises to p, the sample is held until at rest or for at most max_settle_time.
+void explicit_preparation(GranularModel& m, const GeneratorSettings& g, const ContactParameters& law, double dt,
+                          const std::function<void(double, const char*, double)>& progress, double& t,
+                          double& t_membrane_released, bool& at_rest) {
   ExplicitScheme scheme(m, dt);
   // The menisci at s form wherever grains touch. The stress rises from 0 to p over ramp_time and is
   // then held until at rest (kinetic energy, unbalanced force and creep). Nothing ever loads the
@@ -390,13 +485,13 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
   m.update_boundary();
   bool membrane = !m.apply_boundary_stress;
   std::vector<int> stragglers;
-  double t_membrane_released = membrane ? -1.0 : 0.0;
-  double t = 0.0;
+  t_membrane_released = membrane ? -1.0 : 0.0;
+  t = 0.0;
   long step = 0;
   std::vector<std::pair<double, double>> porosity_rows;
   // At most max_compaction_time to one cluster (membrane), then at most max_settle_time at p.
   double settle_from = g.ramp_time;
-  bool at_rest = false;
+  at_rest = false;
   for (; t < (membrane ? g.ramp_time + g.max_compaction_time : settle_from + g.max_settle_time); t += dt, ++step) {
     m.stress.p = g.p * std::min(1.0, t / g.ramp_time);
     if (membrane) {
@@ -452,6 +547,80 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
     throw std::runtime_error("generate_sample: the grains did not form one bonded cluster within " +
                              std::to_string(g.max_compaction_time) + " s at p; raise max_compaction_time");
   }
+}
+
+SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& law,
+                           const std::function<void(double, const char*, double)>& progress) {
+  if (g.grains < 3) throw std::invalid_argument("generate_sample: at least 3 grains");
+  std::mt19937_64 rng(g.seed);
+  // Equal numbers of each diameter, in random order.
+  std::vector<double> radii;
+  for (int k = 0; k < g.grains; ++k) radii.push_back(0.5 * g.diameters[k % g.diameters.size()]);
+  std::shuffle(radii.begin(), radii.end(), rng);
+  GranularModel m;
+  int one_support = 0;
+  const bool deposition = g.protocol == GeneratorSettings::Protocol::deposition;
+  if (deposition || g.dilation > 0.0) {
+    // Geometry only: the grains, in random order and from random directions, fall towards the
+    // centre and roll on the cluster to a place where two grains hold them (deposition.hpp). No
+    // force acts, so no contact is loaded: every contact starts at zero overlap. The membrane
+    // protocol moves them apart from the centre by the factor `dilation`, a loose placement in
+    // which every grain has neighbours at gaps of a few per cent of a diameter.
+    const DepositionResult placed = deposit_towards_centre(radii, rng);
+    one_support = placed.unstable;
+    const double scale = deposition ? 1.0 : g.dilation;
+    for (std::size_t k = 0; k < radii.size(); ++k) m.particles.add(scale * placed.centres[k], radii[k], law.density);
+  } else {
+    // A loose random placement: uniform in a circle, rejected on overlap (random sequential
+    // addition at the solid fraction placement_fraction, gaps of at least 2 % of a radius).
+    double solid = 0.0;
+    for (double r : radii) solid += constants::pi * r * r;
+    const double circle = std::sqrt(solid / g.placement_fraction / constants::pi);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    for (double r : radii) {
+      for (int attempt = 0;; ++attempt) {
+        if (attempt > 200000) throw std::runtime_error("generate_sample: cannot place grains loosely; lower placement_fraction");
+        const Vec2 c{unit(rng) * (circle - r), unit(rng) * (circle - r)};
+        if (norm(c) > circle - r) continue;
+        bool free = true;
+        for (std::size_t k = 0; k < m.particles.size() && free; ++k) {
+          free = norm(c - m.particles.position[k]) > r + m.particles.radius[k] + 0.02 * r;
+        }
+        if (free) {
+          m.particles.add(c, r, law.density);
+          break;
+        }
+      }
+    }
+  }
+  m.settings.law = law;
+  m.settings.water_mode = WaterMode::uniform;
+  m.settings.suction = g.suction;
+  m.settings.friction = law.friction;
+  m.thickness = m.particles.mean_diameter();
+  m.update_neighbours(true);
+  const bool quasistatic_preparation = g.integrator == GeneratorSettings::Integrator::quasistatic;
+  const double dt = g.time_step > 0.0 ? g.time_step : law.explicit_time_step;
+  double t = 0.0, t_membrane_released = 0.0;
+  bool at_rest = false;
+  std::string how;
+  if (quasistatic_preparation) {
+    if (deposition) throw std::invalid_argument("generate_sample: the quasi-static preparation is for the membrane protocol");
+    const QuasiStaticPreparation q = prepare_quasistatically(m, g, law, progress);
+    t = q.t;
+    t_membrane_released = q.t_membrane_released;
+    at_rest = q.at_rest;
+    std::ostringstream note;
+    note << ", stress ramped 0 -> " << g.preload_fraction << " p in " << g.ramp_time
+         << " s by the quasi-static integrator with drag (" << q.increments << " increments), at rest at that stress at t = "
+         << q.t_preload_rest << " s, raised to p in " << g.ramp_time << " s, ";
+    how = note.str();
+  } else {
+    explicit_preparation(m, g, law, dt, progress, t, t_membrane_released, at_rest);
+    std::ostringstream note;
+    note << ", stress ramped 0 -> p in " << g.ramp_time << " s, ";
+    how = note.str();
+  }
   m.stress.p = g.p;
   SampleFile out;
   out.particles = m.particles;
@@ -469,9 +638,8 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
                                 : "placed at random at solid fraction " + io::format_round_trip(g.placement_fraction)) +
                   ", pressed by a membrane on the convex hull until one bonded cluster (at t = " +
                   io::format_round_trip(t_membrane_released) + " s)")
-    << ", stress ramped 0 -> p in " << g.ramp_time << " s, "
-    << (at_rest ? "at rest at t = " : "held at p to the settling limit (not at rest) at t = ") << t
-    << " s (dt = " << dt << " s), kinetic energy " << s.kinetic_energy << " J, unbalanced force ratio "
+    << how << (at_rest ? "at rest at t = " : "held at p to the settling limit (not at rest) at t = ") << t << " s ("
+    << (quasistatic_preparation ? std::string("quasi-static") : "dt = " + to_text(dt) + " s") << "), kinetic energy " << s.kinetic_energy << " J, unbalanced force ratio "
     << m.unbalanced_force_ratio();
   out.header.push_back("wetgrain sample: point A, normally consolidated (docs/theory/mechanics.md, \"Point A\")");
   out.header.push_back(h.str());

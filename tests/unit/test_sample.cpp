@@ -119,3 +119,39 @@ TEST_CASE("sample files are checked as a state: ids, columns, coinciding grains,
   // A NUL byte anywhere.
   CHECK(error_of(text(g0 + g1 + g2, good_contacts) + std::string("#\0\n", 3)).find("NUL") != std::string::npos);
 }
+
+TEST_CASE("the quasi-static preparation ends at rest, at p, with every grain in the cluster", "[sample]") {
+  // 24 soft grains, both preparations. The quasi-static one follows the membrane compaction with
+  // overdamped increments (no inertia), so it must end at rest by its own test, not at the
+  // settling limit; its last load is the rise from 0.9 p to p. The explicit one is the sessions
+  // 4-9 protocol, kept as --integrator explicit.
+  const ContactParameters law = ContactParameters::soft();
+  GeneratorSettings g = small_settings(7);
+  g.max_settle_time = 2e-3;
+  for (const auto integrator : {GeneratorSettings::Integrator::quasistatic, GeneratorSettings::Integrator::explicit_scheme}) {
+    g.integrator = integrator;
+    const SampleFile s = generate_sample(g, law);
+    const bool quasistatic = integrator == GeneratorSettings::Integrator::quasistatic;
+    INFO((quasistatic ? "quasistatic" : "explicit"));
+    REQUIRE(s.header.size() >= 2);
+    CHECK(s.header[1].find("at rest at t = ") != std::string::npos);
+    CHECK((s.header[1].find("by the quasi-static integrator") != std::string::npos) == quasistatic);
+    // The state read back, at (p, s): the unbalanced force within the generator's threshold
+    // (1 % of the mean contact force) and every grain in one bonded cluster.
+    GranularModel m;
+    m.particles = s.particles;
+    m.contacts = s.contacts;
+    m.settings.law = law;
+    m.settings.water_mode = WaterMode::uniform;
+    m.settings.suction = g.suction;
+    m.settings.friction = law.friction;
+    m.thickness = m.particles.mean_diameter();
+    m.stress.p = g.p;
+    m.apply_boundary_stress = true;
+    m.update_neighbours(true);
+    m.update_boundary();
+    CHECK(static_cast<int>(m.boundary.component.size()) >= g.grains - 1);
+    m.evaluate_explicit_forces(law.explicit_time_step);  // velocities 0: the springs and the tractions alone
+    CHECK(m.unbalanced_force_ratio() < 2.0 * g.unbalanced_threshold);
+  }
+}

@@ -59,6 +59,16 @@ struct GeneratorSettings {
   double porosity_rate = 0.05;         // creep test: |dn| < rate x window [1/s] ...
   double creep_window = 1e-4;          // ... over the last window [s]
   double time_step = 0.0;              // 0: the material's explicit step (ContactParameters)
+  // The integrator of the preparation. quasistatic (the default): the membrane protocol with the
+  // quasi-static integrator with drag (overdamped increments, no inertia), the tractions raised to
+  // preload_fraction x p, the sample followed to rest there, the tractions raised to p over
+  // ramp_time and the sample followed to rest again: the last thing that loads the contacts is that
+  // monotonic rise to p. explicit: the explicit scheme raises the stress to p and holds it until at
+  // rest or for at most max_settle_time (the samples of sessions 4-9).
+  enum class Integrator { explicit_scheme, quasistatic };
+  Integrator integrator = Integrator::quasistatic;
+  double preload_fraction = 0.9;       // quasistatic: the stress of the first rest over p
+  double max_quasistatic_time = 0.1;   // quasistatic: at most this much path time to each rest [s]
 };
 
 // Point A, normally consolidated (docs/theory/mechanics.md, "Point A"): the grains are deposited

@@ -307,6 +307,9 @@ def main():
     case('gen_out_empty', 2, "--out ''", "generate-sample --grains 3 --out ''")
     case('gen_material', 2, 'expected stiff or soft', 'generate-sample --grains 3 --material clay --out {tmp}/x.sample')
     case('gen_stray', 2, "unexpected argument 'extra'", 'generate-sample extra --grains 3 --out {tmp}/x.sample')
+    case('gen_integrator', 2, 'expected quasistatic or explicit', 'generate-sample --grains 3 --integrator implicit --out {tmp}/x.sample')
+    case('gen_preload_one', 2, "--preload-fraction 1.000000: expected a fraction in [0.5, 1)", 'generate-sample --grains 3 --preload-fraction 1 --out {tmp}/x.sample')
+    case('gen_deposition_quasistatic', 2, 'add --integrator explicit', 'generate-sample --grains 3 --protocol deposition --out {tmp}/x.sample')
     case('bench_unknown_study', 2, "unknown study 'nonsense'", 'bench nonsense')
     case('bench_no_scene', 2, '--scene is required', 'bench work-precision --out {out}')
 
