@@ -82,3 +82,21 @@ if [ -f "$out/deviatoric_wetting_30/timeseries.csv" ]; then
       END { for (k = n; k > 1 && t[k] > t[n] - 5e-4; --k); printf "phi %s: dl22/l22 per ms over the last 0.5 ms: %+.5f\n", phi, (l[n] - l[k]) / l[k] / ((t[n] - t[k]) * 1e3) }' "$ts"
   done
 fi
+
+# The wetting paths: porosity and core porosity at each named state, the solid contacts and
+# menisci there, and for water as state the mean meniscus suction, the flooded pores and the
+# largest water-balance error over the run.
+at_states() {  # run: each state's porosity, core porosity, solid contacts, menisci (and liquid-mode columns)
+  [ -f "$out/$1/states.csv" ] || return 0
+  section "$1: porosity and core porosity at its states"
+  for lt in $(awk -F, 'NR > 1 { print $1 "@" $2 }' "$out/$1/states.csv"); do
+    l=${lt%@*}; t=${lt#*@}
+    echo "$l: porosity $(column_at "$1" porosity "$t"), core $(column_at "$1" core_porosity "$t"), solid contacts $(column_at "$1" solid_contacts "$t"), menisci $(column_at "$1" menisci "$t"), mean suction $(column_at "$1" mean_suction "$t") Pa, flooded pores $(column_at "$1" flooded_pores "$t")"
+  done
+  awk -F, '/^#/ { next } !h { for (k = 1; k <= NF; ++k) c[$k] = k; h = 1; next }
+    { e = $c["water_balance_error"]; e = e < 0 ? -e : e; if (e > m) m = e; q = $c["core_porosity"]; if (q > qm) qm = q; n = $c["porosity"]; if (n > nm) { nm = n; tn = $c["t"] } }
+    END { printf "largest |water_balance_error| %g; peak porosity %.5f at t = %.4g ms; peak core porosity %.5f\n", m, nm, tn * 1e3, qm }' "$out/$1/timeseries.csv"
+}
+for run in wetting_drying_ACDG loading_wetting_AEF loading_wetting_AEF_liquid wetting_AC_liquid friction_loss collapse collapse_control; do
+  at_states "$run"
+done

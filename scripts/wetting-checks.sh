@@ -7,6 +7,9 @@
 #   rolling  the old soft point A (git history: the session-3 generator) re-equilibrated 5 ms with
 #            rolling free, then wetted (AC); and AC on the shipped sample with the printed eta_Gtheta
 #   seeds    point A from seeds 1, 2 and 3 and their AC wetting (expansion, then net collapse?)
+#   acceptance  issue 12's acceptance checks on soft samples of seeds 1 and 3 (made by `seeds`): AC
+#            (expansion, net change), mu -> 0, EF against AC, D against F, the suction cycles'
+#            steps, and the deviatoric wettings' strains and volume changes
 #   consolidation  the share of contacts on the virgin branch (scripts/virgin-share.py): the shipped
 #            samples, the session-9 ones (git history), and the shipped stiff A loaded
 #            quasi-statically to 2.2, 3, 4 and 10 kPa (decisions.md section 8)
@@ -63,6 +66,35 @@ if [ "$what" = seeds ] || [ "$what" = all ]; then
       | sed "s/^/seed $seed: /"
     run "$out/AC_seed$seed" models/wetting_drying_ACDG.ini --set sample="$abs/soft_seed$seed.sample" "${AC[@]}"
     echo "seed $seed AC: $(ac_summary "$out/AC_seed$seed")"
+  done
+fi
+if [ "$what" = acceptance ] || [ "$what" = all ]; then
+  for seed in 1 3; do
+    smp="$abs/soft_seed$seed.sample"
+    [ -f "$smp" ] || "$w" generate-sample --grains 592 --seed "$seed" --material soft --out "$smp" >/dev/null 2>&1
+    for sc in wetting_drying_ACDG loading_wetting_AEF friction_loss suction_cycles deviatoric_wetting_10 \
+              deviatoric_wetting_20 deviatoric_wetting_30; do
+      run "$out/seed${seed}_$sc" "models/$sc.ini" --set sample="$smp" --set output.snapshot_interval=0
+    done
+    d="$out/seed$seed"
+    scripts/path-states.sh "${d}_wetting_drying_ACDG" "A:1 C:4 D:6" >/dev/null
+    scripts/path-states.sh "${d}_loading_wetting_AEF" "A:1 E:3 F:6" >/dev/null
+    scripts/path-states.sh "${d}_friction_loss" "A:0 A0:2" >/dev/null
+    scripts/path-states.sh "${d}_suction_cycles" "A:1 C:4 H:7 K:10 L:13 M:16 N:19" >/dev/null
+    n() { awk -F, -v l="$2" '$1 == l { print $6 }' "${d}_$1/states.csv"; }
+    echo "seed $seed AC: $(ac_summary "${d}_wetting_drying_ACDG" | cut -d'|' -f1)"
+    awk -v a="$(n wetting_drying_ACDG A)" -v c="$(n wetting_drying_ACDG C)" -v d="$(n wetting_drying_ACDG D)" \
+        -v e="$(n loading_wetting_AEF E)" -v f="$(n loading_wetting_AEF F)" -v m="$(n friction_loss A0)" -v m0="$(n friction_loss A)" \
+        'BEGIN { printf "seed %s: AC %+.5f, mu -> 0 %+.5f, EF %+.5f, D %.5f, F %.5f\n", "'$seed'", c - a, m - m0, f - e, d, f }'
+    awk -F, 'NR > 1 { v[$1] = $6 } END { printf "seed '$seed' cycles: wet C %.5f K %.5f M %.5f (steps %+.5f, %+.5f); dry H %.5f L %.5f N %.5f (steps %+.5f, %+.5f)\n",
+      v["C"], v["K"], v["M"], v["K"] - v["C"], v["M"] - v["K"], v["H"], v["L"], v["N"], v["L"] - v["H"], v["N"] - v["L"] }' \
+      "${d}_suction_cycles/states.csv"
+    for phi in 10 20 30; do
+      r="${d}_deviatoric_wetting_$phi"
+      scripts/path-states.sh "$r" "A:1 L:3 LC:6" >/dev/null
+      awk -F, 'NR > 1 { n[$1] = $6; a[$1] = $7; b[$1] = $8 } END { printf "seed '$seed' phi '$phi': wetting e11 %+.4f, e22 %+.4f, dn %+.5f\n",
+        (a["LC"] - a["L"]) / a["L"], (b["LC"] - b["L"]) / b["L"], n["LC"] - n["L"] }' "$r/states.csv"
+    done
   done
 fi
 if [ "$what" = consolidation ] || [ "$what" = all ]; then

@@ -332,6 +332,36 @@ std::string format_point_a_report(const PointAReport& r) {
 namespace {
 
 // The quasi-static preparation of point A (GeneratorSettings::Integrator::quasistatic).
+// The membrane's load at stress p, added into `force`: the tractions on the convex hull of all the
+// centres, and a pull towards the centre on each grain outside the cluster (at first every grain:
+// a weak gathering, a quarter of a boundary grain's load) so that it joins the cluster; once the
+// stress is at p (`ramping` false), where the global damping would make that a crawl (stiff grains:
+// 4 um per ms), by what moves it at straggler_speed against that damping.
+void add_membrane_load(const GranularModel& m, double p, bool ramping, const GeneratorSettings& g,
+                       const ContactParameters& law, const std::vector<int>& stragglers, std::vector<Vec2>& force) {
+  Boundary hull;
+  hull.walk = convex_hull(m.particles.position);
+  add_boundary_tractions(hull, m.particles.position, p, p, m.thickness, force);
+  Vec2 centre;
+  for (const Vec2& x : m.particles.position) centre += x;
+  centre *= 1.0 / static_cast<double>(m.particles.size());
+  const double quarter_load = 0.25 * p * m.thickness * m.particles.mean_diameter();
+  const double pull = ramping ? quarter_load : std::max(quarter_load, law.global_damping * g.straggler_speed);
+  for (int k : stragglers) {
+    const Vec2 in = centre - m.particles.position[static_cast<std::size_t>(k)];
+    const double d = norm(in);
+    if (d > 0.0) force[static_cast<std::size_t>(k)] += (pull / d) * in;
+  }
+}
+
+// The generator's creep test: the porosity has changed by less than porosity_rate x the time since
+// the last row at least creep_window before t (rows (t, porosity), oldest first).
+bool creep_below_rate(const std::vector<std::pair<double, double>>& rows, double t, const GeneratorSettings& g) {
+  std::size_t k = rows.size();
+  while (k > 0 && rows[k - 1].first > t - g.creep_window) --k;
+  return k > 0 && std::fabs(rows.back().second - rows[k - 1].second) < g.porosity_rate * (t - rows[k - 1].first);
+}
+
 std::string to_text(double x) {
   std::ostringstream o;
   o << x;
@@ -367,11 +397,7 @@ std::pair<double, bool> quasistatic_rest(quasistatic::QuasiStaticSolver& solver,
     if (progress) progress(t, phase, s.kinetic_energy);
     if (t < not_before || t - start < g.creep_window) continue;
     if (s.kinetic_energy >= g.kinetic_energy_threshold || m.unbalanced_force_ratio() >= g.unbalanced_threshold) continue;
-    std::size_t k = rows.size();
-    while (k > 0 && rows[k - 1].first > t - g.creep_window) --k;
-    if (k > 0 && std::fabs(rows.back().second - rows[k - 1].second) < g.porosity_rate * (t - rows[k - 1].first)) {
-      return {t, true};
-    }
+    if (creep_below_rate(rows, t, g)) return {t, true};
   }
   return {t, false};
 }
@@ -405,20 +431,7 @@ QuasiStaticPreparation prepare_quasistatically(GranularModel& m, const Generator
   membrane.definiteness_max_unknowns = 0;
   membrane.force_scale = g.p * m.thickness * m.particles.mean_diameter();  // the traction on one mean segment at p
   membrane.external_load = [&](double time, std::vector<Vec2>& force) {
-    const double p = controls(time).p;
-    Boundary hull;
-    hull.walk = convex_hull(m.particles.position);
-    add_boundary_tractions(hull, m.particles.position, p, p, m.thickness, force);
-    Vec2 centre;
-    for (const Vec2& x : m.particles.position) centre += x;
-    centre *= 1.0 / static_cast<double>(m.particles.size());
-    const double quarter_load = 0.25 * p * m.thickness * m.particles.mean_diameter();
-    const double pull = time < g.ramp_time ? quarter_load : std::max(quarter_load, law.global_damping * g.straggler_speed);
-    for (int k : stragglers) {
-      const Vec2 in = centre - m.particles.position[static_cast<std::size_t>(k)];
-      const double d = norm(in);
-      if (d > 0.0) force[static_cast<std::size_t>(k)] += (pull / d) * in;
-    }
+    add_membrane_load(m, controls(time).p, time < g.ramp_time, g, law, stragglers, force);
   };
   m.apply_boundary_stress = false;
   m.external_force.clear();
@@ -505,24 +518,8 @@ void explicit_preparation(GranularModel& m, const GeneratorSettings& g, const Co
         settle_from = t;
         porosity_rows.clear();
       } else if (step % 10 == 0) {
-        Boundary hull;
-        hull.walk = convex_hull(m.particles.position);
         m.external_force.assign(m.particles.size(), Vec2{});
-        add_boundary_tractions(hull, m.particles.position, m.stress.p, m.stress.p, m.thickness, m.external_force);
-        // A grain outside the cluster (at first every grain: a weak gathering, a quarter of a
-        // boundary grain's load) is drawn towards the centre so that it joins the cluster; once the
-        // stress is at p, where the global damping would make that a crawl (stiff grains: 4 um per
-        // ms), by what moves it at straggler_speed against that damping.
-        Vec2 centre;
-        for (const Vec2& x : m.particles.position) centre += x;
-        centre *= 1.0 / static_cast<double>(m.particles.size());
-        const double quarter_load = 0.25 * m.stress.p * m.thickness * m.particles.mean_diameter();
-        const double pull = t < g.ramp_time ? quarter_load : std::max(quarter_load, law.global_damping * g.straggler_speed);
-        for (int k : stragglers) {
-          const Vec2 in = centre - m.particles.position[k];
-          const double d = norm(in);
-          if (d > 0.0) m.external_force[k] += (pull / d) * in;
-        }
+        add_membrane_load(m, m.stress.p, t < g.ramp_time, g, law, stragglers, m.external_force);
       }
     }
     scheme.step(t);
@@ -533,10 +530,7 @@ void explicit_preparation(GranularModel& m, const GeneratorSettings& g, const Co
       if (!membrane && t - settle_from > g.creep_window && s.kinetic_energy < g.kinetic_energy_threshold &&
           m.unbalanced_force_ratio() < g.unbalanced_threshold) {
         // The creep test: the porosity over the last creep window.
-        std::size_t k = porosity_rows.size();
-        while (k > 0 && porosity_rows[k - 1].first > t - g.creep_window) --k;
-        if (k > 0 && std::fabs(porosity_rows.back().second - porosity_rows[k - 1].second) <
-                         g.porosity_rate * (t - porosity_rows[k - 1].first)) {
+        if (creep_below_rate(porosity_rows, t, g)) {
           at_rest = true;
           break;
         }
