@@ -10,10 +10,12 @@
 #   acceptance  issue 12's acceptance checks on soft samples of seeds 1 and 3 (made by `seeds`): AC
 #            (expansion, net change), mu -> 0, EF against AC, D against F, the suction cycles'
 #            steps, and the deviatoric wettings' strains and volume changes
+#   stiff-loose  6.2 (models/collapse.ini) and its control with the quasi-static integrator on a looser
+#            stiff point A (--dilation 1.15, seed 1)
 #   consolidation  the share of contacts on the virgin branch (scripts/virgin-share.py): the shipped
 #            samples, the session-9 ones (git history), and the shipped stiff A loaded
 #            quasi-statically to 2.2, 3, 4 and 10 kPa (decisions.md section 8)
-# Prints one line per run; about 10 minutes in all on the 2-core VM.
+# Prints one line per run; about 25 minutes in all on the 2-core VM.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what=${1:-all}
@@ -82,7 +84,10 @@ if [ "$what" = acceptance ] || [ "$what" = all ]; then
     scripts/path-states.sh "${d}_friction_loss" "A:0 A0:2" >/dev/null
     scripts/path-states.sh "${d}_suction_cycles" "A:1 C:4 H:7 K:10 L:13 M:16 N:19" >/dev/null
     n() { awk -F, -v l="$2" '$1 == l { print $6 }' "${d}_$1/states.csv"; }
-    echo "seed $seed AC: $(ac_summary "${d}_wetting_drying_ACDG" | cut -d'|' -f1)"
+    tC=$(awk -F, '$1 == "C" { print $2 }' "${d}_wetting_drying_ACDG/states.csv")
+    awk -F, -v tc="$tC" '/^#/ { next } !h { for (k = 1; k <= NF; ++k) c[$k] = k; h = 1; next }
+      $c["t"] <= tc + 1e-12 { n = $c["porosity"]; if (a == "") a = n; if (n > mx) mx = n }
+      END { printf "seed '$seed' AC: A %.5f, peak %.5f (%+.5f)\n", a, mx, mx - a }' "${d}_wetting_drying_ACDG/timeseries.csv"
     awk -v a="$(n wetting_drying_ACDG A)" -v c="$(n wetting_drying_ACDG C)" -v d="$(n wetting_drying_ACDG D)" \
         -v e="$(n loading_wetting_AEF E)" -v f="$(n loading_wetting_AEF F)" -v m="$(n friction_loss A0)" -v m0="$(n friction_loss A)" \
         'BEGIN { printf "seed %s: AC %+.5f, mu -> 0 %+.5f, EF %+.5f, D %.5f, F %.5f\n", "'$seed'", c - a, m - m0, f - e, d, f }'
@@ -95,6 +100,22 @@ if [ "$what" = acceptance ] || [ "$what" = all ]; then
       awk -F, 'NR > 1 { n[$1] = $6; a[$1] = $7; b[$1] = $8 } END { printf "seed '$seed' phi '$phi': wetting e11 %+.4f, e22 %+.4f, dn %+.5f\n",
         (a["LC"] - a["L"]) / a["L"], (b["LC"] - b["L"]) / b["L"], n["LC"] - n["L"] }' "$r/states.csv"
     done
+  done
+fi
+if [ "$what" = stiff-loose ] || [ "$what" = all ]; then
+  "$w" generate-sample --grains 592 --seed 1 --material stiff --dilation 1.15 --out "$out/stiff_dil115.sample" 2>/dev/null \
+    | sed 's/^/stiff, dilation 1.15: /'
+  Q=(--set integrator=quasistatic --set sample="$abs/stiff_dil115.sample" --set output.snapshot_interval=0)
+  run "$out/collapse_dil115" models/collapse.ini "${Q[@]}"
+  run "$out/collapse_dil115_control" models/collapse.ini "${Q[@]}" --set "path.segment=ramp 100us p=10kPa" \
+    --set "path.segment=hold 300us min=5us" --set "path.segment=hold 2.04ms min=2.04ms"
+  for r in collapse_dil115 collapse_dil115_control; do
+    awk -F, -v name="$r" '/^#/ { next } !h { for (k = 1; k <= NF; ++k) c[$k] = k; h = 1; next }
+      { t = $c["t"]; if (t <= 0.0004 + 1e-12) a = $0; if (t <= 0.00142 + 1e-12) b = $0; e = $0 }
+      END { split(a, x, ","); split(b, y, ","); split(e, z, ",")
+            printf "%s: porosity loaded %.5f, after 1 ms at 10 kPa %.5f, end %.5f; core %.5f -> %.5f; solid contacts %s -> %s\n",
+              name, x[c["porosity"]], y[c["porosity"]], z[c["porosity"]], x[c["core_porosity"]], z[c["core_porosity"]],
+              x[c["solid_contacts"]], z[c["solid_contacts"]] }' "$out/$r/timeseries.csv"
   done
 fi
 if [ "$what" = consolidation ] || [ "$what" = all ]; then
