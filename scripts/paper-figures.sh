@@ -105,7 +105,7 @@ if [ -n "$dev" ]; then
   d=$fig/deviatoric_wetting; mkdir -p "$d"
   gp "files='${dev# }'; titles='${devtitles# }'; states='${devstates# }'; out='$d/figure28_sizes_vs_t.png'" deviatoric
   gp "files='${dev# }'; titles='${devtitles# }'; xcol='s'; ycol='phi_mob'; states='${devstates# }'; out='$d/figure28a_paths.png'; name='Deviatoric paths at p = 2 kPa: phi_mob against suction (cf. Figure 28a)'" paths
-  # Figure 29: strains of the wetting stage, from L to the end of the common 1.5 ms hold after flooding.
+  # Figure 29: strains of the wetting stage, from L to the end of the common 3 ms hold after flooding.
   {
     echo "phi_deg,e11,e22,porosity_change,t_L,t_end"
     for phi in 10 20 30; do
@@ -115,7 +115,7 @@ if [ -n "$dev" ]; then
         printf "%s,%.6g,%.6g,%.6g,%s,%s\n", phi, ($7 - l11) / l11, ($8 - l22) / l22, $6 - n, tl, $2 }' "$s"
     done
   } >"$d/figure29.csv"
-  gp "table='$d/figure29.csv'; after='1.5 ms'; out='$d/figure29_strains_vs_phi.png'" figure29
+  gp "table='$d/figure29.csv'; after='3 ms'; out='$d/figure29_strains_vs_phi.png'" figure29
   # Figure 30: porosity against suction, the three deviatoric wettings and the isotropic AC.
   files30=""; titles30=""; tmin30=""; tmax30=""
   for phi in 10 20 30; do

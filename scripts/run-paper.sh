@@ -3,10 +3,10 @@
 #   usage: scripts/run-paper.sh [OUT]          (default OUT = out/paper)
 # Builds wetgrain if needed, runs each paper scene of models/ one after another (under nice) into
 # OUT/<scene>/, then draws the figures into OUT/figures/ (scripts/paper-figures.sh).
-# Expected wall time on the project's 2-core VM (shared with other jobs; one run, 2026-12-17):
-# about 30 minutes -- 6.1 409 s, 6.2 478 s and its control 535 s, the soft scenes 23-170 s each,
-# all with the explicit scheme (per scene: the "Run time" line of each models/*.ini, and
-# OUT/run-paper.log).
+# Expected wall time on the project's 2-core VM (session 10, 2026-12-17, two halves run at a time
+# with WETGRAIN_SCENES): about 23 minutes one scene after another -- 6.1 235 s, 6.2 357 s and its
+# control 425 s, the soft scenes 14-99 s each, all with the explicit scheme (per scene: the "Run
+# time" line of each models/*.ini, and OUT/run-paper.log).
 # WETGRAIN_SCENES="a b" runs only those scenes (names of models/*.ini, in that order);
 # WETGRAIN_REUSE=1 keeps a scene's finished output (its stats.json newer than its scene file).
 set -euo pipefail
