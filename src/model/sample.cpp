@@ -331,7 +331,6 @@ std::string format_point_a_report(const PointAReport& r) {
 
 namespace {
 
-// The quasi-static preparation of point A (GeneratorSettings::Integrator::quasistatic).
 // The membrane's load at stress p, added into `force`: the tractions on the convex hull of all the
 // centres, and a pull towards the centre on each grain outside the cluster (at first every grain:
 // a weak gathering, a quarter of a boundary grain's load) so that it joins the cluster; once the
@@ -368,6 +367,8 @@ std::string to_text(double x) {
   return o.str();
 }
 
+// The quasi-static preparation of point A (GeneratorSettings::Integrator::quasistatic): where it
+// ended, and how.
 struct QuasiStaticPreparation {
   bool at_rest = false;
   double t = 0.0, t_membrane_released = 0.0, t_preload_rest = 0.0;
