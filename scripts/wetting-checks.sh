@@ -12,6 +12,9 @@
 #            steps, and the deviatoric wettings' strains and volume changes
 #   stiff-loose  6.2 (models/collapse.ini) and its control with the quasi-static integrator on a looser
 #            stiff point A (--dilation 1.15, seed 1)
+#   liquid-long  AC and AEF with water as state (wetting_AC_liquid.ini, loading_wetting_AEF_liquid.ini)
+#            carried 30 ms past the boundary's flooding by the quasi-static integrator: does the
+#            front reach the core, and is EF's collapse still the smaller?
 #   consolidation  the share of contacts on the virgin branch (scripts/virgin-share.py): the shipped
 #            samples, the session-9 ones (git history), and the shipped stiff A loaded
 #            quasi-statically to 2.2, 3, 4 and 10 kPa (decisions.md section 8)
@@ -116,6 +119,32 @@ if [ "$what" = stiff-loose ] || [ "$what" = all ]; then
             printf "%s: porosity loaded %.5f, after 1 ms at 10 kPa %.5f, end %.5f; core %.5f -> %.5f; solid contacts %s -> %s\n",
               name, x[c["porosity"]], y[c["porosity"]], z[c["porosity"]], x[c["core_porosity"]], z[c["core_porosity"]],
               x[c["solid_contacts"]], z[c["solid_contacts"]] }' "$out/$r/timeseries.csv"
+  done
+fi
+if [ "$what" = liquid-long ] || [ "$what" = all ]; then
+  # The shipped soft sample, then those of seeds 1 and 3 (made by `seeds`, or here).
+  for tag in shipped seed1 seed3; do
+    L=(--set integrator=quasistatic --set output.snapshot_interval=0 --set output.interval=50us)
+    if [ "$tag" != shipped ]; then
+      smp="$abs/soft_$tag.sample"
+      [ -f "$smp" ] || "$w" generate-sample --grains 592 --seed "${tag#seed}" --material soft --out "$smp" >/dev/null 2>&1
+      L+=(--set sample="$smp")
+    fi
+    run "$out/AC_liquid_long_$tag" models/wetting_AC_liquid.ini "${L[@]}" --set "path.segment=hold 50us min=20us" \
+      --set "path.segment=ramp 20us s=0kPa" --set "path.segment=hold 30ms min=30ms" &
+    run "$out/AEF_liquid_long_$tag" models/loading_wetting_AEF_liquid.ini "${L[@]}" --set "path.segment=hold 50us min=20us" \
+      --set "path.segment=ramp 500us p=4kPa" --set "path.segment=hold 1ms min=100us" --set "path.segment=ramp 20us s=0kPa" \
+      --set "path.segment=hold 30ms min=30ms" &
+    wait
+    for r in AC_liquid_long_$tag:1 AEF_liquid_long_$tag:3; do
+      name=${r%:*}; k=${r#*:}
+      awk -F, -v name="$name" -v k="$k" '/^#/ { next } !h { for (j = 1; j <= NF; ++j) c[$j] = j; h = 1; next }
+        $c["segment"] < k { n0 = $c["porosity"]; q0 = $c["core_porosity"] }
+        { if ($c["t"] - t3 >= 0.003 - 1e-12 && !d3 && t3 != "") { n3 = $c["porosity"]; q3 = $c["core_porosity"]; d3 = 1 }
+          if ($c["segment"] > k && t3 == "") t3 = $c["t"]; n = $c["porosity"]; q = $c["core_porosity"]; f = $c["flooded_pores"]; s = $c["mean_suction"] }
+        END { printf "%s: before wetting %.5f (core %.5f); 3 ms after %.5f (core %.5f); 30 ms after %.5f (core %.5f); flooded pores %s, mean meniscus suction %.0f Pa\n",
+                name, n0, q0, n3, q3, n, q, f, s }' "$out/$name/timeseries.csv"
+    done
   done
 fi
 if [ "$what" = consolidation ] || [ "$what" = all ]; then
