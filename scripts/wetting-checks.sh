@@ -13,8 +13,9 @@
 #   stiff-loose  6.2 (models/collapse.ini) and its control with the quasi-static integrator on a looser
 #            stiff point A (--dilation 1.15, seed 1)
 #   liquid-long  AC and AEF with water as state (wetting_AC_liquid.ini, loading_wetting_AEF_liquid.ini)
-#            carried 30 ms past the boundary's flooding by the quasi-static integrator: does the
-#            front reach the core, and is EF's collapse still the smaller?
+#            carried 30 ms past the boundary's flooding by the quasi-static integrator, on the shipped
+#            soft sample and those of seeds 1 and 3: does the front reach the core, and is EF's
+#            collapse still the smaller? (seed 3's AC crawls: docs/develop/next-steps.md)
 #   consolidation  the share of contacts on the virgin branch (scripts/virgin-share.py): the shipped
 #            samples, the session-9 ones (git history), and the shipped stiff A loaded
 #            quasi-statically to 2.2, 3, 4 and 10 kPa (decisions.md section 8)
