@@ -361,18 +361,12 @@ bool creep_below_rate(const std::vector<std::pair<double, double>>& rows, double
   return k > 0 && std::fabs(rows.back().second - rows[k - 1].second) < g.porosity_rate * (t - rows[k - 1].first);
 }
 
-std::string to_text(double x) {
-  std::ostringstream o;
-  o << x;
-  return o.str();
-}
-
-// The quasi-static preparation of point A (GeneratorSettings::Integrator::quasistatic): where it
-// ended, and how.
-struct QuasiStaticPreparation {
+// Where a preparation of point A ended, and how, for the sample header: `how` goes before the
+// "at rest at t = ..." part, `stepping` in the brackets after it.
+struct Preparation {
   bool at_rest = false;
-  double t = 0.0, t_membrane_released = 0.0, t_preload_rest = 0.0;
-  long increments = 0;
+  double t = 0.0, t_membrane_released = 0.0;
+  std::string how, stepping;
 };
 
 // Follows the model with the quasi-static integrator under `controls` from t, in chunks of a tenth
@@ -410,9 +404,10 @@ std::pair<double, bool> quasistatic_rest(quasistatic::QuasiStaticSolver& solver,
 // no grain arrives at a contact faster than the load drives it, so no contact is loaded beyond
 // what (p, s) holds: the explicit preparation's impacts overload the stiff contacts (their
 // largest overlap a median 1.18 times the final one).
-QuasiStaticPreparation prepare_quasistatically(GranularModel& m, const GeneratorSettings& g, const ContactParameters& law,
-                                               const std::function<void(double, const char*, double)>& progress) {
-  QuasiStaticPreparation out;
+Preparation prepare_quasistatically(GranularModel& m, const GeneratorSettings& g, const ContactParameters& law,
+                                    const std::function<void(double, const char*, double)>& progress) {
+  Preparation out;
+  long increments = 0;
   const double p0 = g.preload_fraction * g.p;
   double ramp_start = 1e300;  // of the final rise to p: set when the preload is at rest
   const auto controls = [&](double time) {
@@ -455,38 +450,38 @@ QuasiStaticPreparation prepare_quasistatically(GranularModel& m, const Generator
       if (progress) progress(t, "membrane", kinetic_energy(m.particles));
       if (t >= g.ramp_time && stragglers.empty()) break;
     }
-    out.increments += solver.stats().increments;
+    increments += solver.stats().increments;
   }
   out.t_membrane_released = t;
   m.apply_boundary_stress = true;  // one cluster: from now on its outer face carries the stress
   m.update_boundary();
-  quasistatic::QuasiStaticOptions o;
-  o.drag = true;
-  o.force_scale = membrane.force_scale;
-  o.definiteness_max_unknowns = 0;
+  quasistatic::QuasiStaticOptions o = membrane;  // the same solver, with the outer face's tractions alone
+  o.external_load = {};
   quasistatic::QuasiStaticSolver solver(m, o, t);
   const auto [t_pre, rest_pre] = quasistatic_rest(solver, m, g, t, controls, g.ramp_time, progress, "preload");
   if (!rest_pre) {
     throw std::runtime_error("generate_sample: not at rest at the preload after " + std::to_string(g.max_quasistatic_time) +
                              " s of quasi-static creep");
   }
-  out.t_preload_rest = t_pre;
   ramp_start = t_pre;
   solver.new_segment();
   const auto [t_end, rest_end] = quasistatic_rest(solver, m, g, t_pre, controls, t_pre + g.ramp_time, progress, "to p");
   out.t = t_end;
   out.at_rest = rest_end;
-  out.increments += solver.stats().increments;
+  increments += solver.stats().increments;
+  std::ostringstream how;
+  how << ", stress ramped 0 -> " << g.preload_fraction << " p in " << g.ramp_time
+      << " s by the quasi-static integrator with drag (" << increments << " increments), at rest at that stress at t = "
+      << t_pre << " s, raised to p in " << g.ramp_time << " s, ";
+  out.how = how.str();
+  out.stepping = "quasi-static";
   return out;
 }
 
-}  // namespace
-
 // The membrane protocol (or the deposition protocol) with the explicit scheme, as in sessions 4-9:
 // the stress rises to p, the sample is held until at rest or for at most max_settle_time.
-void explicit_preparation(GranularModel& m, const GeneratorSettings& g, const ContactParameters& law, double dt,
-                          const std::function<void(double, const char*, double)>& progress, double& t,
-                          double& t_membrane_released, bool& at_rest) {
+Preparation explicit_preparation(GranularModel& m, const GeneratorSettings& g, const ContactParameters& law, double dt,
+                                 const std::function<void(double, const char*, double)>& progress) {
   ExplicitScheme scheme(m, dt);
   // The menisci at s form wherever grains touch. The stress rises from 0 to p over ramp_time and is
   // then held until at rest (kinetic energy, unbalanced force and creep). Nothing ever loads the
@@ -499,13 +494,13 @@ void explicit_preparation(GranularModel& m, const GeneratorSettings& g, const Co
   m.update_boundary();
   bool membrane = !m.apply_boundary_stress;
   std::vector<int> stragglers;
-  t_membrane_released = membrane ? -1.0 : 0.0;
-  t = 0.0;
+  double t_membrane_released = membrane ? -1.0 : 0.0;
+  double t = 0.0;
   long step = 0;
   std::vector<std::pair<double, double>> porosity_rows;
   // At most max_compaction_time to one cluster (membrane), then at most max_settle_time at p.
   double settle_from = g.ramp_time;
-  at_rest = false;
+  bool at_rest = false;
   for (; t < (membrane ? g.ramp_time + g.max_compaction_time : settle_from + g.max_settle_time); t += dt, ++step) {
     m.stress.p = g.p * std::min(1.0, t / g.ramp_time);
     if (membrane) {
@@ -542,7 +537,19 @@ void explicit_preparation(GranularModel& m, const GeneratorSettings& g, const Co
     throw std::runtime_error("generate_sample: the grains did not form one bonded cluster within " +
                              std::to_string(g.max_compaction_time) + " s at p; raise max_compaction_time");
   }
+  Preparation out;
+  out.at_rest = at_rest;
+  out.t = t;
+  out.t_membrane_released = t_membrane_released;
+  std::ostringstream how, stepping;
+  how << ", stress ramped 0 -> p in " << g.ramp_time << " s, ";
+  stepping << "dt = " << dt << " s";
+  out.how = how.str();
+  out.stepping = stepping.str();
+  return out;
 }
+
+}  // namespace
 
 SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& law,
                            const std::function<void(double, const char*, double)>& progress) {
@@ -595,27 +602,12 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
   m.thickness = m.particles.mean_diameter();
   m.update_neighbours(true);
   const bool quasistatic_preparation = g.integrator == GeneratorSettings::Integrator::quasistatic;
-  const double dt = g.time_step > 0.0 ? g.time_step : law.explicit_time_step;
-  double t = 0.0, t_membrane_released = 0.0;
-  bool at_rest = false;
-  std::string how;
-  if (quasistatic_preparation) {
-    if (deposition) throw std::invalid_argument("generate_sample: the quasi-static preparation is for the membrane protocol");
-    const QuasiStaticPreparation q = prepare_quasistatically(m, g, law, progress);
-    t = q.t;
-    t_membrane_released = q.t_membrane_released;
-    at_rest = q.at_rest;
-    std::ostringstream note;
-    note << ", stress ramped 0 -> " << g.preload_fraction << " p in " << g.ramp_time
-         << " s by the quasi-static integrator with drag (" << q.increments << " increments), at rest at that stress at t = "
-         << q.t_preload_rest << " s, raised to p in " << g.ramp_time << " s, ";
-    how = note.str();
-  } else {
-    explicit_preparation(m, g, law, dt, progress, t, t_membrane_released, at_rest);
-    std::ostringstream note;
-    note << ", stress ramped 0 -> p in " << g.ramp_time << " s, ";
-    how = note.str();
+  if (quasistatic_preparation && deposition) {
+    throw std::invalid_argument("generate_sample: the quasi-static preparation is for the membrane protocol");
   }
+  const Preparation prep = quasistatic_preparation
+                               ? prepare_quasistatically(m, g, law, progress)
+                               : explicit_preparation(m, g, law, g.time_step > 0.0 ? g.time_step : law.explicit_time_step, progress);
   m.stress.p = g.p;
   SampleFile out;
   out.particles = m.particles;
@@ -632,9 +624,9 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
             : (g.dilation > 0.0 ? "deposited towards the centre and moved apart by the factor " + io::format_round_trip(g.dilation)
                                 : "placed at random at solid fraction " + io::format_round_trip(g.placement_fraction)) +
                   ", pressed by a membrane on the convex hull until one bonded cluster (at t = " +
-                  io::format_round_trip(t_membrane_released) + " s)")
-    << how << (at_rest ? "at rest at t = " : "held at p to the settling limit (not at rest) at t = ") << t << " s ("
-    << (quasistatic_preparation ? std::string("quasi-static") : "dt = " + to_text(dt) + " s") << "), kinetic energy " << s.kinetic_energy << " J, unbalanced force ratio "
+                  io::format_round_trip(prep.t_membrane_released) + " s)")
+    << prep.how << (prep.at_rest ? "at rest at t = " : "held at p to the settling limit (not at rest) at t = ") << prep.t
+    << " s (" << prep.stepping << "), kinetic energy " << s.kinetic_energy << " J, unbalanced force ratio "
     << m.unbalanced_force_ratio();
   out.header.push_back("wetgrain sample: point A, normally consolidated (docs/theory/mechanics.md, \"Point A\")");
   out.header.push_back(h.str());
