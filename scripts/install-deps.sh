@@ -7,9 +7,17 @@
 #   libboost-program-options-dev  command line and scene (.ini) parsing
 #   catch2               unit-test framework (v2, header only)
 #   gnuplot-nox          charts (PNG/SVG), no X11 needed
+# With --workflow also the studies' workflow and its cluster test (workflow/, scripts/slurm-test.sh):
+#   snakemake            the workflow engine (Debian's 7.x, with its own Slurm executor)
+#   slurm-wlm, munge     a one-node Slurm for the test of the workflow's cluster profile
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config libsundials-dev libsuitesparse-dev libeigen3-dev
       libboost-program-options-dev catch2 gnuplot-nox)
+case "${1:-}" in
+  "") ;;
+  --workflow) pkgs+=(snakemake slurm-wlm munge) ;;
+  *) echo "install-deps: unknown option '$1'; expected nothing or --workflow" >&2; exit 2 ;;
+esac
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

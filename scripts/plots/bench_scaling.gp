@@ -18,15 +18,18 @@ ok(k, c) = strcol("integrator") eq k && strcol("status") eq "ok" ? column(c) : 1
 set ylabel 'CPU seconds per simulated second'
 plot rows("explicit") u (column("grains")):(ok("explicit", "cpu_per_simulated_second")) w lp pt 7 lc 1 t 'explicit', \
      rows("cvode") u (column("grains")):(ok("cvode", "cpu_per_simulated_second")) w lp pt 6 lc 2 t 'CVODE', \
-     rows("quasistatic") u (column("grains")):(ok("quasistatic", "cpu_per_simulated_second")) w lp pt 11 lc 7 t 'quasi-static (per increment)'
+     rows("quasistatic") u (column("grains")):(ok("quasistatic", "cpu_per_simulated_second")) w lp pt 11 lc 7 t 'quasi-static (per increment)', \
+     rows("ida") u (column("grains")):(ok("ida", "cpu_per_simulated_second")) w lp pt 5 lc 4 t 'IDA'
 set ylabel 'CPU seconds per step'
 plot rows("explicit") u (column("grains")):(ok("explicit", "cpu_per_step")) w lp pt 7 lc 1 t 'explicit', \
      rows("cvode") u (column("grains")):(ok("cvode", "cpu_per_step")) w lp pt 6 lc 2 t 'CVODE', \
-     rows("quasistatic") u (column("grains")):(ok("quasistatic", "cpu_per_step")) w lp pt 11 lc 7 t 'quasi-static (per increment)'
+     rows("quasistatic") u (column("grains")):(ok("quasistatic", "cpu_per_step")) w lp pt 11 lc 7 t 'quasi-static (per increment)', \
+     rows("ida") u (column("grains")):(ok("ida", "cpu_per_step")) w lp pt 5 lc 4 t 'IDA'
 unset logscale y
 set logscale x
 set ylabel 'peak RSS per grain [kB]'
 plot rows("explicit") u (column("grains")):(ok("explicit", "rss_per_grain_kb")) w lp pt 7 lc 1 t 'explicit', \
      rows("cvode") u (column("grains")):(ok("cvode", "rss_per_grain_kb")) w lp pt 6 lc 2 t 'CVODE', \
-     rows("quasistatic") u (column("grains")):(ok("quasistatic", "rss_per_grain_kb")) w lp pt 11 lc 7 t 'quasi-static (per increment)'
+     rows("quasistatic") u (column("grains")):(ok("quasistatic", "rss_per_grain_kb")) w lp pt 11 lc 7 t 'quasi-static (per increment)', \
+     rows("ida") u (column("grains")):(ok("ida", "rss_per_grain_kb")) w lp pt 5 lc 4 t 'IDA'
 unset multiplot

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -93,25 +94,52 @@ struct ChildRun {
   }
 };
 
+std::string status_of(const ChildRun& r);
+
+// How a study treats its points (--points): run them one after another (the default); only plan
+// them, writing each point's arguments (DIR/point.args) and the list of points (OUT/plan.txt) for
+// a workflow that runs each as its own job (`wetgrain bench point DIR`); or collect the records of
+// points a workflow ran, and write the study's tables and charts from them.
+enum class PointMode { run, plan, collect };
+PointMode point_mode = PointMode::run;
+std::vector<std::string> planned_points;
+
+void set_point_mode(const po::variables_map& vm) {
+  const std::string m = vm["points"].as<std::string>();
+  if (m == "run") point_mode = PointMode::run;
+  else if (m == "plan") point_mode = PointMode::plan;
+  else if (m == "collect") point_mode = PointMode::collect;
+  else throw CliError("--points = '" + m + "': expected run, plan or collect");
+}
+
+// Writes `text` unless the file already holds it: a plan made again leaves unchanged points'
+// files (and their times) alone, so that a workflow reruns only the points that changed.
+void write_if_changed(const std::string& path, const std::string& text) {
+  if (read_text(path) != text) io::write_file_atomically(path, text);
+}
+
 // The child: `wetgrain run` by the library itself, its output into the point's log, its exit
-// code that of the command (2 for a refused input, 1 for a failure).
-[[noreturn]] void run_child(const std::vector<std::string>& args, const std::vector<std::string>& sets,
-                            const std::string& scene, const std::string& dir, const std::string& log) {
+// code that of the command (2 for a refused input, 1 for a failure). args: wetgrain run SCENE
+// --out DIR --quiet --overwrite [--set KEY=VALUE]...
+[[noreturn]] void run_child(const std::vector<std::string>& args, const std::string& log) {
   std::FILE* out = std::freopen(log.c_str(), "w", stdout);
   if (out == nullptr || dup2(fileno(stdout), fileno(stderr)) < 0) _exit(127);
   int code = 0;
   try {
     run::RunRequest request;
-    request.scene_path = scene;
-    request.overrides = sets;
-    request.out_dir = dir;
+    request.scene_path = args.at(2);
+    for (std::size_t k = 3; k + 1 < args.size(); ++k) {
+      if (args[k] == "--set") request.overrides.push_back(args[k + 1]);
+      if (args[k] == "--out") request.out_dir = args[k + 1];
+    }
     request.overwrite = true;  // a study reruns into its own directories
     request.quiet = true;
     request.program = std::string("wetgrain ") + WETGRAIN_VERSION;
     request.command = args;
     const run::RunResult result = run::run_scene(request);
-    std::printf("wetgrain run: %s -> %s: %s, %ld steps, %.1f s wall, final porosity %.5f\n", scene.c_str(), dir.c_str(),
-                result.stats.integrator.c_str(), result.stats.steps, result.stats.wall_seconds, result.stats.final_porosity);
+    std::printf("wetgrain run: %s -> %s: %s, %ld steps, %.1f s wall, final porosity %.5f\n", request.scene_path.c_str(),
+                request.out_dir.value_or("").c_str(), result.stats.integrator.c_str(), result.stats.steps, result.stats.wall_seconds,
+                result.stats.final_porosity);
   } catch (const run::RunInputError& e) {
     std::fprintf(stderr, "wetgrain run: %s\n", e.what());
     code = 2;
@@ -123,24 +151,68 @@ struct ChildRun {
   _exit(code);
 }
 
-ChildRun run_point(const std::string& scene, const std::vector<std::string>& sets, const std::string& dir) {
-  io::make_directories(dir);
-  std::vector<std::string> args{"wetgrain", "run", scene, "--out", dir, "--quiet", "--overwrite"};
-  for (const std::string& s : sets) {
-    args.push_back("--set");
-    args.push_back(s);
+std::string point_args_text(const std::vector<std::string>& args) {
+  std::string text;
+  for (const std::string& a : args) text += a + "\n";
+  return text;
+}
+
+// The statistics of a finished point (its stats.json), or the last line of its log when it failed.
+void read_outcome(ChildRun& r) {
+  if (r.ok()) {
+    r.stats = run::RunStats::from_json(read_text(r.dir + "/stats.json"), r.dir + "/stats.json");
+    return;
   }
-  {
-    std::string command;
-    for (const std::string& a : args) command += (a.find(' ') != std::string::npos ? "'" + a + "'" : a) + " ";
-    io::write_file_atomically(dir + "/command.txt", command + "\n");
+  std::istringstream lines(read_text(r.dir + "/log.txt"));
+  std::string line, last;
+  while (std::getline(lines, line)) {
+    if (!line.empty() && line.find("warning") == std::string::npos) last = line;
   }
+  r.message = last.empty() ? "exit code " + std::to_string(r.exit_code) + " with no message (see " + r.dir + "/log.txt)" : last;
+}
+
+// A point's record (DIR/point.txt): its exit code and the child's own resources, written after it ran.
+void write_point_record(const ChildRun& r) {
+  std::ostringstream t;
+  t << "exit_code " << r.exit_code << "\ncpu_seconds " << fmt(r.cpu_seconds) << "\nwall_seconds " << fmt(r.wall_seconds)
+    << "\npeak_rss_kb " << fmt(r.peak_rss_kb) << "\n";
+  io::write_file_atomically(r.dir + "/point.txt", t.str());
+}
+
+ChildRun read_point_record(const std::string& dir) {
+  const std::string path = dir + "/point.txt";
+  const std::string text = read_text(path);
+  if (text.empty()) throw std::runtime_error(path + ": no record: the point was not run (wetgrain bench point " + dir + ")");
+  ChildRun r;
+  r.dir = dir;
+  std::istringstream in(text);
+  std::string key, value;
+  bool have_exit = false;
+  while (in >> key >> value) {
+    if (key == "exit_code") {
+      r.exit_code = std::stoi(value);
+      have_exit = true;
+    } else if (key == "cpu_seconds") {
+      r.cpu_seconds = std::strtod(value.c_str(), nullptr);
+    } else if (key == "wall_seconds") {
+      r.wall_seconds = std::strtod(value.c_str(), nullptr);
+    } else if (key == "peak_rss_kb") {
+      r.peak_rss_kb = std::strtod(value.c_str(), nullptr);
+    }
+  }
+  if (!have_exit) throw std::runtime_error(path + ": no exit_code line; expected the record `wetgrain bench point` writes");
+  read_outcome(r);
+  return r;
+}
+
+// Runs the point whose arguments are `args` in a forked child; its record goes to DIR/point.txt.
+ChildRun execute_point(const std::vector<std::string>& args, const std::string& dir) {
   const std::string log = dir + "/log.txt";
   std::fflush(nullptr);
   const auto start = std::chrono::steady_clock::now();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) run_child(args, sets, scene, dir, log);
+  if (pid == 0) run_child(args, log);
   int status = 0;
   struct rusage usage {};
   if (wait4(pid, &status, 0, &usage) < 0) throw std::runtime_error("wait4 failed");
@@ -151,17 +223,81 @@ ChildRun run_point(const std::string& scene, const std::vector<std::string>& set
                   1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
   r.peak_rss_kb = static_cast<double>(usage.ru_maxrss);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  if (r.ok()) {
-    r.stats = run::RunStats::from_json(read_text(dir + "/stats.json"), dir + "/stats.json");
-  } else {
-    std::istringstream lines(read_text(log));
-    std::string line, last;
-    while (std::getline(lines, line)) {
-      if (!line.empty() && line.find("warning") == std::string::npos) last = line;
-    }
-    r.message = last.empty() ? "exit code " + std::to_string(r.exit_code) + " with no message (see " + log + ")" : last;
-  }
+  write_point_record(r);
+  read_outcome(r);
   return r;
+}
+
+ChildRun run_point(const std::string& scene, const std::vector<std::string>& sets, const std::string& dir) {
+  io::make_directories(dir);
+  std::vector<std::string> args{"wetgrain", "run", scene, "--out", dir, "--quiet", "--overwrite"};
+  for (const std::string& s : sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  std::string command;
+  for (const std::string& a : args) command += (a.find(' ') != std::string::npos ? "'" + a + "'" : a) + " ";
+  const std::string args_text = point_args_text(args);
+  if (point_mode == PointMode::collect) {
+    if (read_text(dir + "/point.args") != args_text) {
+      throw std::runtime_error(dir + "/point.args does not hold this study's point (" + command +
+                               "): plan the study again (--points plan) and run its points");
+    }
+    return read_point_record(dir);
+  }
+  write_if_changed(dir + "/command.txt", command + "\n");
+  write_if_changed(dir + "/point.args", args_text);
+  if (point_mode == PointMode::plan) {
+    planned_points.push_back(dir);
+    ChildRun r;
+    r.dir = dir;
+    r.exit_code = -2;
+    r.message = "planned, not run";
+    return r;
+  }
+  return execute_point(args, dir);
+}
+
+// A point's directory name: its integrator and setting ("cvode rtol=1e-06" -> cvode_rtol_1e-06), so
+// that a point keeps its directory when the sweep around it changes.
+std::string point_name(const std::string& integrator, const std::string& setting) {
+  std::string name = integrator + "_" + setting;
+  for (char& c : name) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '-' && c != '_') c = '_';
+  }
+  return name;
+}
+
+// The end of a study in plan mode: OUT/plan.txt lists its points' directories, one per line.
+int finish_plan(const std::string& out) {
+  std::string text;
+  for (const std::string& d : planned_points) text += d + "\n";
+  write_if_changed(out + "/plan.txt", text);
+  std::printf("wetgrain bench: %zu points planned -> %s/plan.txt (run each with wetgrain bench point DIR, then --points collect)\n",
+              planned_points.size(), out.c_str());
+  return 0;
+}
+
+// `wetgrain bench point DIR`: runs one planned point (DIR/point.args), writes DIR/point.txt.
+int point(int argc, char** argv) {
+  if (argc != 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    throw CliError("expected: wetgrain bench point DIR (a point planned by a study's --points plan: DIR/point.args)");
+  }
+  const std::string dir = argv[1];
+  std::vector<std::string> args;
+  std::istringstream in(read_text(dir + "/point.args"));
+  for (std::string line; std::getline(in, line);) args.push_back(line);
+  if (args.size() < 5 || args[0] != "wetgrain" || args[1] != "run") {
+    throw CliError(dir + "/point.args: missing or not a planned point; expected the lines 'wetgrain', 'run', SCENE, ... "
+                   "written by wetgrain bench STUDY --points plan");
+  }
+  const auto at = std::find(args.begin(), args.end(), "--out");
+  if (at == args.end() || at + 1 == args.end() || *(at + 1) != dir) {
+    throw CliError(dir + "/point.args: its --out is not " + dir + "; expected the point's own directory");
+  }
+  const ChildRun r = execute_point(args, dir);
+  std::printf("wetgrain bench point: %s: %s, %.2f s CPU\n", dir.c_str(), status_of(r).c_str(), r.cpu_seconds);
+  return 0;
 }
 
 // A CSV file of numbers with a header row ('#' comment lines skipped).
@@ -450,6 +586,7 @@ Errors measure(const Study& s, const Reference& ref, const ChildRun& r) {
 }
 
 Reference reference_from_run(const Study& s, const ChildRun& r, const std::string& description) {
+  if (point_mode == PointMode::plan) return {};  // nothing has run yet
   if (!r.ok()) {
     throw std::runtime_error("the reference run (" + description + ") failed: " + r.message + " (see " + r.dir + "/log.txt)");
   }
@@ -490,6 +627,9 @@ void add_common_options(po::options_description& o) {
       ("observable", po::value<std::string>()->default_value("auto"),
        "positions (final grain positions) | trajectories (porosity, l11, l22, mean suction) | auto (positions up to 100 grains)")
       ("plots", po::value<std::string>(), "directory of the gnuplot scripts (default: scripts/plots next to build/)")
+      ("points", po::value<std::string>()->default_value("run"),
+       "run (each point in turn) | plan (write each point's arguments and OUT/plan.txt for a workflow) | "
+       "collect (the tables from the points a workflow ran)")
       ("help", "this help");
 }
 
@@ -621,13 +761,12 @@ std::vector<WorkPoint> work_points(const Study& s, const WorkPrecisionPlan& plan
 }
 
 void run_work_points(const Study& s, std::vector<WorkPoint>& points) {
-  int index = 0;
   for (WorkPoint& p : points) {
-    char name[32];
-    std::snprintf(name, sizeof name, "%03d", index++);
-    std::fprintf(stderr, "wetgrain bench work-precision: %s %s ... ", p.integrator.c_str(), p.setting.c_str());
-    p.result = run_point(s.scene_path, p.sets, s.out + "/runs/" + name);
-    std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(p.result).c_str(), p.result.cpu_seconds);
+    if (point_mode == PointMode::run) {
+      std::fprintf(stderr, "wetgrain bench work-precision: %s %s ... ", p.integrator.c_str(), p.setting.c_str());
+    }
+    p.result = run_point(s.scene_path, p.sets, s.out + "/runs/" + point_name(p.integrator, p.setting));
+    if (point_mode == PointMode::run) std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(p.result).c_str(), p.result.cpu_seconds);
   }
 }
 
@@ -642,6 +781,7 @@ const WorkPoint* tightest_run(const std::vector<WorkPoint>& points, const std::s
 
 Reference choose_reference(const Study& s, const WorkPrecisionPlan& plan, const std::vector<WorkPoint>& points) {
   if (plan.reference_kind == "analytic") return plan.analytic;
+  if (point_mode == PointMode::plan) return {};
   const WorkPoint* tight = tightest_run(points, plan.reference_kind);
   if (tight == nullptr) throw std::runtime_error("no " + plan.reference_kind + " run finished: no reference (see " + s.out + "/runs)");
   return reference_from_run(s, tight->result, "the tightest " + plan.reference_kind + " run (" + tight->setting + ", " +
@@ -746,11 +886,13 @@ int work_precision(int argc, char** argv) {
        "true: each CVODE run's cvode.atol_position = rtol x 1 um (the default 1e-12 m at rtol 1e-6); false: the scene's");
   po::variables_map vm;
   if (!parse_options(argc, argv, options, vm)) return 0;
+  set_point_mode(vm);
   Study s = load_study(vm, "work-precision");
   const WorkPrecisionPlan plan = read_work_precision_plan(vm, s);
   io::make_directories(s.out + "/runs");
   std::vector<WorkPoint> points = work_points(s, plan);
   run_work_points(s, points);
+  if (point_mode == PointMode::plan) return finish_plan(s.out);
   const Reference ref = choose_reference(s, plan, points);
   io::write_file_atomically(s.out + "/work_precision.csv", work_precision_csv(s, ref, points));
   io::write_file_atomically(s.out + "/convergence.csv", convergence_csv(s, ref, points));
@@ -777,6 +919,7 @@ int stability(int argc, char** argv) {
       ("integrators", po::value<std::string>()->default_value("explicit,cvode"), "which to run: explicit, cvode or both");
   po::variables_map vm;
   if (!parse_options(argc, argv, options, vm)) return 0;
+  set_point_mode(vm);
   Study s = load_study(vm, "stability");
   const std::vector<double> factors = number_list(vm, "factors", units::Dimension::dimensionless, {1, 2, 4, 6, 8, 10, 12, 16, 24});
   const std::vector<double> rtols = number_list(vm, "rtols", units::Dimension::dimensionless, {1e-1, 1e-2, 1e-3, 1e-4});
@@ -792,9 +935,11 @@ int stability(int argc, char** argv) {
     throw CliError("--integrators = '" + which + "': expected explicit, cvode or explicit,cvode");
   }
   io::make_directories(s.out + "/runs");
-  std::fprintf(stderr, "wetgrain bench stability: reference, CVODE rtol %s ... ", short_number(ref_rtol[0]).c_str());
+  if (point_mode == PointMode::run) {
+    std::fprintf(stderr, "wetgrain bench stability: reference, CVODE rtol %s ... ", short_number(ref_rtol[0]).c_str());
+  }
   const ChildRun ref_run = run_point(s.scene_path, with(s.sets, {"integrator=cvode", "cvode.rtol=" + fmt(ref_rtol[0])}), s.out + "/runs/reference");
-  std::fprintf(stderr, "%s\n", status_of(ref_run).c_str());
+  if (point_mode == PointMode::run) std::fprintf(stderr, "%s\n", status_of(ref_run).c_str());
   Reference ref = reference_from_run(s, ref_run, "CVODE rtol " + short_number(ref_rtol[0]) + " (" + ref_run.dir + ")");
   const double ref_ke = max_of(read_table(ref_run.dir + "/timeseries.csv").column("kinetic_energy"));
   const double ref_slips = ref_run.event(&MechanicsEventCounts::slips), ref_sticks = ref_run.event(&MechanicsEventCounts::sticks);
@@ -813,11 +958,10 @@ int stability(int argc, char** argv) {
   int index = 0;
   auto row = [&](const std::string& integrator, const std::string& setting, double param, double max_step, double atol,
                  const std::vector<std::string>& sets) {
-    char name[32];
-    std::snprintf(name, sizeof name, "%03d", index++);
-    std::fprintf(stderr, "wetgrain bench stability: %s %s ... ", integrator.c_str(), setting.c_str());
-    const ChildRun r = run_point(s.scene_path, sets, s.out + "/runs/" + name);
-    std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(r).c_str(), r.cpu_seconds);
+    ++index;
+    if (point_mode == PointMode::run) std::fprintf(stderr, "wetgrain bench stability: %s %s ... ", integrator.c_str(), setting.c_str());
+    const ChildRun r = run_point(s.scene_path, sets, s.out + "/runs/" + point_name(integrator, setting));
+    if (point_mode == PointMode::run) std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(r).c_str(), r.cpu_seconds);
     const Errors e = measure(s, ref, r);
     double growth = nan_value, blowup = nan_value;
     if (r.ok()) growth = max_of(read_table(r.dir + "/timeseries.csv").column("kinetic_energy")) / ref_ke;
@@ -852,6 +996,7 @@ int stability(int argc, char** argv) {
       }
     }
   }
+  if (point_mode == PointMode::plan) return finish_plan(s.out);
   io::write_file_atomically(s.out + "/stability.csv", csv.str());
   draw(vm, "bench_stability.gp", s.out);
   std::printf("wetgrain bench stability: %d runs -> %s/stability.csv\n", index + 1, s.out.c_str());
@@ -940,29 +1085,65 @@ int make_sample(int argc, char** argv) {
 
 // --- cost scaling ---
 
+// Least-squares slope of log y against log x over the points with x >= from (finite, positive
+// y): the exponent of a power law y ~ x^k; NaN with fewer than two points.
+double power_exponent(const std::vector<double>& x, const std::vector<double>& y, double from) {
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    if (!(x[k] >= from) || !(y[k] > 0.0) || !std::isfinite(y[k])) continue;
+    const double lx = std::log(x[k]), ly = std::log(y[k]);
+    n += 1;
+    sx += lx;
+    sy += ly;
+    sxx += lx * lx;
+    sxy += lx * ly;
+  }
+  if (n < 2 || sxx * n - sx * sx <= 0.0) return nan_value;
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
 int scaling(int argc, char** argv) {
   po::options_description options(
       "wetgrain bench scaling --out DIR: CPU and wall time per simulated second, per step, and peak memory per\n"
-      "grain against the number of grains, on lattice samples (make-sample) and a short loading ramp. Options");
+      "grain against the number of grains, on lattice samples (make-sample) and a short loading ramp, for every\n"
+      "integrator; the fitted exponents in DIR/exponents.csv. Options");
   options.add_options()
       ("out", po::value<std::string>(), "output directory")
       ("grains", po::value<std::string>()->default_value("100,300,1000,3000,10000"), "sample sizes")
-      ("cvode-grains", po::value<std::string>()->default_value("100,300,1000"), "sizes CVODE is run on")
-      ("quasistatic-grains", po::value<std::string>()->default_value("100,300,1000,3000"),
-       "sizes the quasi-static integrator is run on")
+      ("integrators", po::value<std::string>()->default_value("explicit,cvode,ida,quasistatic"),
+       "which to run: a comma list of explicit, cvode, ida, quasistatic")
+      ("cvode-grains", po::value<std::string>(), "sizes CVODE is run on (default: every --grains)")
+      ("ida-grains", po::value<std::string>(), "sizes IDA is run on (default: every --grains)")
+      ("quasistatic-grains", po::value<std::string>(), "sizes the quasi-static integrator is run on (default: every --grains)")
       ("segment", po::value<std::string>()->default_value("ramp 2us p=2.2kPa"), "the path of every run")
       ("set", po::value<std::vector<std::string>>()->composing(), "override a scene key in every run (repeatable)")
       ("plots", po::value<std::string>(), "directory of the gnuplot scripts")
+      ("points", po::value<std::string>()->default_value("run"), "run | plan | collect (as in work-precision)")
       ("help", "this help");
   po::variables_map vm;
   if (!parse_options(argc, argv, options, vm)) return 0;
+  set_point_mode(vm);
   if (!vm.count("out")) throw CliError("--out is required: wetgrain bench scaling --out DIR");
   const std::string out = vm["out"].as<std::string>();
   const std::vector<double> sizes = number_list(vm, "grains", units::Dimension::dimensionless, {});
-  const std::vector<double> cvode_sizes = number_list(vm, "cvode-grains", units::Dimension::dimensionless, {});
-  const std::vector<double> quasistatic_sizes = number_list(vm, "quasistatic-grains", units::Dimension::dimensionless, {});
   for (double n : sizes) {
     if (n < 3 || n != std::floor(n)) throw CliError("--grains: " + short_number(n) + " is not a whole number of at least 3");
+  }
+  std::vector<std::string> integrators;
+  {
+    std::istringstream parts(vm["integrators"].as<std::string>());
+    for (std::string k; std::getline(parts, k, ',');) {
+      if (k != "explicit" && k != "cvode" && k != "ida" && k != "quasistatic") {
+        throw CliError("--integrators = '" + vm["integrators"].as<std::string>() + "': '" + k +
+                       "' is not one of explicit, cvode, ida, quasistatic");
+      }
+      if (std::find(integrators.begin(), integrators.end(), k) == integrators.end()) integrators.push_back(k);
+    }
+    if (integrators.empty()) throw CliError("--integrators: expected at least one of explicit, cvode, ida, quasistatic");
+  }
+  std::map<std::string, std::vector<double>> sizes_of;
+  for (const std::string& k : integrators) {
+    sizes_of[k] = k == "explicit" ? sizes : number_list(vm, k + "-grains", units::Dimension::dimensionless, sizes);
   }
   const std::string segment = vm["segment"].as<std::string>();
   std::vector<std::string> sets = vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
@@ -974,41 +1155,78 @@ int scaling(int argc, char** argv) {
       << "'\n# cpu_seconds: getrusage of the child run; peak_rss_kb: its ru_maxrss; one run each on a shared 2-core machine\n";
   csv << "integrator,grains,cpu_seconds,wall_seconds,steps,rhs_evaluations,simulated_time,cpu_per_simulated_second,"
          "wall_per_simulated_second,cpu_per_step,peak_rss_kb,rss_per_grain_kb,contacts,status,run_dir,message\n";
+  struct Row {
+    double grains, cpu_per_step, cpu_per_second, rss;
+  };
+  std::map<std::string, std::vector<Row>> rows;
   for (double n : sizes) {
     const int grains = static_cast<int>(n);
     const std::string sample = out + "/samples/lattice_" + std::to_string(grains) + ".sample";
     const std::string scene = out + "/samples/lattice_" + std::to_string(grains) + ".ini";
     struct stat st {};
     if (stat(sample.c_str(), &st) != 0) {
+      if (point_mode == PointMode::collect) throw std::runtime_error(sample + ": missing; plan the study first (--points plan)");
       std::fprintf(stderr, "wetgrain bench scaling: making %d grains ... ", grains);
       const auto t0 = std::chrono::steady_clock::now();
       io::write_file_atomically(sample, format_sample(lattice_sample(grains, 1, 2e-6, ContactParameters::stiff(), 2e3, 90e3)));
       std::fprintf(stderr, "%.1f s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
     const SampleFile loaded = read_sample(sample, 2650.0);
-    io::write_file_atomically(scene, "# cost-scaling scene (wetgrain bench scaling); the lattice sample is not a point A\n"
-                                     "title = cost scaling, " + std::to_string(grains) + " grains\nsample = " +
-                                         sample.substr(sample.find_last_of('/') + 1) +
-                                         "\nmaterial = stiff\n\n[water]\nmode = uniform\n\n[path]\ninitial_p = 2kPa\n"
-                                         "initial_suction = 90kPa\nsegment = hold 1us min=1us\n\n[output]\ninterval = 1us\n");
-    for (const std::string integrator : {"explicit", "cvode", "quasistatic"}) {
-      const std::vector<double>* only = integrator == "cvode" ? &cvode_sizes : integrator == "quasistatic" ? &quasistatic_sizes : nullptr;
-      if (only != nullptr && std::find(only->begin(), only->end(), n) == only->end()) continue;
+    write_if_changed(scene, "# cost-scaling scene (wetgrain bench scaling); the lattice sample is not a point A\n"
+                            "title = cost scaling, " + std::to_string(grains) + " grains\nsample = " +
+                                sample.substr(sample.find_last_of('/') + 1) +
+                                "\nmaterial = stiff\n\n[water]\nmode = uniform\n\n[path]\ninitial_p = 2kPa\n"
+                                "initial_suction = 90kPa\nsegment = hold 1us min=1us\n\n[output]\ninterval = 1us\n");
+    for (const std::string& integrator : integrators) {
+      const std::vector<double>& only = sizes_of[integrator];
+      if (std::find(only.begin(), only.end(), n) == only.end()) continue;
       const std::string dir = out + "/runs/" + integrator + "_" + std::to_string(grains);
-      std::fprintf(stderr, "wetgrain bench scaling: %s, %d grains ... ", integrator.c_str(), grains);
+      if (point_mode == PointMode::run) std::fprintf(stderr, "wetgrain bench scaling: %s, %d grains ... ", integrator.c_str(), grains);
       const ChildRun r = run_point(scene, with(sets, {"integrator=" + integrator}), dir);
-      std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(r).c_str(), r.cpu_seconds);
+      if (point_mode == PointMode::run) std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(r).c_str(), r.cpu_seconds);
       const double simulated = r.simulated_time(), steps = r.count(&run::RunStats::steps);
       csv << integrator << ',' << grains << ',' << fmt(r.cpu_seconds) << ',' << fmt(r.wall_seconds) << ',' << fmt(steps) << ','
           << fmt(r.count(&run::RunStats::rhs_evaluations)) << ',' << fmt(simulated) << ',' << fmt(r.cpu_seconds / simulated) << ','
           << fmt(r.wall_seconds / simulated) << ',' << fmt(r.cpu_seconds / steps) << ',' << fmt(r.peak_rss_kb) << ','
           << fmt(r.peak_rss_kb / grains) << ',' << loaded.contacts.size() << ',' << status_of(r) << ',' << dir << ','
           << csv_text(r.message) << "\n";
+      if (r.ok()) rows[integrator].push_back({n, r.cpu_seconds / steps, r.cpu_seconds / simulated, r.peak_rss_kb});
     }
   }
+  if (point_mode == PointMode::plan) return finish_plan(out);
   io::write_file_atomically(out + "/scaling.csv", csv.str());
+  // The exponents: over every size, and over the sizes from 1 000 grains (where the fixed costs
+  // of a run no longer hide the growth).
+  std::ostringstream ex;
+  ex << "# wetgrain bench scaling: least-squares exponent k of y ~ N^k (log-log), from scaling.csv's ok rows\n"
+        "integrator,quantity,from_grains,to_grains,points,exponent\n";
+  for (const std::string& integrator : integrators) {
+    const std::vector<Row>& rs = rows[integrator];
+    std::vector<double> n, per_step, per_second, rss;
+    for (const Row& r : rs) {
+      n.push_back(r.grains);
+      per_step.push_back(r.cpu_per_step);
+      per_second.push_back(r.cpu_per_second);
+      rss.push_back(r.rss);
+    }
+    for (const double from : {0.0, 1000.0}) {
+      const long points = std::count_if(n.begin(), n.end(), [&](double g) { return g >= from; });
+      const double to = n.empty() ? nan_value : *std::max_element(n.begin(), n.end());
+      const double first = points > 0 ? *std::min_element(n.begin(), n.end(), [&](double a, double b) {
+        return (a >= from ? a : 1e300) < (b >= from ? b : 1e300);
+      }) : nan_value;
+      if (points < 2) continue;
+      for (const auto& [name, y] : {std::pair<std::string, const std::vector<double>*>{"cpu_per_step", &per_step},
+                                    {"cpu_per_simulated_second", &per_second},
+                                    {"peak_rss_kb", &rss}}) {
+        ex << integrator << ',' << name << ',' << fmt(first) << ',' << fmt(to) << ',' << points << ','
+           << fmt(power_exponent(n, *y, from)) << "\n";
+      }
+    }
+  }
+  io::write_file_atomically(out + "/exponents.csv", ex.str());
   draw(vm, "bench_scaling.gp", out);
-  std::printf("wetgrain bench scaling: -> %s/scaling.csv\n", out.c_str());
+  std::printf("wetgrain bench scaling: -> %s/scaling.csv, exponents.csv\n", out.c_str());
   return 0;
 }
 
@@ -1016,7 +1234,7 @@ int scaling(int argc, char** argv) {
 
 int bench_command(int argc, char** argv) {
   const std::string usage =
-      "expected: wetgrain bench work-precision|stability|scaling|make-sample [options] (--help on each)";
+      "expected: wetgrain bench work-precision|stability|scaling|make-sample|point [options] (--help on each)";
   if (argc < 2) throw CliError(usage);
   const std::string sub = argv[1];
   if (sub == "--help" || sub == "-h") {
@@ -1024,13 +1242,15 @@ int bench_command(int argc, char** argv) {
                  "  work-precision --scene SCENE --out DIR   explicit steps, CVODE tolerances, scaled and damped variants\n"
                  "  stability --scene SCENE --out DIR        the explicit scheme above its step; CVODE at loose settings\n"
                  "  scaling --out DIR                        cost against the number of grains (lattice samples)\n"
-                 "  make-sample --grains N --out FILE        a large lattice sample for cost measurements (not point A)\n";
+                 "  make-sample --grains N --out FILE        a large lattice sample for cost measurements (not point A)\n"
+                 "  point DIR                                one point a study planned (--points plan), for a workflow\n";
     return 0;
   }
   if (sub == "work-precision") return work_precision(argc - 1, argv + 1);
   if (sub == "stability") return stability(argc - 1, argv + 1);
   if (sub == "scaling") return scaling(argc - 1, argv + 1);
   if (sub == "make-sample") return make_sample(argc - 1, argv + 1);
+  if (sub == "point") return point(argc - 1, argv + 1);
   throw CliError("unknown study '" + sub + "'; " + usage);
 }
 

@@ -1,0 +1,80 @@
+# The studies of wetgrain's workflow (workflow/Snakefile): the paper's tests and the benchmark
+# studies of docs/benchmarks.md. Override on the command line, e.g.
+#   snakemake --cores 2 --config out=out/wf
+#   snakemake --cores 2 --configfile workflow/tests/small.yaml      (the small study of the Slurm test)
+
+out: out                   # logs and run times (logs/paper/<scene>.time.tsv) under OUT/logs
+# paper_out: OUT/paper       the paper's runs, one directory per scene, and figures/ (--config paper_out=DIR)
+# bench_out: OUT/bench       the benchmark studies, one directory per study (--config bench_out=DIR)
+wetgrain: build/wetgrain   # the program (built by the rule `build` when it is this default)
+
+# The paper's tests (sections 6.1-6.6): one `wetgrain run` each. `scene` defaults to
+# models/<name>.ini; `set` adds --set overrides; `runtime` (minutes) is the cluster's wall-time
+# request, about three times the run time on the project's 2-core VM (each scene's "Run time").
+paper:
+  isotropic_loading: {runtime: 15}
+  collapse: {runtime: 20}
+  collapse_control:
+    scene: models/collapse.ini
+    set: ["path.segment=ramp 100us p=10kPa", "path.segment=hold 300us min=5us",
+          "path.segment=hold 2.04ms min=2.04ms", "output.snapshot_interval=0"]
+    runtime: 25
+  wetting_drying_ACDG: {runtime: 10}
+  loading_wetting_AEF: {runtime: 10}
+  loading_wetting_AEF_liquid: {runtime: 10}
+  friction_loss: {runtime: 10}
+  wetting_AC_liquid: {runtime: 10}
+  wetting_drying_ACHI: {runtime: 10}
+  suction_cycles: {runtime: 10}
+  deviatoric_wetting_10: {runtime: 10}
+  deviatoric_wetting_20: {runtime: 10}
+  deviatoric_wetting_30: {runtime: 10}
+
+# The paper's figures (scripts/paper-figures.sh) and the numbers docs/validation.md quotes
+# (scripts/validation-numbers.sh), from the runs above.
+paper_figures: true
+
+# The benchmark studies of docs/benchmarks.md (what scripts/bench-all.sh ran one after another):
+# `wetgrain bench KIND --out OUT/bench/<name> ARGS`, each point its own job.
+bench:
+  wp_impact:
+    kind: work-precision
+    args: [--scene, bench/scenes/two_grain_impact.ini, --reference, analytic,
+           --steps, "1e-8,7.07e-9,5e-9,3.54e-9,2.5e-9,1.77e-9,1.25e-9,8.84e-10,6.25e-10,4.42e-10,3.125e-10"]
+  wp_impact_elastic:
+    kind: work-precision
+    args: [--scene, bench/scenes/two_grain_impact.ini, --reference, analytic, --set, contact.normal_damping=0,
+           --steps, "1e-8,7.07e-9,5e-9,3.54e-9,2.5e-9,1.77e-9,1.25e-9,8.84e-10,6.25e-10,4.42e-10,3.125e-10"]
+  wp_cluster:
+    kind: work-precision
+    args: [--scene, bench/scenes/cluster_30.ini]
+  wp_cluster_explicit_ref:
+    kind: work-precision
+    args: [--scene, bench/scenes/cluster_30.ini, --reference, explicit, --density-scaling, "4", --local-damping, "0.1"]
+  wp_cluster_10kPa:
+    kind: work-precision
+    args: [--scene, bench/scenes/cluster_30.ini, --set, "path.segment=ramp 20us p=10kPa", --set, "path.segment=ramp 20us p=2kPa",
+           --set, "path.segment=hold 10us min=10us", --density-scaling, "4", --local-damping, "0.1"]
+  wp_isotropic_loading:
+    kind: work-precision
+    args: [--scene, models/isotropic_loading.ini, --set, "path.segment=ramp 10us p=2.8kPa", --set, "path.segment=hold 5us min=5us",
+           --density-scaling, "4,16,100", --local-damping, "0.1,0.7"]
+  wp_collapse:
+    kind: work-precision
+    args: [--scene, models/collapse.ini, --set, "path.segment=ramp 20us s=10kPa", --set, "path.segment=hold 20us min=20us",
+           --set, output.interval=1us, --set, output.snapshot_interval=0, --reference, explicit,
+           --steps, "1e-8,5e-9,2.5e-9,1.25e-9,6.25e-10", --rtols, "1e-4,1e-6,1e-8", --density-scaling, "4,16", --local-damping, "0.1"]
+  stability_cluster:
+    kind: stability
+    args: [--scene, bench/scenes/cluster_30.ini, --max-steps, "0,1e-6s,1e-7s,1e-8s", --atols, "1e-12m,1e-10m,1e-9m,1e-8m"]
+  stability_isotropic_loading:
+    kind: stability
+    args: [--scene, models/isotropic_loading.ini, --set, "path.segment=ramp 10us p=2.8kPa", --set, "path.segment=hold 5us min=5us",
+           --factors, "1,2,4,8,16", --rtols, "1e-1,1e-2,1e-3", --max-steps, "0,1e-7s", --atols, "1e-12m,1e-9m"]
+  wp_cluster_quasistatic:
+    kind: work-precision
+    args: [--scene, bench/scenes/cluster_30.ini, --integrators, "explicit,cvode,quasistatic"]
+  scaling:
+    kind: scaling
+    args: [--grains, "100,300,1000,3000,10000"]
+    runtime: 60
