@@ -385,6 +385,10 @@ class SceneRun {
   const bool audit_trace_ = std::getenv("WETGRAIN_ENERGY_TRACE") != nullptr;
   Clock::time_point start_, last_progress_;
   double t_at_start_ = 0.0;  // the path time this process started from (a resumed run's checkpoint)
+  // The holds this process finished: the share of each one's optional part (between its minimum
+  // and its maximum) that it used, summed, for the ETA of the holds ahead.
+  double hold_share_used_ = 0.0;
+  int holds_finished_ = 0;
 };
 
 SceneRun::SceneRun(const RunRequest& request, Inputs& in, GranularModel& model, double dt, double critical,
@@ -655,23 +659,37 @@ void SceneRun::show_progress() {
   last_progress_ = now;
   const double wall = std::chrono::duration<double>(now - start_).count();
   const double rate = static_cast<double>(steps()) / wall;
-  // Wall seconds per second of path so far, times the path still to go. The holds ahead may end
-  // at equilibrium anywhere between their minimum and their maximum, so the path to go is a range:
-  // the ETA is one number only where no hold is left to end early.
+  // Wall seconds per second of path so far, times the path still to go. A hold ahead may end at
+  // equilibrium anywhere between its minimum and its maximum, so the path to go lies between the
+  // holds all ending at their minimum and all running to their maximum: the longest is a bound
+  // (at today's cost per path second), the shortest not quite (equilibrium is checked at output
+  // rows). Once holds have finished, the estimate takes the holds ahead to use the same share of
+  // their optional part as the finished ones did on average; before that only the range is known.
   const double per_path_second = wall / std::max(t_ - t_at_start_, 1e-300);
-  double shortest = 0.0;  // the holds ahead (and this one) ending at their minimum
+  double shortest = 0.0, expected = 0.0;
+  const double share = holds_finished_ > 0 ? hold_share_used_ / holds_finished_ : 1.0;
   for (int k = segment_; k < path_.segment_count(); ++k) {
     const double from = std::max(t_, path_.start_time(k));
-    const double end = path_.is_hold(k) ? std::min(path_.end_time(k), path_.start_time(k) + path_.hold_min_duration(k))
-                                        : path_.end_time(k);
-    shortest += std::max(0.0, end - from);
+    const double end = path_.end_time(k);
+    if (!path_.is_hold(k) || path_.ended_early(k)) {
+      shortest += std::max(0.0, end - from);
+      expected += std::max(0.0, end - from);
+      continue;
+    }
+    const double start = path_.start_time(k);
+    const double min_end = std::min(end, start + path_.hold_min_duration(k));
+    shortest += std::max(0.0, min_end - from);
+    expected += std::max(0.0, min_end + share * (end - min_end) - from);
   }
   const double longest = path_.end_time() - t_;  // the holds ahead at their maximum
-  char eta[96];
+  char eta[128];
   if (longest - shortest <= 1e-9 * std::max(longest, 1e-300)) {
     std::snprintf(eta, sizeof eta, "ETA %.0f s", per_path_second * longest);
+  } else if (holds_finished_ > 0) {
+    std::snprintf(eta, sizeof eta, "ETA ~%.0f s (%.0f-%.0f s: holds end between their minimum and maximum)",
+                  per_path_second * expected, per_path_second * shortest, per_path_second * longest);
   } else {
-    std::snprintf(eta, sizeof eta, "ETA %.0f-%.0f s (holds may end early)", per_path_second * shortest,
+    std::snprintf(eta, sizeof eta, "ETA %.0f-%.0f s (holds end between their minimum and maximum)", per_path_second * shortest,
                   per_path_second * longest);
   }
   std::fprintf(stderr, "\rt = %.4g / %.4g s  segment %d/%d (%s)  %.0f steps/s  %s     ", t_, path_.end_time(),
@@ -748,6 +766,15 @@ RunStats SceneRun::run() {
     write_snapshot(label);
     stepper_->end_segment(t_);
     hold_porosity_.clear();
+    if (path_.is_hold(segment_)) {
+      const double min = std::min(path_.hold_min_duration(segment_), path_.nominal_duration(segment_));
+      const double optional = path_.nominal_duration(segment_) - min;
+      if (optional > 0.0) {
+        const double used = t_ - path_.start_time(segment_) - min;
+        hold_share_used_ += std::clamp(used / optional, 0.0, 1.0);
+        ++holds_finished_;
+      }
+    }
     ++segment_;
     stepper_->begin_segment(segment_);
   }
