@@ -15,7 +15,7 @@ fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 start() {
   local name=$1
   shift
-  "$bin" run "$scene" --quiet --out "$work/$name" --set 'path.segment=hold 100ms min=100ms' "$@" \
+  "$bin" run "${scene_file:-$scene}" --quiet --out "$work/$name" --set "path.segment=${segment:-hold 100ms min=100ms}" "$@" \
     >"$work/$name.out" 2>"$work/$name.err" &
   pid=$!
   for _ in $(seq 100); do
@@ -25,16 +25,17 @@ start() {
   sleep 0.3
 }
 
-# check_stopped NAME SIGNAL CODE: sends SIGNAL, then checks what the run left.
+# check_stopped NAME SIGNAL CODE [MS]: sends SIGNAL, then checks what the run left and that it
+# stopped within MS milliseconds (default 2000).
 check_stopped() {
-  local name=$1 signal=$2 code=$3
+  local name=$1 signal=$2 code=$3 limit=${4:-2000}
   local before=$(date +%s%N)
   kill -"$signal" "$pid"
   wait "$pid"
   local got=$?
   local ms=$(( ($(date +%s%N) - before) / 1000000 ))
   [[ $got == "$code" ]] || fail "$name: exit $got after SIG$signal, expected $code"
-  (( ms < 2000 )) || fail "$name: took $ms ms to stop"
+  (( ms < limit )) || fail "$name: took $ms ms to stop"
   local last
   last=$(tail -n 1 "$work/$name.err")
   [[ "$last" == "wetgrain run: interrupted by SIG$signal at t = "*" s (step "*", segment 1 of 1); no result yet, checkpoint $work/$name/checkpoint.wgc: wetgrain run --resume $work/$name" ]] ||
@@ -57,6 +58,13 @@ start term_cvode --set integrator=cvode
 check_stopped term_cvode TERM 143
 start int_cvode --set integrator=cvode --set water.mode=liquid
 check_stopped int_cvode INT 130
+# The quasi-static integrator stops at output rows; an interval that has run for more than 5 s
+# without reaching its row stops between its water advances (here: the soft sample wetted from
+# its boundary, water as state, one row at the end of 10 ms: minutes of work).
+scene_file=$2/models/wetting_AC_liquid.ini segment="ramp 10ms s=0" start term_quasistatic --set integrator=quasistatic \
+  --set output.interval=10ms --set output.snapshot_interval=0
+sleep 5
+check_stopped term_quasistatic TERM 143 8000
 
 # SIGKILL cannot be caught: run.json stays "running" (the mark of an incomplete run), no result.
 start kill_explicit

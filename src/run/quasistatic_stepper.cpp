@@ -104,6 +104,13 @@ void QuasiStaticStepper::end_episode(double t) {
 double QuasiStaticStepper::advance_to(double t, double target, int segment, Controls& controls,
                                       const std::function<bool()>& stop_requested) {
   const auto path_controls = [this, segment](double time) { return path_.at(time, segment); };
+  // A stop by signal is the driver's, at output rows, so that a resumed run is the uninterrupted
+  // one. An interval that has run longer than this without reaching its row (increments and water
+  // advances crawling) also stops between increments, so that a signal is never ignored for long;
+  // a run resumed from there continues from that state.
+  constexpr double stop_check_after_seconds = 5.0;
+  const double wall_start = wall_now();
+  const auto stop_between_increments = [&]() { return wall_now() - wall_start > stop_check_after_seconds && stop_requested(); };
   while (true) {
     if (dynamics_) {
       // A dynamic episode, checked every return_check_interval for the way back.
@@ -168,7 +175,7 @@ double QuasiStaticStepper::advance_to(double t, double target, int segment, Cont
     const quasistatic::AdvanceResult r = solver_->advance(until, path_controls);
     t = r.t;
     if (r.status == quasistatic::AdvanceResult::Status::reached) {
-      if (t >= target) break;
+      if (t >= target || stop_between_increments()) break;
       continue;
     }
     start_episode(t, segment, r.reason);
