@@ -30,6 +30,13 @@ paper:
   deviatoric_wetting_20: {runtime: 10}
   deviatoric_wetting_30: {runtime: 10}
 
+# Every shipped paper scene (those without `scene:` above) again with these integrators, each run
+# stopped at its wall-time limit in seconds (scripts/other-integrators.sh; docs/validation.md,
+# "Both integrators"): the table OUT/integrators/<integrator>.txt.
+other_integrators:
+  quasistatic: 400
+  cvode: 420
+
 # The paper's figures (scripts/paper-figures.sh) and the numbers docs/validation.md quotes
 # (scripts/validation-numbers.sh), from the runs above.
 paper_figures: true
