@@ -81,7 +81,17 @@ bench:
   wp_cluster_quasistatic:
     kind: work-precision
     args: [--scene, bench/scenes/cluster_30.ini, --integrators, "explicit,cvode,quasistatic"]
+  # Every integrator from 100 to 10 000 grains (docs/benchmarks.md, "Session 11"): CVODE and IDA at
+  # 10 000 grains take hours each with their default restarts at every event.
   scaling:
     kind: scaling
     args: [--grains, "100,300,1000,3000,10000"]
+    runtime: 600
+  scaling_carry:
+    kind: scaling
+    args: [--grains, "100,300,1000,3000,10000", --integrators, "cvode,ida", --set, cvode.restart_after_switches=false]
+    runtime: 60
+  scaling_branch:
+    kind: scaling
+    args: [--grains, "100,300,1000,3000,10000", --integrators, cvode, --set, cvode.normal_branch=error_control]
     runtime: 60
