@@ -26,7 +26,6 @@
 #include <map>
 #include <optional>
 #include <random>
-#include <set>
 #include <sstream>
 
 #include "cli.hpp"
@@ -228,7 +227,10 @@ ChildRun execute_point(const std::vector<std::string>& args, const std::string& 
   return r;
 }
 
-ChildRun run_point(const std::string& scene, const std::vector<std::string>& sets, const std::string& dir) {
+// One point of a study: run (and its progress line "wetgrain bench LABEL ... ok, 0.12 s CPU" on
+// stderr), planned, or read back from the record a workflow's job left (point_mode).
+ChildRun run_point(const std::string& label, const std::string& scene, const std::vector<std::string>& sets,
+                   const std::string& dir) {
   io::make_directories(dir);
   std::vector<std::string> args{"wetgrain", "run", scene, "--out", dir, "--quiet", "--overwrite"};
   for (const std::string& s : sets) {
@@ -255,7 +257,10 @@ ChildRun run_point(const std::string& scene, const std::vector<std::string>& set
     r.message = "planned, not run";
     return r;
   }
-  return execute_point(args, dir);
+  std::fprintf(stderr, "wetgrain bench %s ... ", label.c_str());
+  const ChildRun r = execute_point(args, dir);
+  std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(r).c_str(), r.cpu_seconds);
+  return r;
 }
 
 // A point's directory name: its integrator and setting ("cvode rtol=1e-06" -> cvode_rtol_1e-06), so
@@ -643,18 +648,21 @@ struct WorkPrecisionPlan {
   Reference analytic;
 };
 
-// --integrators: a comma list of explicit, cvode and quasistatic, each at most once.
-std::set<std::string> integrator_list(const std::string& text) {
-  std::set<std::string> out;
+// --integrators: a comma list of the allowed names, each at most once, in the order given.
+std::vector<std::string> integrator_list(const std::string& text, const std::vector<std::string>& allowed) {
+  std::string choices;  // "explicit, cvode or quasistatic"
+  for (std::size_t k = 0; k < allowed.size(); ++k) choices += (k == 0 ? "" : k + 1 == allowed.size() ? " or " : ", ") + allowed[k];
+  std::vector<std::string> out;
   std::stringstream list(text);
   std::string name;
   while (std::getline(list, name, ',')) {
-    if (name != "explicit" && name != "cvode" && name != "quasistatic") {
-      throw CliError("--integrators = '" + text + "': '" + name + "' is not explicit, cvode or quasistatic");
+    if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
+      throw CliError("--integrators = '" + text + "': '" + name + "' is not " + choices);
     }
-    if (!out.insert(name).second) throw CliError("--integrators = '" + text + "': '" + name + "' twice");
+    if (std::find(out.begin(), out.end(), name) != out.end()) throw CliError("--integrators = '" + text + "': '" + name + "' twice");
+    out.push_back(name);
   }
-  if (out.empty()) throw CliError("--integrators = '" + text + "': expected a comma list of explicit, cvode, quasistatic");
+  if (out.empty()) throw CliError("--integrators = '" + text + "': expected a comma list of " + choices);
   return out;
 }
 
@@ -669,10 +677,12 @@ WorkPrecisionPlan read_work_precision_plan(const po::variables_map& vm, const St
   if (reference_kind != "analytic" && reference_kind != "cvode" && reference_kind != "explicit") {
     throw CliError("--reference = '" + reference_kind + "': expected analytic, cvode or explicit");
   }
-  const std::set<std::string> which = integrator_list(vm["integrators"].as<std::string>());
-  plan.run_explicit = which.count("explicit") > 0;
-  plan.run_cvode = which.count("cvode") > 0;
-  plan.run_quasistatic = which.count("quasistatic") > 0;
+  const std::vector<std::string> which =
+      integrator_list(vm["integrators"].as<std::string>(), {"explicit", "cvode", "quasistatic"});
+  const auto chosen = [&](const char* name) { return std::find(which.begin(), which.end(), name) != which.end(); };
+  plan.run_explicit = chosen("explicit");
+  plan.run_cvode = chosen("cvode");
+  plan.run_quasistatic = chosen("quasistatic");
   plan.increments = number_list(vm, "increments", units::Dimension::time,
                                 {s.output_interval, s.output_interval / 4, s.output_interval / 16, s.output_interval / 64});
   std::sort(plan.increments.begin(), plan.increments.end(), std::greater<>());
@@ -762,11 +772,8 @@ std::vector<WorkPoint> work_points(const Study& s, const WorkPrecisionPlan& plan
 
 void run_work_points(const Study& s, std::vector<WorkPoint>& points) {
   for (WorkPoint& p : points) {
-    if (point_mode == PointMode::run) {
-      std::fprintf(stderr, "wetgrain bench work-precision: %s %s ... ", p.integrator.c_str(), p.setting.c_str());
-    }
-    p.result = run_point(s.scene_path, p.sets, s.out + "/runs/" + point_name(p.integrator, p.setting));
-    if (point_mode == PointMode::run) std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(p.result).c_str(), p.result.cpu_seconds);
+    p.result = run_point("work-precision: " + p.integrator + " " + p.setting, s.scene_path, p.sets,
+                         s.out + "/runs/" + point_name(p.integrator, p.setting));
   }
 }
 
@@ -935,11 +942,8 @@ int stability(int argc, char** argv) {
     throw CliError("--integrators = '" + which + "': expected explicit, cvode or explicit,cvode");
   }
   io::make_directories(s.out + "/runs");
-  if (point_mode == PointMode::run) {
-    std::fprintf(stderr, "wetgrain bench stability: reference, CVODE rtol %s ... ", short_number(ref_rtol[0]).c_str());
-  }
-  const ChildRun ref_run = run_point(s.scene_path, with(s.sets, {"integrator=cvode", "cvode.rtol=" + fmt(ref_rtol[0])}), s.out + "/runs/reference");
-  if (point_mode == PointMode::run) std::fprintf(stderr, "%s\n", status_of(ref_run).c_str());
+  const ChildRun ref_run = run_point("stability: reference, CVODE rtol " + short_number(ref_rtol[0]), s.scene_path,
+                                     with(s.sets, {"integrator=cvode", "cvode.rtol=" + fmt(ref_rtol[0])}), s.out + "/runs/reference");
   Reference ref = reference_from_run(s, ref_run, "CVODE rtol " + short_number(ref_rtol[0]) + " (" + ref_run.dir + ")");
   const double ref_ke = max_of(read_table(ref_run.dir + "/timeseries.csv").column("kinetic_energy"));
   const double ref_slips = ref_run.event(&MechanicsEventCounts::slips), ref_sticks = ref_run.event(&MechanicsEventCounts::sticks);
@@ -959,9 +963,8 @@ int stability(int argc, char** argv) {
   auto row = [&](const std::string& integrator, const std::string& setting, double param, double max_step, double atol,
                  const std::vector<std::string>& sets) {
     ++index;
-    if (point_mode == PointMode::run) std::fprintf(stderr, "wetgrain bench stability: %s %s ... ", integrator.c_str(), setting.c_str());
-    const ChildRun r = run_point(s.scene_path, sets, s.out + "/runs/" + point_name(integrator, setting));
-    if (point_mode == PointMode::run) std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(r).c_str(), r.cpu_seconds);
+    const ChildRun r = run_point("stability: " + integrator + " " + setting, s.scene_path, sets,
+                                 s.out + "/runs/" + point_name(integrator, setting));
     const Errors e = measure(s, ref, r);
     double growth = nan_value, blowup = nan_value;
     if (r.ok()) growth = max_of(read_table(r.dir + "/timeseries.csv").column("kinetic_energy")) / ref_ke;
@@ -1129,18 +1132,8 @@ int scaling(int argc, char** argv) {
   for (double n : sizes) {
     if (n < 3 || n != std::floor(n)) throw CliError("--grains: " + short_number(n) + " is not a whole number of at least 3");
   }
-  std::vector<std::string> integrators;
-  {
-    std::istringstream parts(vm["integrators"].as<std::string>());
-    for (std::string k; std::getline(parts, k, ',');) {
-      if (k != "explicit" && k != "cvode" && k != "ida" && k != "quasistatic") {
-        throw CliError("--integrators = '" + vm["integrators"].as<std::string>() + "': '" + k +
-                       "' is not one of explicit, cvode, ida, quasistatic");
-      }
-      if (std::find(integrators.begin(), integrators.end(), k) == integrators.end()) integrators.push_back(k);
-    }
-    if (integrators.empty()) throw CliError("--integrators: expected at least one of explicit, cvode, ida, quasistatic");
-  }
+  const std::vector<std::string> integrators =
+      integrator_list(vm["integrators"].as<std::string>(), {"explicit", "cvode", "ida", "quasistatic"});
   std::map<std::string, std::vector<double>> sizes_of;
   for (const std::string& k : integrators) {
     sizes_of[k] = k == "explicit" ? sizes : number_list(vm, k + "-grains", units::Dimension::dimensionless, sizes);
@@ -1181,9 +1174,8 @@ int scaling(int argc, char** argv) {
       const std::vector<double>& only = sizes_of[integrator];
       if (std::find(only.begin(), only.end(), n) == only.end()) continue;
       const std::string dir = out + "/runs/" + integrator + "_" + std::to_string(grains);
-      if (point_mode == PointMode::run) std::fprintf(stderr, "wetgrain bench scaling: %s, %d grains ... ", integrator.c_str(), grains);
-      const ChildRun r = run_point(scene, with(sets, {"integrator=" + integrator}), dir);
-      if (point_mode == PointMode::run) std::fprintf(stderr, "%s, %.2f s CPU\n", status_of(r).c_str(), r.cpu_seconds);
+      const ChildRun r = run_point("scaling: " + integrator + ", " + std::to_string(grains) + " grains", scene,
+                                   with(sets, {"integrator=" + integrator}), dir);
       const double simulated = r.simulated_time(), steps = r.count(&run::RunStats::steps);
       csv << integrator << ',' << grains << ',' << fmt(r.cpu_seconds) << ',' << fmt(r.wall_seconds) << ',' << fmt(steps) << ','
           << fmt(r.count(&run::RunStats::rhs_evaluations)) << ',' << fmt(simulated) << ',' << fmt(r.cpu_seconds / simulated) << ','
@@ -1201,26 +1193,22 @@ int scaling(int argc, char** argv) {
   ex << "# wetgrain bench scaling: least-squares exponent k of y ~ N^k (log-log), from scaling.csv's ok rows\n"
         "integrator,quantity,from_grains,to_grains,points,exponent\n";
   for (const std::string& integrator : integrators) {
-    const std::vector<Row>& rs = rows[integrator];
-    std::vector<double> n, per_step, per_second, rss;
-    for (const Row& r : rs) {
-      n.push_back(r.grains);
-      per_step.push_back(r.cpu_per_step);
-      per_second.push_back(r.cpu_per_second);
-      rss.push_back(r.rss);
-    }
     for (const double from : {0.0, 1000.0}) {
-      const long points = std::count_if(n.begin(), n.end(), [&](double g) { return g >= from; });
-      const double to = n.empty() ? nan_value : *std::max_element(n.begin(), n.end());
-      const double first = points > 0 ? *std::min_element(n.begin(), n.end(), [&](double a, double b) {
-        return (a >= from ? a : 1e300) < (b >= from ? b : 1e300);
-      }) : nan_value;
-      if (points < 2) continue;
-      for (const auto& [name, y] : {std::pair<std::string, const std::vector<double>*>{"cpu_per_step", &per_step},
-                                    {"cpu_per_simulated_second", &per_second},
-                                    {"peak_rss_kb", &rss}}) {
-        ex << integrator << ',' << name << ',' << fmt(first) << ',' << fmt(to) << ',' << points << ','
-           << fmt(power_exponent(n, *y, from)) << "\n";
+      std::vector<Row> fit;  // the ok rows from `from` grains on, in increasing size
+      for (const Row& r : rows[integrator]) {
+        if (r.grains >= from) fit.push_back(r);
+      }
+      if (fit.size() < 2) continue;
+      std::sort(fit.begin(), fit.end(), [](const Row& a, const Row& b) { return a.grains < b.grains; });
+      std::vector<double> n;
+      for (const Row& r : fit) n.push_back(r.grains);
+      for (const auto& [name, field] : {std::pair<const char*, double Row::*>{"cpu_per_step", &Row::cpu_per_step},
+                                        {"cpu_per_simulated_second", &Row::cpu_per_second},
+                                        {"peak_rss_kb", &Row::rss}}) {
+        std::vector<double> y;
+        for (const Row& r : fit) y.push_back(r.*field);
+        ex << integrator << ',' << name << ',' << fmt(fit.front().grains) << ',' << fmt(fit.back().grains) << ',' << fit.size()
+           << ',' << fmt(power_exponent(n, y, from)) << "\n";
       }
     }
   }
