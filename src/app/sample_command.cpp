@@ -38,6 +38,13 @@ int generate_sample_command(int argc, char** argv) {
        "and holds it until at rest (at most 2 ms; the samples of sessions 4-9)")
       ("preload-fraction", po::value<double>()->default_value(0.9),
        "quasistatic: the stress of the first rest over p, in [0.5, 1)")
+      ("path-tolerance", po::value<double>()->default_value(0.25),
+       "quasistatic: no grain moves more than this fraction of the neighbour list's skin in one increment, in (0, 0.45]")
+      ("rest-chunk", po::value<double>()->default_value(0.1),
+       "quasistatic: the rests advance in chunks (their largest increment) of this fraction of the 0.1 ms creep window, in (0, 1]")
+      ("linear-solver", po::value<std::string>()->default_value("klu"),
+       "quasistatic: the Newton matrix's sparse LU: klu | umfpack (faster from a few thousand grains)")
+      ("ordering", po::value<std::string>()->default_value("amd"), "quasistatic with klu: KLU's ordering: amd | colamd")
       ("out", po::value<std::string>(), "sample file to write (required)")
       ("help", "this help");
   po::variables_map vm;
@@ -94,6 +101,25 @@ int generate_sample_command(int argc, char** argv) {
   g.preload_fraction = vm["preload-fraction"].as<double>();
   if (!(g.preload_fraction >= 0.5 && g.preload_fraction < 1.0)) {
     throw CliError("--preload-fraction " + std::to_string(g.preload_fraction) + ": expected a fraction in [0.5, 1)");
+  }
+  g.path_tolerance = vm["path-tolerance"].as<double>();
+  if (!(g.path_tolerance > 0.0 && g.path_tolerance <= 0.45)) {
+    throw CliError("--path-tolerance " + std::to_string(g.path_tolerance) +
+                   ": expected a fraction of the skin in (0, 0.45] (an increment must leave the neighbour list valid)");
+  }
+  g.rest_chunk = vm["rest-chunk"].as<double>();
+  if (!(g.rest_chunk > 0.0 && g.rest_chunk <= 1.0)) {
+    throw CliError("--rest-chunk " + std::to_string(g.rest_chunk) + ": expected a fraction of the creep window in (0, 1]");
+  }
+  for (const char* option : {"ordering", "linear-solver"}) {
+    const std::string name = vm[option].as<std::string>();
+    try {
+      if (std::string(option) == "ordering") g.ordering = ordering_named(name);
+      else g.linear_solver = linear_solver_named(name);
+    } catch (const std::invalid_argument&) {
+      throw CliError(std::string("--") + option + " '" + name + "': expected " +
+                     (std::string(option) == "ordering" ? "amd or colamd" : "klu or umfpack"));
+    }
   }
   ContactParameters law;
   try {

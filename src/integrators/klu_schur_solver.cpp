@@ -2,9 +2,12 @@
 // Schur complement on the non-position entries factored by KLU directly (klu_schur_solver.hpp).
 #include "klu_schur_solver.hpp"
 
+#include <umfpack.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 namespace wetgrain {
 
@@ -23,6 +26,7 @@ int counting_initialize(SUNLinearSolver solver) {
   counters->keep_analysis = false;
   counters->initialised = true;
   counters->schur.needs_analysis = true;
+  counters->umfpack.needs_symbolic = true;
   return SUNLinSolInitialize(counters->klu);
 }
 // Lays S out from M's pattern: which entries go where, and which must be zero.
@@ -154,8 +158,33 @@ int schur_solve(KluCounters* counters, SUNMatrix matrix, N_Vector x, N_Vector b)
   return SUNLS_SUCCESS;
 }
 
+// UMFPACK on the CSR matrix read as the CSC matrix of its transpose (solves use UMFPACK_At).
+int umfpack_setup(KluCounters* counters, SUNMatrix matrix) {
+  KluCounters::Umfpack& u = counters->umfpack;
+  const sunindextype n = SUNSparseMatrix_NP(matrix);
+  sunindextype* p = SUNSparseMatrix_IndexPointers(matrix);
+  sunindextype* i = SUNSparseMatrix_IndexValues(matrix);
+  double* x = SUNSparseMatrix_Data(matrix);
+  double control[UMFPACK_CONTROL];
+  umfpack_dl_defaults(control);
+  control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC;
+  ++counters->factorisations;
+  if (u.needs_symbolic || u.symbolic == nullptr) {
+    u.release();
+    ++counters->analyses;
+    ++counters->full_factorisations;
+    if (umfpack_dl_symbolic(n, n, p, i, x, &u.symbolic, control, nullptr) != UMFPACK_OK) return SUNLS_PACKAGE_FAIL_UNREC;
+    u.needs_symbolic = false;
+  }
+  if (u.numeric != nullptr) umfpack_dl_free_numeric(&u.numeric);
+  const SuiteSparse_long status = umfpack_dl_numeric(p, i, x, u.symbolic, &u.numeric, control, nullptr);
+  if (status != UMFPACK_OK) return SUNLS_PACKAGE_FAIL_REC;  // singular: KINSOL retries or fails the solve
+  return SUNLS_SUCCESS;
+}
+
 int counting_setup(SUNLinearSolver solver, SUNMatrix matrix) {
   KluCounters* counters = counters_of(solver);
+  if (counters->umfpack.enabled) return umfpack_setup(counters, matrix);
   if (counters->schur.enabled) {
     ++counters->factorisations;
     try {
@@ -204,6 +233,20 @@ int counting_solve(SUNLinearSolver solver, SUNMatrix matrix, N_Vector x, N_Vecto
     for (const int row : counters->scaled_rows) bb[row] *= counters->rhs_row_scale;
   }
   if (counters->schur.enabled) return schur_solve(counters, matrix, x, b);
+  if (counters->umfpack.enabled) {
+    KluCounters::Umfpack& u = counters->umfpack;
+    const sunindextype n = SUNSparseMatrix_NP(matrix);
+    u.x.resize(static_cast<std::size_t>(n));
+    double control[UMFPACK_CONTROL];
+    umfpack_dl_defaults(control);
+    control[UMFPACK_IRSTEP] = 0;
+    const SuiteSparse_long status =
+        umfpack_dl_solve(UMFPACK_At, SUNSparseMatrix_IndexPointers(matrix), SUNSparseMatrix_IndexValues(matrix),
+                         SUNSparseMatrix_Data(matrix), u.x.data(), N_VGetArrayPointer(b), u.numeric, control, nullptr);
+    if (status != UMFPACK_OK) return SUNLS_PACKAGE_FAIL_REC;
+    std::copy(u.x.begin(), u.x.end(), N_VGetArrayPointer(x));
+    return SUNLS_SUCCESS;
+  }
   return SUNLinSolSolve(counters->klu, matrix, x, b, tol);
 }
 sunindextype counting_last_flag(SUNLinearSolver solver) { return SUNLinSolLastFlag(counters_of(solver)->klu); }
@@ -219,6 +262,11 @@ int counting_free(SUNLinearSolver solver) {
 }
 
 }  // namespace
+
+void KluCounters::Umfpack::release() {
+  if (numeric != nullptr) umfpack_dl_free_numeric(&numeric);
+  if (symbolic != nullptr) umfpack_dl_free_symbolic(&symbolic);
+}
 
 void configure_schur(SchurReduction& r, const std::vector<std::pair<int, int>>& pairs, int size, bool refine,
                      double pivot_tolerance) {

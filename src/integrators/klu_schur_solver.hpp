@@ -62,6 +62,18 @@ struct KluCounters {
   // setup still factors afresh when the refactorisation's condition estimate is poor.
   bool keep_analysis = false;
   SchurReduction schur;
+  // UMFPACK (multifrontal, its dense fronts through BLAS) instead of KLU (NewtonSolver's
+  // linear_solver = umfpack; not with the Schur reduction). Its symbolic analysis is redone
+  // whenever KLU's would be; every setup is a numeric factorisation with a pivot search.
+  struct Umfpack {
+    bool enabled = false;
+    bool needs_symbolic = true;
+    void* symbolic = nullptr;
+    void* numeric = nullptr;
+    std::vector<double> x;
+    ~Umfpack() { release(); }
+    void release();
+  } umfpack;
   // IDA's Newton matrix cj dF/dy' + dF/dy has position rows [cj at x, -1 at v]. Its driver writes
   // them divided by cj -- the form [1, -gamma] of CVODE's I - gamma J, with gamma = 1/cj, which
   // the Schur reduction and KLU's diagonal pivots expect -- and sets rhs_row_scale = 1/cj, so that

@@ -195,8 +195,13 @@ void NewtonSolver::Impl::setup() {
   fill_structure();
   klu = SUNLinSol_KLU(u, matrix, context);
   if (klu == nullptr) throw std::runtime_error("NewtonSolver: SUNLinSol_KLU failed");
+  // AMD by default, as CVODE's and IDA's drivers: SUNDIALS' default COLAMD orders for A^T A and
+  // fills far more on these structurally symmetric matrices (benchmarks.md, "Session 12").
+  check(SUNLinSol_KLUSetOrdering(klu, options.ordering == NewtonOptions::Ordering::colamd ? 1 : 0),
+        "SUNLinSol_KLUSetOrdering");
   counters.klu = klu;
-  counters.min_rgrowth = 1e-8;  // as CVODE's driver (cvode_integrator.hpp, klu_min_rgrowth)
+  counters.min_rgrowth = 1e-8;
+  counters.umfpack.enabled = options.linear_solver == NewtonOptions::LinearSolver::umfpack;  // as CVODE's driver (cvode_integrator.hpp, klu_min_rgrowth)
   configure_schur(counters.schur, {}, n, false, SUNLinSol_KLUGetCommon(klu)->tol);
   counting = make_counting_solver(context, counters);
   if (counting == nullptr) throw std::runtime_error("NewtonSolver: the counting linear solver failed");
@@ -217,6 +222,17 @@ void NewtonSolver::Impl::setup() {
   su.assign(static_cast<std::size_t>(n), 1.0);
   sf.assign(static_cast<std::size_t>(n), 1.0);
   physical_u.assign(static_cast<std::size_t>(n), 0.0);
+}
+
+NewtonOptions::Ordering ordering_named(const std::string& name) {
+  if (name == "amd") return NewtonOptions::Ordering::amd;
+  if (name == "colamd") return NewtonOptions::Ordering::colamd;
+  throw std::invalid_argument("ordering '" + name + "': expected amd or colamd");
+}
+NewtonOptions::LinearSolver linear_solver_named(const std::string& name) {
+  if (name == "klu") return NewtonOptions::LinearSolver::klu;
+  if (name == "umfpack") return NewtonOptions::LinearSolver::umfpack;
+  throw std::invalid_argument("linear solver '" + name + "': expected klu or umfpack");
 }
 
 NewtonSolver::NewtonSolver(NonlinearSystem& system, const NewtonOptions& options)

@@ -194,6 +194,12 @@ std::vector<SceneKey> declare_keys() {
       Declare("quasistatic.jacobian_refresh", Kind::integer).defaults("1").at_least("1").at_most("100").doc(
           "Newton iterations between Jacobian evaluations and KLU factorisations: 1 is the exact Newton method, more "
           "a modified Newton method (KINSOL's msbset)."),
+      Declare("quasistatic.linear_solver", Kind::choice).defaults("klu").choices({"klu", "umfpack"}).doc(
+          "The sparse LU of the Newton matrix: klu, or umfpack (multifrontal, dense fronts through BLAS: faster from "
+          "a few thousand grains; docs/benchmarks.md, \"Session 12\")."),
+      Declare("quasistatic.ordering", Kind::choice).defaults("amd").choices({"amd", "colamd"}).doc(
+          "KLU's fill-reducing ordering of the Newton matrix: amd, or colamd (SUNDIALS' default, which orders for "
+          "A^T A: more fill here, docs/benchmarks.md, \"Session 12\")."),
       Declare("quasistatic.line_search", Kind::boolean).defaults("true").doc(
           "KINSOL's line search on each Newton step (false: full steps, one residual evaluation per iteration)."),
       Declare("quasistatic.floppy", Kind::choice).defaults("proximal").choices({"proximal", "fixed", "none"}).doc(

@@ -369,8 +369,8 @@ struct Preparation {
   std::string how, stepping;
 };
 
-// Follows the model with the quasi-static integrator under `controls` from t, in chunks of a tenth
-// of the creep window, until at rest: the kinetic energy (of du / h) and the unbalanced force (the
+// Follows the model with the quasi-static integrator under `controls` from t, in chunks of
+// rest_chunk x the creep window, until at rest: the kinetic energy (of du / h) and the unbalanced force (the
 // drag) below the thresholds and the porosity creep test met over the last window, at least one
 // window after t and not before `not_before`. Returns the time reached, and whether at rest.
 std::pair<double, bool> quasistatic_rest(quasistatic::QuasiStaticSolver& solver, GranularModel& m,
@@ -378,7 +378,7 @@ std::pair<double, bool> quasistatic_rest(quasistatic::QuasiStaticSolver& solver,
                                          const std::function<Controls(double)>& controls, double not_before,
                                          const std::function<void(double, const char*, double)>& progress,
                                          const char* phase) {
-  const double start = t, chunk = 0.1 * g.creep_window;
+  const double start = t, chunk = g.rest_chunk * g.creep_window;
   std::vector<std::pair<double, double>> rows{{t, m.measure().boundary.porosity}};
   while (t < start + g.max_quasistatic_time) {
     const quasistatic::AdvanceResult r = solver.advance(t + chunk, controls);
@@ -425,6 +425,9 @@ Preparation prepare_quasistatically(GranularModel& m, const GeneratorSettings& g
   // With drag every increment is well posed (D du / h), and a creeping mechanism is what the
   // preparation follows: Hill's test of the static tangent does not apply.
   membrane.definiteness_max_unknowns = 0;
+  membrane.max_displacement = g.path_tolerance * m.skin;
+  membrane.ordering = g.ordering;
+  membrane.linear_solver = g.linear_solver;
   membrane.force_scale = g.p * m.thickness * m.particles.mean_diameter();  // the traction on one mean segment at p
   membrane.external_load = [&](double time, std::vector<Vec2>& force) {
     add_membrane_load(m, controls(time).p, time < g.ramp_time, g, law, stragglers, force);
@@ -435,7 +438,10 @@ Preparation prepare_quasistatically(GranularModel& m, const GeneratorSettings& g
   {
     quasistatic::QuasiStaticSolver solver(m, membrane, t);
     const double chunk = 0.02 * g.creep_window;
-    while (true) {
+    // A dense placement (--dilation 1: the deposited grains touch) is one bonded cluster once its
+    // menisci have formed, in the first chunk: it needs no membrane, and its outer face carries the
+    // tractions from then on (the membrane on the convex hull would load the hull's grains alone).
+    for (bool first = true;; first = false) {
       if (t > g.ramp_time + g.max_compaction_time) {
         throw std::runtime_error("generate_sample: the grains did not form one bonded cluster within " +
                                  std::to_string(g.max_compaction_time) + " s at p; raise max_compaction_time");
@@ -448,7 +454,7 @@ Preparation prepare_quasistatically(GranularModel& m, const GeneratorSettings& g
       t = r.t;
       stragglers = grains_outside(m);
       if (progress) progress(t, "membrane", kinetic_energy(m.particles));
-      if (t >= g.ramp_time && stragglers.empty()) break;
+      if ((t >= g.ramp_time || first) && stragglers.empty()) break;
     }
     increments += solver.stats().increments;
   }
@@ -554,6 +560,8 @@ Preparation explicit_preparation(GranularModel& m, const GeneratorSettings& g, c
 SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& law,
                            const std::function<void(double, const char*, double)>& progress) {
   if (g.grains < 3) throw std::invalid_argument("generate_sample: at least 3 grains");
+  if (!(g.path_tolerance > 0.0 && g.path_tolerance <= 0.45) || !(g.rest_chunk > 0.0 && g.rest_chunk <= 1.0))
+    throw std::invalid_argument("generate_sample: path_tolerance must be in (0, 0.45] and rest_chunk in (0, 1]");
   std::mt19937_64 rng(g.seed);
   // Equal numbers of each diameter, in random order.
   std::vector<double> radii;

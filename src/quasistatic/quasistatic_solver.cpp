@@ -485,6 +485,8 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     no.max_iterations = opt.newton_max_iterations;
     no.jacobian_refresh = opt.jacobian_refresh;
     no.line_search = opt.line_search;
+    no.ordering = opt.ordering;
+    no.linear_solver = opt.linear_solver;
     newton = std::make_unique<NewtonSolver>(*this, no);
   }
 

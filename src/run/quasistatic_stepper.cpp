@@ -36,6 +36,8 @@ quasistatic::QuasiStaticOptions options_from(const Scene& scene) {
   o.newton_max_iterations = scene.integer("quasistatic.max_iterations");
   o.jacobian_refresh = scene.integer("quasistatic.jacobian_refresh");
   o.line_search = scene.boolean("quasistatic.line_search");
+  o.ordering = wetgrain::ordering_named(scene.text("quasistatic.ordering"));
+  o.linear_solver = wetgrain::linear_solver_named(scene.text("quasistatic.linear_solver"));
   const std::string hill = scene.text("quasistatic.hill_test");
   if (hill == "off") o.definiteness_max_unknowns = 0;
   o.definiteness_ends_advance = hill == "handover";

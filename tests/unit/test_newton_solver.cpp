@@ -95,6 +95,41 @@ TEST_CASE("Newton solver: a nonlinear spring chain lands on its closed-form equi
   CHECK(solver.stats().converged == 1);
 }
 
+TEST_CASE("Newton solver: UMFPACK and KLU ordered by COLAMD land on the same closed-form equilibrium", "[newton]") {
+  // The linear solver changes only how each Newton step is computed: the bound is the one above.
+  for (int variant = 0; variant < 2; ++variant) {
+    INFO((variant == 0 ? "umfpack" : "klu, colamd"));
+    SpringChain chain(200);
+    chain.load = 10.0 * chain.k * chain.e0;
+    std::vector<double> u(200, 0.0);
+    NewtonOptions options;
+    options.residual_tolerance = 1e-12;
+    if (variant == 0) options.linear_solver = NewtonOptions::LinearSolver::umfpack;
+    else options.ordering = NewtonOptions::Ordering::colamd;
+    NewtonSolver solver(chain, options);
+    for (int pass = 0; pass < 2; ++pass) {  // the second from the answer, after a new pattern (analysed again)
+      if (pass == 1) solver.pattern_changed();
+      const NewtonResult r = solver.solve(u);
+      INFO(r.message);
+      REQUIRE(r.status == NewtonStatus::converged);
+      const double e = chain.exact_extension();
+      for (int i = 0; i < 200; ++i) CHECK(std::fabs(u[i] - (i + 1) * e) <= 2e-11 * chain.e0 * (i + 1));
+      CHECK(r.iterations <= 15);
+    }
+    CHECK(solver.stats().klu_analyses == 2);
+    // A free grain: singular in any LU, reported as a failed solve.
+    SpringChain floppy(10);
+    floppy.floppy_last = true;
+    floppy.load = floppy.k * floppy.e0;
+    std::vector<double> v(10, 0.0);
+    NewtonSolver singular(floppy, options);
+    CHECK(singular.solve(v).status == NewtonStatus::failed);
+  }
+  CHECK(ordering_named("colamd") == NewtonOptions::Ordering::colamd);
+  CHECK(linear_solver_named("umfpack") == NewtonOptions::LinearSolver::umfpack);
+  CHECK_THROWS_AS(linear_solver_named("superlu"), std::invalid_argument);
+}
+
 TEST_CASE("Newton solver: a modified Newton iteration converges to the same state, in more iterations", "[newton]") {
   SpringChain chain(50);
   chain.load = 3.0 * chain.k * chain.e0;

@@ -1,6 +1,11 @@
 // Sample files and the point-A generator (docs/theory/model.md §2; docs/theory/mechanics.md, "Point A").
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+
 #include "wetgrain/model/sample.hpp"
 
 using namespace wetgrain;
@@ -153,5 +158,58 @@ TEST_CASE("the quasi-static preparation ends at rest, at p, with every grain in 
     CHECK(static_cast<int>(m.boundary.component.size()) >= g.grains - 1);
     m.evaluate_explicit_forces(law.explicit_time_step);  // velocities 0: the springs and the tractions alone
     CHECK(m.unbalanced_force_ratio() < 2.0 * g.unbalanced_threshold);
+  }
+}
+
+TEST_CASE("the quasi-static preparation reaches the same point A with UMFPACK, KLU by COLAMD and a coarser path", "[sample]") {
+  // The linear solver and KLU's ordering change only the rounding of each Newton step; every
+  // increment is still solved to the residual tolerance (1e-9 of the force scale, a displacement
+  // of about 1e-9 of an overlap, ~1e-15 m), so while every discrete decision (contacts made,
+  // slips) is the same the centres agree to 1e-12 m (measured: 6e-17 and 3.5e-16 m). A coarser path (--path-tolerance 0.45, --rest-chunk 1: the recipe for large
+  // samples) follows other increments to the same kind of state: at rest, in one bonded cluster,
+  // at a porosity within 0.01 of the fine path's (measured: 1e-4 on 1000 grains).
+  const ContactParameters law = ContactParameters::soft();
+  GeneratorSettings g = small_settings(9);
+  g.grains = 60;
+  g.dilation = 1.0;  // the dense placement of the recipe for large samples
+  const SampleFile base = generate_sample(g, law);
+  REQUIRE(base.header.size() >= 2);
+  for (int variant = 0; variant < 3; ++variant) {
+    GeneratorSettings v = g;
+    if (variant == 0) v.linear_solver = NewtonOptions::LinearSolver::umfpack;
+    if (variant == 1) v.ordering = NewtonOptions::Ordering::colamd;
+    if (variant == 2) v.path_tolerance = 0.45, v.rest_chunk = 1.0;
+    INFO("variant " << variant);
+    const SampleFile s = generate_sample(v, law);
+    REQUIRE(s.particles.size() == base.particles.size());
+    CHECK(s.header[1].find("at rest at t = ") != std::string::npos);
+    if (variant < 2) {
+      double worst = 0.0;
+      for (std::size_t k = 0; k < s.particles.size(); ++k)
+        worst = std::max(worst, norm(s.particles.position[k] - base.particles.position[k]));
+      CHECK(worst < 1e-12);
+      CHECK(s.contacts.size() == base.contacts.size());
+    } else {
+      GranularModel a, b;
+      for (auto [m, f] : {std::pair{&a, &base}, std::pair{&b, &s}}) {
+        m->particles = f->particles;
+        m->contacts = f->contacts;
+        m->settings.law = law;
+        m->update_neighbours(true);
+        m->update_boundary();
+      }
+      CHECK(std::fabs(describe_point_a(a).porosity - describe_point_a(b).porosity) < 0.01);
+      CHECK(static_cast<int>(b.boundary.component.size()) == g.grains);
+    }
+  }
+}
+
+TEST_CASE("the generator refuses a path tolerance or rest chunk out of range", "[sample]") {
+  const ContactParameters law = ContactParameters::soft();
+  for (const auto& [tolerance, chunk] : {std::pair{0.0, 0.1}, std::pair{0.5, 0.1}, std::pair{0.25, 0.0}, std::pair{0.25, 1.5}}) {
+    GeneratorSettings g = small_settings(3);
+    g.path_tolerance = tolerance;
+    g.rest_chunk = chunk;
+    CHECK_THROWS_AS(generate_sample(g, law), std::invalid_argument);
   }
 }

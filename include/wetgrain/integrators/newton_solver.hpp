@@ -42,7 +42,21 @@ struct NewtonOptions {
   // Iterations between Jacobian refreshes: 1 is the exact Newton method (KINSOL's default is 10,
   // a modified Newton method).
   long jacobian_refresh = 1;
+  // The sparse LU of the Newton matrix: KLU (left-looking, no dense kernels: fastest on small
+  // samples), or UMFPACK (multifrontal, its dense fronts through BLAS: faster from a few thousand
+  // grains). Measured in docs/benchmarks.md, "Session 12".
+  enum class LinearSolver { klu, umfpack };
+  LinearSolver linear_solver = LinearSolver::klu;
+  // KLU's fill-reducing ordering: AMD (the default), or COLAMD (SUNDIALS' default, which orders
+  // for A^T A and fills more on these structurally symmetric matrices).
+  enum class Ordering { amd, colamd };
+  Ordering ordering = Ordering::amd;
 };
+
+// The ordering named amd or colamd, the linear solver named klu or umfpack (std::invalid_argument
+// otherwise).
+NewtonOptions::Ordering ordering_named(const std::string& name);
+NewtonOptions::LinearSolver linear_solver_named(const std::string& name);
 
 struct NewtonStats {
   long solves = 0, converged = 0, stalled = 0, failed = 0;

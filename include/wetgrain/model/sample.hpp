@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "wetgrain/integrators/newton_solver.hpp"
 #include "wetgrain/model/granular_model.hpp"
 
 namespace wetgrain {
@@ -69,6 +70,15 @@ struct GeneratorSettings {
   Integrator integrator = Integrator::quasistatic;
   double preload_fraction = 0.9;       // quasistatic: the stress of the first rest over p
   double max_quasistatic_time = 0.1;   // quasistatic: at most this much path time to each rest [s]
+  // quasistatic: no grain moves more than this fraction of the neighbour list's skin in one
+  // increment (the quasi-static integrator's path tolerance; at most 0.45: an increment that
+  // expires the list is solved again on a list rebuilt at its start, valid for half the skin).
+  double path_tolerance = 0.25;
+  // quasistatic: the rests advance in chunks of this fraction of creep_window, their largest
+  // increment; the creep test reads the porosity at each chunk's end.
+  double rest_chunk = 0.1;
+  NewtonOptions::LinearSolver linear_solver = NewtonOptions::LinearSolver::klu;  // quasistatic: the LU
+  NewtonOptions::Ordering ordering = NewtonOptions::Ordering::amd;  // quasistatic: KLU's ordering
 };
 
 // Point A, normally consolidated (docs/theory/mechanics.md, "Point A"): the grains are deposited
