@@ -6,7 +6,8 @@
 Every result file of A must be in B with the same content, and B must have no result file that A
 lacks. What may differ, and is left out: what a run measures of its machine (CSV columns of CPU
 and wall seconds and of memory; stats.json's and run.json's times, pids and hosts; point.txt,
-the record of a point's resources), the logs, the charts (drawn from those columns), and each
+the record of a point's resources; a benchmark script's script.done, time_*.txt and log_*.txt),
+the logs, the charts (drawn from those columns), and each
 tree's own path, which is replaced by <OUT> before comparing. Exit 0 when they agree, 1 with the
 differences listed, 2 on bad arguments.
 """
@@ -16,7 +17,9 @@ import json
 import os
 import sys
 
-SKIP_NAMES = {"log.txt", "point.txt", ".snakemake_timestamp"}
+SKIP_NAMES = {"log.txt", "point.txt", ".snakemake_timestamp", "script.done"}
+# A benchmark script's own records of each run: /usr/bin/time's output and the run's log.
+SKIP_PREFIXES = ("time_", "log_")
 SKIP_DIRS = {"logs"}
 SKIP_SUFFIXES = (".png", ".svg")
 # CSV columns that measure the machine, not the model.
@@ -30,7 +33,7 @@ def result_files(root):
     for d, dirs, files in os.walk(root):
         dirs[:] = [x for x in dirs if os.path.relpath(os.path.join(d, x), root) not in SKIP_DIRS]
         for f in files:
-            if f in SKIP_NAMES or f.endswith(SKIP_SUFFIXES):
+            if f in SKIP_NAMES or f.endswith(SKIP_SUFFIXES) or (f.startswith(SKIP_PREFIXES) and f.endswith(".txt")):
                 continue
             out.add(os.path.relpath(os.path.join(d, f), root))
     return out

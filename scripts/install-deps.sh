@@ -2,7 +2,10 @@
 # Installs wetgrain's build and plotting dependencies from Debian's packages.
 # Idempotent: packages already present are left alone. Needs root (or sudo).
 #   libsundials-dev      CVODE (BDF/Newton), serial N_Vector, sparse matrix, KLU linear solver
-#   libsuitesparse-dev   KLU sparse direct LU (SUNDIALS' sunlinsolklu links it)
+#   libsuitesparse-dev   KLU sparse direct LU (SUNDIALS' sunlinsolklu links it); UMFPACK, the
+#                        quasi-static Newton solver's LU for large samples
+#   libopenblas0-serial  an optimised BLAS (one thread) for UMFPACK's dense fronts, in place of
+#                        the reference BLAS
 #   libeigen3-dev        small dense linear algebra, AutoDiff for derivative checks
 #   libboost-program-options-dev  command line and scene (.ini) parsing
 #   catch2               unit-test framework (v2, header only)
@@ -11,7 +14,7 @@
 #   snakemake            the workflow engine (Debian's 7.x, with its own Slurm executor)
 #   slurm-wlm, munge     a one-node Slurm for the test of the workflow's cluster profile
 set -euo pipefail
-pkgs=(build-essential cmake pkg-config libsundials-dev libsuitesparse-dev libeigen3-dev
+pkgs=(build-essential cmake pkg-config libsundials-dev libsuitesparse-dev libopenblas0-serial libeigen3-dev
       libboost-program-options-dev catch2 gnuplot-nox)
 case "${1:-}" in
   "") ;;

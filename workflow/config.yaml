@@ -95,3 +95,37 @@ bench:
     kind: scaling
     args: [--grains, "100,300,1000,3000,10000", --integrators, cvode, --set, cvode.normal_branch=error_control]
     runtime: 60
+
+# Benchmark scripts run whole, one job each (their tables: docs/benchmarks.md and
+# docs/develop/decisions.md): `bash SCRIPT ARGS`, {dir} standing for OUT/bench/<name>; `runtime`
+# (minutes) is the cluster's wall-time request.
+scripts:
+  generator_scaling:   # point A against N (benchmarks.md, "Session 11")
+    script: bench/generator_scaling.sh
+    args: ["{dir}", "300 1000 3000", "quasistatic_d1 explicit", "1800"]
+    runtime: 120
+  generator_large:     # the large-sample recipe to 10 000 grains (benchmarks.md, "Session 12")
+    script: bench/generator_scaling.sh
+    args: ["{dir}", "1000 3000 10000", "large large_umfpack", "5400"]
+    runtime: 400
+  linear_solvers:      # the quasi-static Newton matrix's LU (benchmarks.md, "Session 12")
+    script: bench/linear_solvers.sh
+    args: ["{dir}"]
+    runtime: 15
+  collapse_equilibrium:  # 6.2 to full equilibrium (benchmarks.md, "6.2 to full equilibrium")
+    script: bench/quasistatic/collapse_equilibrium.sh
+    args: [build/wetgrain, "{dir}"]
+    runtime: 30
+  dae_vs_staggered:    # the water DAE against the staggered form (benchmarks.md, "Session 9")
+    script: bench/quasistatic/dae_vs_staggered.sh
+    args: [build/wetgrain, "{dir}"]
+    runtime: 60
+  wetting_checks:      # the measurements of decisions.md, "Session 4: the wetting collapse"
+    script: scripts/wetting-checks.sh
+    args: [all, "{dir}"]
+    runtime: 300
+  # Needs Debian's lammps (apt-get install lammps), which the build never does: uncomment to run.
+  # lammps:
+  #   script: bench/lammps/compare.sh
+  #   args: ["{dir}"]
+  #   runtime: 30
