@@ -7,9 +7,10 @@
 #          OUT default out/bench/generator_scaling; SIZES default "300 1000 3000 10000";
 #          PREPARATIONS default "quasistatic quasistatic_d1 explicit" (quasistatic: the default
 #          protocol; quasistatic_d1: the same with --dilation 1, the deposited placement pressed
-#          directly; quasistatic_d1_colamd: that with KLU ordered by COLAMD (before session 12);
-#          large: quasistatic_d1 with --path-tolerance 0.45 --rest-chunk 1, the recipe for large
-#          samples; large_umfpack: that with --linear-solver umfpack; explicit: --integrator
+#          directly (its LU the default's: KLU to 1 000 grains, UMFPACK above); quasistatic_d1_colamd:
+#          that with KLU ordered by COLAMD (before session 12); large: quasistatic_d1 with
+#          --path-tolerance 0.45 --rest-chunk 1, the recipe for large samples, with KLU;
+#          large_umfpack: the same with UMFPACK (the default's choice above 1 000 grains); explicit: --integrator
 #          explicit); LIMIT_S the wall limit of each (default 3600)
 # Prints one row per run and writes OUT/generator_scaling.csv; a run stopped at the limit is a row
 # with status 'limit' (SIGTERM, then SIGKILL after 30 s). Soft grains, seed 1.
@@ -28,8 +29,8 @@ for n in $sizes; do
     case $prep in
       quasistatic) args=() ;;
       quasistatic_d1) args=(--dilation 1) ;;
-      quasistatic_d1_colamd) args=(--dilation 1 --ordering colamd) ;;
-      large) args=(--dilation 1 --path-tolerance 0.45 --rest-chunk 1) ;;
+      quasistatic_d1_colamd) args=(--dilation 1 --linear-solver klu --ordering colamd) ;;
+      large) args=(--dilation 1 --path-tolerance 0.45 --rest-chunk 1 --linear-solver klu) ;;
       large_umfpack) args=(--dilation 1 --path-tolerance 0.45 --rest-chunk 1 --linear-solver umfpack) ;;
       explicit) args=(--integrator explicit) ;;
       *) echo "generator_scaling.sh: unknown preparation '$prep'; expected quasistatic, quasistatic_d1, quasistatic_d1_colamd, large, large_umfpack or explicit" >&2; exit 2 ;;

@@ -91,6 +91,10 @@ bench:
     kind: scaling
     args: [--grains, "100,300,1000,3000,10000", --integrators, "cvode,ida", --set, cvode.restart_after_switches=false]
     runtime: 60
+  scaling_qs_umfpack:   # the quasi-static integrator with UMFPACK (benchmarks.md, "Session 12")
+    kind: scaling
+    args: [--grains, "100,300,1000,3000,10000", --integrators, quasistatic, --set, quasistatic.linear_solver=umfpack]
+    runtime: 10
   scaling_branch:
     kind: scaling
     args: [--grains, "100,300,1000,3000,10000", --integrators, cvode, --set, cvode.normal_branch=error_control]

@@ -42,8 +42,8 @@ int generate_sample_command(int argc, char** argv) {
        "quasistatic: no grain moves more than this fraction of the neighbour list's skin in one increment, in (0, 0.45]")
       ("rest-chunk", po::value<double>()->default_value(0.1),
        "quasistatic: the rests advance in chunks (their largest increment) of this fraction of the 0.1 ms creep window, in (0, 1]")
-      ("linear-solver", po::value<std::string>()->default_value("klu"),
-       "quasistatic: the Newton matrix's sparse LU: klu | umfpack (faster from a few thousand grains)")
+      ("linear-solver", po::value<std::string>()->default_value("auto"),
+       "quasistatic: the Newton matrix's sparse LU: auto (umfpack above 1000 grains, else klu) | klu | umfpack")
       ("ordering", po::value<std::string>()->default_value("amd"), "quasistatic with klu: KLU's ordering: amd | colamd")
       ("out", po::value<std::string>(), "sample file to write (required)")
       ("help", "this help");
@@ -118,7 +118,7 @@ int generate_sample_command(int argc, char** argv) {
       else g.linear_solver = linear_solver_named(name);
     } catch (const std::invalid_argument&) {
       throw CliError(std::string("--") + option + " '" + name + "': expected " +
-                     (std::string(option) == "ordering" ? "amd or colamd" : "klu or umfpack"));
+                     (std::string(option) == "ordering" ? "amd or colamd" : "auto, klu or umfpack"));
     }
   }
   ContactParameters law;

@@ -200,8 +200,8 @@ void NewtonSolver::Impl::setup() {
   check(SUNLinSol_KLUSetOrdering(klu, options.ordering == NewtonOptions::Ordering::colamd ? 1 : 0),
         "SUNLinSol_KLUSetOrdering");
   counters.klu = klu;
-  counters.min_rgrowth = 1e-8;
-  counters.umfpack.enabled = options.linear_solver == NewtonOptions::LinearSolver::umfpack;  // as CVODE's driver (cvode_integrator.hpp, klu_min_rgrowth)
+  counters.min_rgrowth = 1e-8;  // as CVODE's driver (cvode_integrator.hpp, klu_min_rgrowth)
+  counters.umfpack.enabled = uses_umfpack(options.linear_solver, n);
   configure_schur(counters.schur, {}, n, false, SUNLinSol_KLUGetCommon(klu)->tol);
   counting = make_counting_solver(context, counters);
   if (counting == nullptr) throw std::runtime_error("NewtonSolver: the counting linear solver failed");
@@ -230,9 +230,14 @@ NewtonOptions::Ordering ordering_named(const std::string& name) {
   throw std::invalid_argument("ordering '" + name + "': expected amd or colamd");
 }
 NewtonOptions::LinearSolver linear_solver_named(const std::string& name) {
+  if (name == "auto") return NewtonOptions::LinearSolver::automatic;
   if (name == "klu") return NewtonOptions::LinearSolver::klu;
   if (name == "umfpack") return NewtonOptions::LinearSolver::umfpack;
-  throw std::invalid_argument("linear solver '" + name + "': expected klu or umfpack");
+  throw std::invalid_argument("linear solver '" + name + "': expected auto, klu or umfpack");
+}
+bool uses_umfpack(NewtonOptions::LinearSolver choice, int unknowns) {
+  return choice == NewtonOptions::LinearSolver::umfpack ||
+         (choice == NewtonOptions::LinearSolver::automatic && unknowns > NewtonOptions::umfpack_above_unknowns);
 }
 
 NewtonSolver::NewtonSolver(NonlinearSystem& system, const NewtonOptions& options)

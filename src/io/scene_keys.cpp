@@ -194,9 +194,10 @@ std::vector<SceneKey> declare_keys() {
       Declare("quasistatic.jacobian_refresh", Kind::integer).defaults("1").at_least("1").at_most("100").doc(
           "Newton iterations between Jacobian evaluations and KLU factorisations: 1 is the exact Newton method, more "
           "a modified Newton method (KINSOL's msbset)."),
-      Declare("quasistatic.linear_solver", Kind::choice).defaults("klu").choices({"klu", "umfpack"}).doc(
-          "The sparse LU of the Newton matrix: klu, or umfpack (multifrontal, dense fronts through BLAS: faster from "
-          "a few thousand grains; docs/benchmarks.md, \"Session 12\")."),
+      Declare("quasistatic.linear_solver", Kind::choice).defaults("auto").choices({"auto", "klu", "umfpack"}).doc(
+          "The sparse LU of the Newton matrix: klu (the faster on the paper's 592 grains), umfpack (multifrontal, "
+          "dense fronts through BLAS: the faster from about 1 000 grains), or auto: umfpack above 1 000 grains "
+          "(3 000 unknowns), else klu (docs/benchmarks.md, \"Session 12\")."),
       Declare("quasistatic.ordering", Kind::choice).defaults("amd").choices({"amd", "colamd"}).doc(
           "KLU's fill-reducing ordering of the Newton matrix: amd, or colamd (SUNDIALS' default, which orders for "
           "A^T A: more fill here, docs/benchmarks.md, \"Session 12\")."),

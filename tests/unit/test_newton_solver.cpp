@@ -128,6 +128,14 @@ TEST_CASE("Newton solver: UMFPACK and KLU ordered by COLAMD land on the same clo
   CHECK(ordering_named("colamd") == NewtonOptions::Ordering::colamd);
   CHECK(linear_solver_named("umfpack") == NewtonOptions::LinearSolver::umfpack);
   CHECK_THROWS_AS(linear_solver_named("superlu"), std::invalid_argument);
+  // auto: UMFPACK above 3 000 unknowns (1 000 grains of the quasi-static integrator), where it is
+  // the faster LU (docs/benchmarks.md, "Session 12"); KLU below, and whatever was asked for.
+  CHECK(linear_solver_named("auto") == NewtonOptions::LinearSolver::automatic);
+  CHECK(NewtonOptions{}.linear_solver == NewtonOptions::LinearSolver::automatic);
+  CHECK(uses_umfpack(NewtonOptions::LinearSolver::automatic, 3001));
+  CHECK_FALSE(uses_umfpack(NewtonOptions::LinearSolver::automatic, 3000));
+  CHECK_FALSE(uses_umfpack(NewtonOptions::LinearSolver::klu, 1000000));
+  CHECK(uses_umfpack(NewtonOptions::LinearSolver::umfpack, 10));
 }
 
 TEST_CASE("Newton solver: a modified Newton iteration converges to the same state, in more iterations", "[newton]") {

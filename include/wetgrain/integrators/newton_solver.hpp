@@ -42,21 +42,25 @@ struct NewtonOptions {
   // Iterations between Jacobian refreshes: 1 is the exact Newton method (KINSOL's default is 10,
   // a modified Newton method).
   long jacobian_refresh = 1;
-  // The sparse LU of the Newton matrix: KLU (left-looking, no dense kernels: fastest on small
-  // samples), or UMFPACK (multifrontal, its dense fronts through BLAS: faster from a few thousand
-  // grains). Measured in docs/benchmarks.md, "Session 12".
-  enum class LinearSolver { klu, umfpack };
-  LinearSolver linear_solver = LinearSolver::klu;
+  // The sparse LU of the Newton matrix: KLU (left-looking, no dense kernels: the faster on the
+  // paper's 592 grains), UMFPACK (multifrontal, its dense fronts through BLAS: the faster from
+  // about 1 000 grains), or automatic: UMFPACK above umfpack_above_unknowns unknowns, else KLU.
+  // Measured in docs/benchmarks.md, "Session 12".
+  enum class LinearSolver { automatic, klu, umfpack };
+  LinearSolver linear_solver = LinearSolver::automatic;
+  static constexpr int umfpack_above_unknowns = 3000;  // 1 000 grains of the quasi-static integrator
   // KLU's fill-reducing ordering: AMD (the default), or COLAMD (SUNDIALS' default, which orders
   // for A^T A and fills more on these structurally symmetric matrices).
   enum class Ordering { amd, colamd };
   Ordering ordering = Ordering::amd;
 };
 
-// The ordering named amd or colamd, the linear solver named klu or umfpack (std::invalid_argument
-// otherwise).
+// The ordering named amd or colamd, the linear solver named auto, klu or umfpack
+// (std::invalid_argument otherwise).
 NewtonOptions::Ordering ordering_named(const std::string& name);
 NewtonOptions::LinearSolver linear_solver_named(const std::string& name);
+// Whether a Newton solver of `unknowns` unknowns with this choice factorises with UMFPACK.
+bool uses_umfpack(NewtonOptions::LinearSolver choice, int unknowns);
 
 struct NewtonStats {
   long solves = 0, converged = 0, stalled = 0, failed = 0;

@@ -77,7 +77,7 @@ struct GeneratorSettings {
   // quasistatic: the rests advance in chunks of this fraction of creep_window, their largest
   // increment; the creep test reads the porosity at each chunk's end.
   double rest_chunk = 0.1;
-  NewtonOptions::LinearSolver linear_solver = NewtonOptions::LinearSolver::klu;  // quasistatic: the LU
+  NewtonOptions::LinearSolver linear_solver = NewtonOptions::LinearSolver::automatic;  // quasistatic: the LU
   NewtonOptions::Ordering ordering = NewtonOptions::Ordering::amd;  // quasistatic: KLU's ordering
 };
 

@@ -97,7 +97,7 @@ struct QuasiStaticOptions {
   // Newton method, fewer KLU factorisations and dual-number passes for more iterations).
   long jacobian_refresh = 1;
   bool line_search = true;  // KINSOL's line search (false: full Newton steps)
-  NewtonOptions::LinearSolver linear_solver = NewtonOptions::LinearSolver::klu;  // the Newton matrix's LU
+  NewtonOptions::LinearSolver linear_solver = NewtonOptions::LinearSolver::automatic;  // the Newton matrix's LU
   NewtonOptions::Ordering ordering = NewtonOptions::Ordering::amd;  // KLU's fill-reducing ordering
   // Unknowns held at zero increment (3 g + 0, 1, 2 for grain g's x, y, theta): supports in tests,
   // walls later. Their rows are du = 0.
