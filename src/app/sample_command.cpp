@@ -111,15 +111,16 @@ int generate_sample_command(int argc, char** argv) {
   if (!(g.rest_chunk > 0.0 && g.rest_chunk <= 1.0)) {
     throw CliError("--rest-chunk " + std::to_string(g.rest_chunk) + ": expected a fraction of the creep window in (0, 1]");
   }
-  for (const char* option : {"ordering", "linear-solver"}) {
-    const std::string name = vm[option].as<std::string>();
-    try {
-      if (std::string(option) == "ordering") g.ordering = ordering_named(name);
-      else g.linear_solver = linear_solver_named(name);
-    } catch (const std::invalid_argument&) {
-      throw CliError(std::string("--") + option + " '" + name + "': expected " +
-                     (std::string(option) == "ordering" ? "amd or colamd" : "auto, klu or umfpack"));
-    }
+  // The parsers' messages name the value and the choices; the option is named here.
+  try {
+    g.ordering = ordering_named(vm["ordering"].as<std::string>());
+  } catch (const std::invalid_argument& e) {
+    throw CliError(std::string("--ordering ") + e.what());
+  }
+  try {
+    g.linear_solver = linear_solver_named(vm["linear-solver"].as<std::string>());
+  } catch (const std::invalid_argument& e) {
+    throw CliError(std::string("--linear-solver ") + e.what());
   }
   ContactParameters law;
   try {

@@ -227,13 +227,13 @@ void NewtonSolver::Impl::setup() {
 NewtonOptions::Ordering ordering_named(const std::string& name) {
   if (name == "amd") return NewtonOptions::Ordering::amd;
   if (name == "colamd") return NewtonOptions::Ordering::colamd;
-  throw std::invalid_argument("ordering '" + name + "': expected amd or colamd");
+  throw std::invalid_argument("'" + name + "': expected amd or colamd");
 }
 NewtonOptions::LinearSolver linear_solver_named(const std::string& name) {
   if (name == "auto") return NewtonOptions::LinearSolver::automatic;
   if (name == "klu") return NewtonOptions::LinearSolver::klu;
   if (name == "umfpack") return NewtonOptions::LinearSolver::umfpack;
-  throw std::invalid_argument("linear solver '" + name + "': expected auto, klu or umfpack");
+  throw std::invalid_argument("'" + name + "': expected auto, klu or umfpack");
 }
 bool uses_umfpack(NewtonOptions::LinearSolver choice, int unknowns) {
   return choice == NewtonOptions::LinearSolver::umfpack ||

@@ -56,7 +56,8 @@ struct NewtonOptions {
 };
 
 // The ordering named amd or colamd, the linear solver named auto, klu or umfpack
-// (std::invalid_argument otherwise).
+// (std::invalid_argument otherwise, its message "'NAME': expected ..." for the caller to prefix
+// with the option or key it read).
 NewtonOptions::Ordering ordering_named(const std::string& name);
 NewtonOptions::LinearSolver linear_solver_named(const std::string& name);
 // Whether a Newton solver of `unknowns` unknowns with this choice factorises with UMFPACK.
