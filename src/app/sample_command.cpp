@@ -40,6 +40,9 @@ int generate_sample_command(int argc, char** argv) {
        "quasistatic: the stress of the first rest over p, in [0.5, 1)")
       ("path-tolerance", po::value<double>()->default_value(0.25),
        "quasistatic: no grain moves more than this fraction of the neighbour list's skin in one increment, in (0, 0.45]")
+      ("skin", po::value<double>()->default_value(0.05),
+       "the neighbour list's skin over the mean diameter, in (0, 0.5]: with the quasi-static integrator a grain may "
+       "move --path-tolerance times it in one increment")
       ("rest-chunk", po::value<double>()->default_value(0.1),
        "quasistatic: the rests advance in chunks (their largest increment) of this fraction of the 0.1 ms creep window, in (0, 1]")
       ("linear-solver", po::value<std::string>()->default_value("auto"),
@@ -106,6 +109,10 @@ int generate_sample_command(int argc, char** argv) {
   if (!(g.path_tolerance > 0.0 && g.path_tolerance <= 0.45)) {
     throw CliError("--path-tolerance " + std::to_string(g.path_tolerance) +
                    ": expected a fraction of the skin in (0, 0.45] (an increment must leave the neighbour list valid)");
+  }
+  g.skin = vm["skin"].as<double>();
+  if (!(g.skin > 0.0 && g.skin <= 0.5)) {
+    throw CliError("--skin " + std::to_string(g.skin) + ": expected a fraction of the mean diameter in (0, 0.5]");
   }
   g.rest_chunk = vm["rest-chunk"].as<double>();
   if (!(g.rest_chunk > 0.0 && g.rest_chunk <= 1.0)) {

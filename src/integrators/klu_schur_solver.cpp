@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace wetgrain {
@@ -173,13 +174,14 @@ int umfpack_setup(KluCounters* counters, SUNMatrix matrix) {
     u.release();
     ++counters->analyses;
     ++counters->full_factorisations;
-    if (umfpack_dl_symbolic(n, n, p, i, x, &u.symbolic, control, nullptr) != UMFPACK_OK) return SUNLS_PACKAGE_FAIL_UNREC;
+    u.last_status = umfpack_dl_symbolic(n, n, p, i, x, &u.symbolic, control, nullptr);
+    if (u.last_status != UMFPACK_OK) return u.last_flag = SUNLS_PACKAGE_FAIL_UNREC;
     u.needs_symbolic = false;
   }
   if (u.numeric != nullptr) umfpack_dl_free_numeric(&u.numeric);
-  const SuiteSparse_long status = umfpack_dl_numeric(p, i, x, u.symbolic, &u.numeric, control, nullptr);
-  if (status != UMFPACK_OK) return SUNLS_PACKAGE_FAIL_REC;  // singular: KINSOL retries or fails the solve
-  return SUNLS_SUCCESS;
+  u.last_status = umfpack_dl_numeric(p, i, x, u.symbolic, &u.numeric, control, nullptr);
+  // Singular (UMFPACK_WARNING_singular_matrix): recoverable, KINSOL retries or fails the solve.
+  return u.last_flag = u.last_status == UMFPACK_OK ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
 }
 
 int counting_setup(SUNLinearSolver solver, SUNMatrix matrix) {
@@ -240,16 +242,20 @@ int counting_solve(SUNLinearSolver solver, SUNMatrix matrix, N_Vector x, N_Vecto
     double control[UMFPACK_CONTROL];
     umfpack_dl_defaults(control);
     control[UMFPACK_IRSTEP] = 0;
-    const SuiteSparse_long status =
+    u.last_status =
         umfpack_dl_solve(UMFPACK_At, SUNSparseMatrix_IndexPointers(matrix), SUNSparseMatrix_IndexValues(matrix),
                          SUNSparseMatrix_Data(matrix), u.x.data(), N_VGetArrayPointer(b), u.numeric, control, nullptr);
-    if (status != UMFPACK_OK) return SUNLS_PACKAGE_FAIL_REC;
+    if (u.last_status != UMFPACK_OK) return u.last_flag = SUNLS_PACKAGE_FAIL_REC;
+    u.last_flag = SUNLS_SUCCESS;
     std::copy(u.x.begin(), u.x.end(), N_VGetArrayPointer(x));
     return SUNLS_SUCCESS;
   }
   return SUNLinSolSolve(counters->klu, matrix, x, b, tol);
 }
-sunindextype counting_last_flag(SUNLinearSolver solver) { return SUNLinSolLastFlag(counters_of(solver)->klu); }
+sunindextype counting_last_flag(SUNLinearSolver solver) {
+  const KluCounters* counters = counters_of(solver);
+  return counters->umfpack.enabled ? counters->umfpack.last_flag : SUNLinSolLastFlag(counters->klu);
+}
 int counting_space(SUNLinearSolver solver, long* real_words, long* integer_words) {
   return SUNLinSolSpace(counters_of(solver)->klu, real_words, integer_words);
 }
@@ -262,6 +268,28 @@ int counting_free(SUNLinearSolver solver) {
 }
 
 }  // namespace
+
+std::string lu_status(const KluCounters& counters) {
+  if (counters.umfpack.enabled) {
+    const long status = counters.umfpack.last_status;
+    const char* meaning = status == UMFPACK_OK                        ? "ok"
+                          : status == UMFPACK_WARNING_singular_matrix ? "singular matrix"
+                          : status == UMFPACK_ERROR_out_of_memory     ? "out of memory"
+                          : status == UMFPACK_ERROR_invalid_matrix    ? "invalid matrix"
+                                                                      : "see umfpack.h";
+    return "UMFPACK status " + std::to_string(status) + " (" + meaning + ")";
+  }
+  if (counters.klu == nullptr) return "KLU";
+  const klu_l_common* common = SUNLinSol_KLUGetCommon(counters.klu);
+  const int status = static_cast<int>(common->status);
+  const char* meaning = status == KLU_OK              ? "ok"
+                        : status == KLU_SINGULAR      ? "singular matrix"
+                        : status == KLU_OUT_OF_MEMORY ? "out of memory"
+                        : status == KLU_INVALID       ? "invalid matrix"
+                        : status == KLU_TOO_LARGE     ? "too large"
+                                                      : "see klu.h";
+  return "KLU status " + std::to_string(status) + " (" + meaning + ")";
+}
 
 void KluCounters::Umfpack::release() {
   if (numeric != nullptr) umfpack_dl_free_numeric(&numeric);

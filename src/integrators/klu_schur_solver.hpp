@@ -9,6 +9,7 @@
 #include <klu.h>
 
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -70,6 +71,8 @@ struct KluCounters {
     bool needs_symbolic = true;
     void* symbolic = nullptr;
     void* numeric = nullptr;
+    long last_status = 0;  // UMFPACK's status of the last symbolic, numeric or solve call (UMFPACK_OK = 0)
+    int last_flag = 0;     // the SUNLinearSolver flag it gave
     std::vector<double> x;
     ~Umfpack() { release(); }
     void release();
@@ -90,5 +93,8 @@ void configure_schur(SchurReduction& r, const std::vector<std::pair<int, int>>& 
 // A SUNLinearSolver whose content is `counters` (which must outlive it) and whose operations
 // forward to counters.klu or solve by counters.schur. Freeing it leaves counters.klu alone.
 SUNLinearSolver make_counting_solver(SUNContext context, KluCounters& counters);
+// The LU in use and the status of its last call, for a failure message: "UMFPACK status 1
+// (singular matrix)", "KLU status 1 (singular matrix)".
+std::string lu_status(const KluCounters& counters);
 
 }  // namespace wetgrain

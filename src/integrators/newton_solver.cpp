@@ -49,8 +49,8 @@ const char* failure_meaning(int flag) {
     case KIN_MXNEWT_5X_EXCEEDED: return "five successive steps were as long as the largest allowed (divergence?)";
     case KIN_LINESEARCH_BCFAIL: return "the line search's second condition failed repeatedly";
     case KIN_LINSOLV_NO_RECOVERY: return "the linear solve failed after a fresh Jacobian (singular matrix?)";
-    case KIN_LSETUP_FAIL: return "the Jacobian evaluation or its KLU factorisation failed (singular matrix?)";
-    case KIN_LSOLVE_FAIL: return "the KLU solve failed";
+    case KIN_LSETUP_FAIL: return "the Jacobian evaluation or its LU factorisation failed (singular matrix?)";
+    case KIN_LSOLVE_FAIL: return "the LU solve failed";
     case KIN_SYSFUNC_FAIL: return "the residual failed unrecoverably";
     case KIN_FIRST_SYSFUNC_ERR: return "the residual failed at the initial guess";
     case KIN_REPTD_SYSFUNC_ERR: return "the residual failed recoverably too often";
@@ -259,6 +259,7 @@ void NewtonSolver::pattern_changed() {
 
 const NewtonStats& NewtonSolver::stats() const { return impl_->stats; }
 const NewtonOptions& NewtonSolver::options() const { return impl_->options; }
+const char* NewtonSolver::linear_solver_name() const { return impl_->counters.umfpack.enabled ? "umfpack" : "klu"; }
 
 NewtonResult NewtonSolver::solve(std::vector<double>& guess) {
   Impl& s = *impl_;
@@ -319,6 +320,8 @@ NewtonResult NewtonSolver::solve(std::vector<double>& guess) {
   } else {
     result.status = NewtonStatus::failed;
     result.message = flag_name + ": " + (flag >= 0 ? "the residual is above its tolerance" : failure_meaning(flag));
+    if (flag == KIN_LSETUP_FAIL || flag == KIN_LSOLVE_FAIL || flag == KIN_LINSOLV_NO_RECOVERY)
+      result.message += " [" + lu_status(s.counters) + "]";
   }
   ++s.stats.solves;
   s.stats.klu_analyses = s.counters.analyses;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -407,7 +406,7 @@ std::pair<double, bool> quasistatic_rest(quasistatic::QuasiStaticSolver& solver,
 Preparation prepare_quasistatically(GranularModel& m, const GeneratorSettings& g, const ContactParameters& law,
                                     const std::function<void(double, const char*, double)>& progress) {
   Preparation out;
-  long increments = 0;
+  quasistatic::QuasiStaticStats counts;  // of every solver of the preparation
   const double p0 = g.preload_fraction * g.p;
   double ramp_start = 1e300;  // of the final rise to p: set when the preload is at rest
   const auto controls = [&](double time) {
@@ -456,7 +455,7 @@ Preparation prepare_quasistatically(GranularModel& m, const GeneratorSettings& g
       if (progress) progress(t, "membrane", kinetic_energy(m.particles));
       if ((t >= g.ramp_time || first) && stragglers.empty()) break;
     }
-    increments += solver.stats().increments;
+    counts += solver.stats();
   }
   out.t_membrane_released = t;
   m.apply_boundary_stress = true;  // one cluster: from now on its outer face carries the stress
@@ -474,10 +473,12 @@ Preparation prepare_quasistatically(GranularModel& m, const GeneratorSettings& g
   const auto [t_end, rest_end] = quasistatic_rest(solver, m, g, t_pre, controls, t_pre + g.ramp_time, progress, "to p");
   out.t = t_end;
   out.at_rest = rest_end;
-  increments += solver.stats().increments;
+  counts += solver.stats();
   std::ostringstream how;
   how << ", stress ramped 0 -> " << g.preload_fraction << " p in " << g.ramp_time
-      << " s by the quasi-static integrator with drag (" << increments << " increments), at rest at that stress at t = "
+      << " s by the quasi-static integrator with drag (" << counts.increments << " increments, " << counts.rejected
+      << " rejected, " << counts.newton_iterations << " Newton iterations, " << counts.linear_setups
+      << " factorisations by " << (uses_umfpack(g.linear_solver, 3 * g.grains) ? "UMFPACK" : "KLU") << "), at rest at that stress at t = "
       << t_pre << " s, raised to p in " << g.ramp_time << " s, ";
   out.how = how.str();
   out.stepping = "quasi-static";
@@ -562,6 +563,7 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
   if (g.grains < 3) throw std::invalid_argument("generate_sample: at least 3 grains");
   if (!(g.path_tolerance > 0.0 && g.path_tolerance <= 0.45) || !(g.rest_chunk > 0.0 && g.rest_chunk <= 1.0))
     throw std::invalid_argument("generate_sample: path_tolerance must be in (0, 0.45] and rest_chunk in (0, 1]");
+  if (!(g.skin > 0.0 && g.skin <= 0.5)) throw std::invalid_argument("generate_sample: skin must be in (0, 0.5] of the mean diameter");
   std::mt19937_64 rng(g.seed);
   // Equal numbers of each diameter, in random order.
   std::vector<double> radii;
@@ -608,6 +610,7 @@ SampleFile generate_sample(const GeneratorSettings& g, const ContactParameters& 
   m.settings.suction = g.suction;
   m.settings.friction = law.friction;
   m.thickness = m.particles.mean_diameter();
+  m.skin = g.skin * m.particles.mean_diameter();
   m.update_neighbours(true);
   const bool quasistatic_preparation = g.integrator == GeneratorSettings::Integrator::quasistatic;
   if (quasistatic_preparation && deposition) {

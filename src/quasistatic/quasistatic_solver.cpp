@@ -734,8 +734,21 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       const Controls c = controls(t_new);
       set_load(c, t_new);
       std::vector<double> du(last_du.size(), 0.0);
-      if (opt.predictor && predict_ok && last_h > 0.0 && !zero_length)
+      const bool predicted = opt.predictor && predict_ok && last_h > 0.0 && !zero_length;
+      if (predicted)
         for (std::size_t r = 0; r < du.size(); ++r) du[r] = fixed[r] ? 0.0 : last_du[r] * ((t_new - t) / last_h);
+      // A list the predicted increment (with a quarter's margin) would expire is rebuilt now, at the
+      // committed state, rather than after a solve that the expiry would reject.
+      if (predicted && !rebuilt && m.neighbours.expired([&] {
+            std::vector<Vec2> x = m.particles.position;
+            for (std::size_t g = 0; g < x.size(); ++g) x[g] += 1.25 * Vec2{du[3 * g], du[3 * g + 1]};
+            return x;
+          }())) {
+        m.update_neighbours(true);
+        build_history();
+        build_pattern();
+        rebuilt = true;
+      }
       std::string reason = solve_increment(du, t_new - t);
       if (reason.empty() && !rebuilt && m.neighbours.expired([&] {
             std::vector<Vec2> x = m.particles.position;

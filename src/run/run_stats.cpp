@@ -174,7 +174,8 @@ const std::array<std::pair<const char*, long MechanicsEventCounts::*>, 3> water_
 
 void write_quasistatic(std::ostream& out, const QuasiStaticRunStats& q) {
   const quasistatic::QuasiStaticStats& v = q.solver;
-  out << ",\n  \"quasistatic\": {\"dynamics\": " << io::json_string(q.dynamics);
+  out << ",\n  \"quasistatic\": {\"dynamics\": " << io::json_string(q.dynamics)
+      << ", \"linear_solver\": " << io::json_string(q.linear_solver);
   for (std::size_t k = 0; k < quasistatic_count_names.size(); ++k)
     out << ", \"" << quasistatic_count_names[k] << "\": " << v.*quasistatic::quasistatic_count_fields()[k];
   out << ", \"smallest_increment\": " << v.smallest_increment << ", \"largest_increment\": " << v.largest_increment
@@ -209,6 +210,7 @@ QuasiStaticRunStats read_quasistatic(const FlatJson& j) {
   QuasiStaticRunStats q;
   quasistatic::QuasiStaticStats& v = q.solver;
   q.dynamics = j.string("quasistatic.dynamics");
+  q.linear_solver = j.string("quasistatic.linear_solver");
   for (std::size_t k = 0; k < quasistatic_count_names.size(); ++k)
     v.*quasistatic::quasistatic_count_fields()[k] = j.count(std::string("quasistatic.") + quasistatic_count_names[k]);
   v.smallest_increment = j.number("quasistatic.smallest_increment");

@@ -123,7 +123,13 @@ TEST_CASE("Newton solver: UMFPACK and KLU ordered by COLAMD land on the same clo
     floppy.load = floppy.k * floppy.e0;
     std::vector<double> v(10, 0.0);
     NewtonSolver singular(floppy, options);
-    CHECK(singular.solve(v).status == NewtonStatus::failed);
+    const NewtonResult rs = singular.solve(v);
+    CHECK(rs.status == NewtonStatus::failed);
+    // The message names the LU and its status.
+    INFO(rs.message);
+    CHECK(rs.message.find(variant == 0 ? "UMFPACK status 1 (singular matrix)" : "KLU status 1 (singular matrix)") !=
+          std::string::npos);
+    CHECK(std::string(singular.linear_solver_name()) == (variant == 0 ? "umfpack" : "klu"));
   }
   CHECK(ordering_named("colamd") == NewtonOptions::Ordering::colamd);
   CHECK(linear_solver_named("umfpack") == NewtonOptions::LinearSolver::umfpack);

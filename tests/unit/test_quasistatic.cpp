@@ -759,3 +759,36 @@ TEST_CASE("pair, liquid water: no meniscus at a submerged contact, an empty one 
   CHECK(apart.grain_water[0] + apart.grain_water[1] == Vr);
   CHECK_FALSE(apart.contacts[0].submerged);
 }
+
+TEST_CASE("drag: a grain pulled across twenty skins moves at F / D, its neighbour list rebuilt before the solves "
+          "that would expire it", "[quasistatic]") {
+  // Grain 1 (dry, 20 um) starts 1 um from the fixed grain 0 and a constant force F pulls it away
+  // under drag: every overdamped increment D du / h = F moves it by exactly F h / D (no contact,
+  // no meniscus), so at T it is F T / D further, to rounding (tolerance 1e-9 relative). It
+  // travels 20 skins, 40 lifetimes of the neighbour list (half a skin each), in increments of at
+  // most 0.45 skin. The predictor (the last increment, exact here) says when the next increment
+  // would take the grain past half the skin, and the list is rebuilt before that solve: no
+  // solve is thrown away for an expired list.
+  GranularModel m = pair_model(-1e-6, false);
+  const double skin = m.skin, D = m.settings.law.global_damping, F = 1e-6;
+  const double T = 20.0 * skin * D / F;
+  QuasiStaticOptions o;
+  o.drag = true;
+  o.fixed_unknowns = {0, 1, 2};
+  o.force_scale = F;
+  o.max_displacement = 0.45 * skin;
+  o.initial_increment = 1e-3 * T;
+  o.max_increment = T;
+  o.min_increment = 1e-9 * T;
+  o.external_load = [&](double, std::vector<Vec2>& f) { f[1] += Vec2{0.0, F}; };
+  const double y0 = m.particles.position[1].y;
+  const int builds0 = m.neighbours.builds();
+  QuasiStaticSolver solver(m, o);
+  const AdvanceResult r = solver.advance(T, [](double) { return pair_controls(false); });
+  INFO(r.reason << " " << solver.stats().to_json());
+  REQUIRE(r.status == AdvanceResult::Status::reached);
+  CHECK_THAT(m.particles.position[1].y - y0, Catch::Matchers::WithinRel(F * T / D, 1e-9));
+  CHECK(std::fabs(m.particles.position[1].x) < 1e-12 * skin);
+  CHECK(m.neighbours.builds() - builds0 >= 39);
+  for (const std::string& why : solver.stats().reasons) CHECK(why.find("expired") == std::string::npos);
+}

@@ -62,7 +62,19 @@ TEST_CASE("run_scene: the result's statistics are stats.json's, and RunStats rea
     CHECK(back.grains == 40);
     CHECK(back.cvode.has_value() == (std::string(integrator) == "cvode"));
     CHECK_FALSE(back.water.has_value());  // the scene's water mode is uniform
+    // The quasi-static run says which LU factorised its Newton matrix: auto takes KLU at 40
+    // grains (120 unknowns, below UMFPACK's 3 000).
+    CHECK(back.quasistatic.has_value() == (std::string(integrator) == "quasistatic"));
+    if (back.quasistatic) CHECK(back.quasistatic->linear_solver == "klu");
   }
+  // Asked for by name, whatever the size.
+  const std::string dir = temp_dir();
+  RunRequest r = short_run("quasistatic", dir);
+  r.overrides.push_back("quasistatic.linear_solver=umfpack");
+  const RunResult umfpack = run_scene(r);
+  REQUIRE(umfpack.status == RunResult::Status::complete);
+  REQUIRE(umfpack.stats.quasistatic.has_value());
+  CHECK(umfpack.stats.quasistatic->linear_solver == "umfpack");
 }
 
 TEST_CASE("run_scene: refused inputs are RunInputError, before anything is written", "[run][library]") {

@@ -161,7 +161,7 @@ TEST_CASE("the quasi-static preparation ends at rest, at p, with every grain in 
   }
 }
 
-TEST_CASE("the quasi-static preparation reaches the same point A with UMFPACK, KLU by COLAMD and a coarser path", "[sample]") {
+TEST_CASE("the quasi-static preparation reaches the same point A with UMFPACK, KLU by COLAMD and a coarser path or skin", "[sample]") {
   // The linear solver and KLU's ordering change only the rounding of each Newton step; every
   // increment is still solved to the residual tolerance (1e-9 of the force scale, a displacement
   // of about 1e-9 of an overlap, ~1e-15 m), so while every discrete decision (contacts made,
@@ -174,15 +174,18 @@ TEST_CASE("the quasi-static preparation reaches the same point A with UMFPACK, K
   g.dilation = 1.0;  // the dense placement of the recipe for large samples
   const SampleFile base = generate_sample(g, law);
   REQUIRE(base.header.size() >= 2);
-  for (int variant = 0; variant < 3; ++variant) {
+  CHECK(base.header[1].find("factorisations by KLU") != std::string::npos);
+  for (int variant = 0; variant < 4; ++variant) {
     GeneratorSettings v = g;
     if (variant == 0) v.linear_solver = NewtonOptions::LinearSolver::umfpack;
     if (variant == 1) v.ordering = NewtonOptions::Ordering::colamd;
-    if (variant == 2) v.path_tolerance = 0.45, v.rest_chunk = 1.0;
+    if (variant >= 2) v.path_tolerance = 0.45, v.rest_chunk = 1.0;
+    if (variant == 3) v.skin = 0.1;  // twice the skin: increments twice as long
     INFO("variant " << variant);
     const SampleFile s = generate_sample(v, law);
     REQUIRE(s.particles.size() == base.particles.size());
     CHECK(s.header[1].find("at rest at t = ") != std::string::npos);
+    CHECK((s.header[1].find("factorisations by UMFPACK") != std::string::npos) == (variant == 0));
     if (variant < 2) {
       double worst = 0.0;
       for (std::size_t k = 0; k < s.particles.size(); ++k)
@@ -204,12 +207,17 @@ TEST_CASE("the quasi-static preparation reaches the same point A with UMFPACK, K
   }
 }
 
-TEST_CASE("the generator refuses a path tolerance or rest chunk out of range", "[sample]") {
+TEST_CASE("the generator refuses a path tolerance, rest chunk or skin out of range", "[sample]") {
   const ContactParameters law = ContactParameters::soft();
   for (const auto& [tolerance, chunk] : {std::pair{0.0, 0.1}, std::pair{0.5, 0.1}, std::pair{0.25, 0.0}, std::pair{0.25, 1.5}}) {
     GeneratorSettings g = small_settings(3);
     g.path_tolerance = tolerance;
     g.rest_chunk = chunk;
+    CHECK_THROWS_AS(generate_sample(g, law), std::invalid_argument);
+  }
+  for (const double skin : {0.0, -0.1, 0.6}) {
+    GeneratorSettings g = small_settings(3);
+    g.skin = skin;
     CHECK_THROWS_AS(generate_sample(g, law), std::invalid_argument);
   }
 }

@@ -107,6 +107,8 @@ class NewtonSolver {
   void pattern_changed();
   const NewtonStats& stats() const;
   const NewtonOptions& options() const;
+  // The LU the options chose for this size: "klu" or "umfpack" (linear_solver = auto decides by size).
+  const char* linear_solver_name() const;
 
  private:
   struct Impl;

@@ -74,6 +74,9 @@ struct GeneratorSettings {
   // increment (the quasi-static integrator's path tolerance; at most 0.45: an increment that
   // expires the list is solved again on a list rebuilt at its start, valid for half the skin).
   double path_tolerance = 0.25;
+  // The neighbour list's skin over the mean diameter (the model's default, 0.05). A larger skin
+  // lets an increment move a grain further (path_tolerance x skin) for more candidate pairs.
+  double skin = 0.05;
   // quasistatic: the rests advance in chunks of this fraction of creep_window, their largest
   // increment; the creep test reads the porosity at each chunk's end.
   double rest_chunk = 0.1;

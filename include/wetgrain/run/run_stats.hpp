@@ -49,6 +49,7 @@ struct DynamicEpisode {
 struct QuasiStaticRunStats {
   quasistatic::QuasiStaticStats solver;
   std::string dynamics;              // "explicit" or "cvode": the hand-over's integrator
+  std::string linear_solver;         // the Newton matrix's LU, "klu" or "umfpack" (auto decides by size)
   long episodes = 0;
   long dynamic_steps = 0;
   double dynamic_simulated_time = 0.0, dynamic_wall_seconds = 0.0;

@@ -312,6 +312,7 @@ def main():
     case('gen_deposition_quasistatic', 2, 'add --integrator explicit', 'generate-sample --grains 3 --protocol deposition --out {tmp}/x.sample')
     case('gen_path_tolerance', 2, '--path-tolerance 0.500000: expected a fraction of the skin in (0, 0.45]', 'generate-sample --grains 3 --path-tolerance 0.5 --out {tmp}/x.sample')
     case('gen_rest_chunk', 2, '--rest-chunk 0.000000: expected a fraction of the creep window in (0, 1]', 'generate-sample --grains 3 --rest-chunk 0 --out {tmp}/x.sample')
+    case('gen_skin', 2, '--skin 0.600000: expected a fraction of the mean diameter in (0, 0.5]', 'generate-sample --grains 3 --skin 0.6 --out {tmp}/x.sample')
     case('gen_linear_solver', 2, "--linear-solver 'superlu': expected auto, klu or umfpack", 'generate-sample --grains 3 --linear-solver superlu --out {tmp}/x.sample')
     case('gen_ordering', 2, "--ordering 'metis': expected amd or colamd", 'generate-sample --grains 3 --ordering metis --out {tmp}/x.sample')
     case('bench_unknown_study', 2, "unknown study 'nonsense'", 'bench nonsense')
