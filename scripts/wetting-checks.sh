@@ -19,13 +19,16 @@
 #   consolidation  the share of contacts on the virgin branch (scripts/virgin-share.py): the shipped
 #            samples, the session-9 ones (git history), and the shipped stiff A loaded
 #            quasi-statically to 2.2, 3, 4 and 10 kPa (decisions.md section 8)
-# Prints one line per run; about 25 minutes in all on the 2-core VM.
+# Prints one line per run; about an hour in all on the 2-core VM. The workflow runs each check as
+# its own job (workflow/config.yaml, scripts.wetting_checks_*), side by side in one directory.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what=${1:-all}
 out=${2:-out/wetting-checks}
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build -j"${WETGRAIN_JOBS:-2}" --target wetgrain >/dev/null
+if [ "${WETGRAIN_NO_BUILD:-0}" != 1 ]; then  # the workflow builds first and sets it
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build build -j"${WETGRAIN_JOBS:-2}" --target wetgrain >/dev/null
+fi
 mkdir -p "$out"
 abs=$(cd "$out" && pwd)
 w=build/wetgrain
@@ -41,9 +44,12 @@ ac_summary() {  # A, the largest porosity, the final one and the net change; the
                         a, mx, f, f - a, qa, qmx, qf, qf - qa }' "$1/timeseries.csv"
 }
 run() { local dir=$1; shift; rm -rf "$dir"; "$w" run "$@" --out "$dir" --quiet >/dev/null 2>&1; }
+# Checks may run side by side in one directory (the workflow's jobs): a file two of them write
+# appears whole or not at all (the generator writes its samples so itself).
+show() { git show "$1" >"$2.tmp.$$" && mv "$2.tmp.$$" "$2"; }
 if [ "$what" = dt ] || [ "$what" = all ]; then
-  git show "$old:models/samples/point_a_soft.sample" >"$out/old_soft.sample"
-  git show "$old:models/samples/point_a_stiff.sample" >"$out/old_stiff.sample"
+  show "$old:models/samples/point_a_soft.sample" "$out/old_soft.sample"
+  show "$old:models/samples/point_a_stiff.sample" "$out/old_stiff.sample"
   for dt in 1.25e-7 8e-8 5e-8 2.5e-8; do
     run "$out/dt_soft_$dt" models/wetting_drying_ACDG.ini --set sample="$abs/old_soft.sample" --set integrator=explicit \
       --set explicit.time_step="${dt}s" --set "path.segment=hold 200us min=200us"
@@ -56,7 +62,7 @@ if [ "$what" = dt ] || [ "$what" = all ]; then
   done
 fi
 if [ "$what" = rolling ] || [ "$what" = all ]; then
-  git show "$old:models/samples/point_a_soft.sample" >"$out/old_soft.sample"
+  show "$old:models/samples/point_a_soft.sample" "$out/old_soft.sample"
   run "$out/old_A" models/wetting_drying_ACDG.ini --set sample="$abs/old_soft.sample" --set integrator=explicit \
     --set "path.segment=hold 5ms min=200us"
   run "$out/old_AC" models/wetting_drying_ACDG.ini --set sample="$abs/old_A/final.sample" "${AC[@]}"
@@ -151,7 +157,7 @@ fi
 if [ "$what" = consolidation ] || [ "$what" = all ]; then
   python3 scripts/virgin-share.py models/samples/point_a_soft.sample models/samples/point_a_stiff.sample
   for m in soft stiff; do
-    git show "6cd831b:models/samples/point_a_$m.sample" >"$out/session9_$m.sample"
+    show "6cd831b:models/samples/point_a_$m.sample" "$out/session9_$m.sample"
     python3 scripts/virgin-share.py "$out/session9_$m.sample"
   done
   for p in 2.2kPa 3kPa 4kPa 10kPa; do

@@ -102,15 +102,16 @@ bench:
 
 # Benchmark scripts run whole, one job each (their tables: docs/benchmarks.md and
 # docs/develop/decisions.md): `bash SCRIPT ARGS`, {dir} standing for OUT/bench/<name>; `runtime`
-# (minutes) is the cluster's wall-time request.
+# (minutes) is the cluster's wall-time request; {bench} stands for OUT/bench, a directory several
+# jobs share; `needs` lists the script jobs that must finish first.
 scripts:
   generator_scaling:   # point A against N (benchmarks.md, "Session 11")
     script: bench/generator_scaling.sh
     args: ["{dir}", "300 1000 3000", "quasistatic_d1 explicit", "1800"]
     runtime: 120
-  generator_large:     # the large-sample recipe to 10 000 grains (benchmarks.md, "Session 12")
+  generator_large:     # the large-sample recipe to 10 000 grains (benchmarks.md, "Session 12", "Session 13")
     script: bench/generator_scaling.sh
-    args: ["{dir}", "1000 3000 10000", "large large_umfpack", "5400"]
+    args: ["{dir}", "1000 3000 10000", "large_umfpack large_skin", "5400"]
     runtime: 400
   linear_solvers:      # the quasi-static Newton matrix's LU (benchmarks.md, "Session 12")
     script: bench/linear_solvers.sh
@@ -124,10 +125,25 @@ scripts:
     script: bench/quasistatic/dae_vs_staggered.sh
     args: [build/wetgrain, "{dir}"]
     runtime: 60
-  wetting_checks:      # the measurements of decisions.md, "Session 4: the wetting collapse"
+  # The measurements of decisions.md, "Session 4: the wetting collapse", and validation.md's
+  # checks on other seeds: scripts/wetting-checks.sh, one job per check, all in one shared
+  # directory ({bench}/wetting_checks; the results are each job's log). acceptance and
+  # liquid-long read the samples of seeds 1 and 3 that `seeds` makes.
+  wetting_checks_dt:   {script: scripts/wetting-checks.sh, args: [dt, "{bench}/wetting_checks"], runtime: 30}
+  wetting_checks_rolling: {script: scripts/wetting-checks.sh, args: [rolling, "{bench}/wetting_checks"], runtime: 30}
+  wetting_checks_seeds: {script: scripts/wetting-checks.sh, args: [seeds, "{bench}/wetting_checks"], runtime: 30}
+  wetting_checks_acceptance:
     script: scripts/wetting-checks.sh
-    args: [all, "{dir}"]
-    runtime: 300
+    args: [acceptance, "{bench}/wetting_checks"]
+    needs: [wetting_checks_seeds]
+    runtime: 60
+  wetting_checks_stiff_loose: {script: scripts/wetting-checks.sh, args: [stiff-loose, "{bench}/wetting_checks"], runtime: 60}
+  wetting_checks_liquid_long:
+    script: scripts/wetting-checks.sh
+    args: [liquid-long, "{bench}/wetting_checks"]
+    needs: [wetting_checks_seeds]
+    runtime: 120
+  wetting_checks_consolidation: {script: scripts/wetting-checks.sh, args: [consolidation, "{bench}/wetting_checks"], runtime: 30}
   # Needs Debian's lammps (apt-get install lammps), which the build never does: uncomment to run.
   # lammps:
   #   script: bench/lammps/compare.sh
