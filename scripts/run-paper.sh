@@ -22,7 +22,8 @@ args=(-s workflow/Snakefile --cores "${WETGRAIN_JOBS:-1}" --rerun-incomplete --c
 if [ -n "${WETGRAIN_SCENES:-}" ]; then
   targets=()
   for name in $WETGRAIN_SCENES; do targets+=("$out/$name/stats.json"); done
-  nice snakemake "${args[@]}" "${targets[@]}"
+  # The targets before the options: --config takes every word after it.
+  nice snakemake "${targets[@]}" "${args[@]}"
   bash scripts/paper-figures.sh "$out"
 else
   nice snakemake "${args[@]}" paper

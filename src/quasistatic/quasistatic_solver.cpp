@@ -716,6 +716,13 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     build_pattern();
   }
 
+  // Whether the committed positions moved by factor x du leave the neighbour list's validity.
+  bool expires(const std::vector<double>& du, double factor) const {
+    std::vector<Vec2> x = m.particles.position;
+    for (std::size_t g = 0; g < x.size(); ++g) x[g] += factor * Vec2{du[3 * g], du[3 * g + 1]};
+    return m.neighbours.expired(x);
+  }
+
   AdvanceResult run(double t_target, const std::function<Controls(double)>& controls, bool zero_length) {
     const auto start = std::chrono::steady_clock::now();
     AdvanceResult result;
@@ -739,22 +746,14 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
         for (std::size_t r = 0; r < du.size(); ++r) du[r] = fixed[r] ? 0.0 : last_du[r] * ((t_new - t) / last_h);
       // A list the predicted increment (with a quarter's margin) would expire is rebuilt now, at the
       // committed state, rather than after a solve that the expiry would reject.
-      if (predicted && !rebuilt && m.neighbours.expired([&] {
-            std::vector<Vec2> x = m.particles.position;
-            for (std::size_t g = 0; g < x.size(); ++g) x[g] += 1.25 * Vec2{du[3 * g], du[3 * g + 1]};
-            return x;
-          }())) {
+      if (predicted && !rebuilt && expires(du, 1.25)) {
         m.update_neighbours(true);
         build_history();
         build_pattern();
         rebuilt = true;
       }
       std::string reason = solve_increment(du, t_new - t);
-      if (reason.empty() && !rebuilt && m.neighbours.expired([&] {
-            std::vector<Vec2> x = m.particles.position;
-            for (std::size_t g = 0; g < x.size(); ++g) x[g] += Vec2{du[3 * g], du[3 * g + 1]};
-            return x;
-          }())) {
+      if (reason.empty() && !rebuilt && expires(du, 1.0)) {
         // Candidates may be missing: rebuild the list at the committed positions and solve again
         // (an increment moves no grain more than the path tolerance, a quarter of the skin).
         m.update_neighbours(true);
@@ -765,11 +764,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
         rebuilt = true;
         continue;
       }
-      if (reason.empty() && rebuilt && m.neighbours.expired([&] {
-            std::vector<Vec2> x = m.particles.position;
-            for (std::size_t g = 0; g < x.size(); ++g) x[g] += Vec2{du[3 * g], du[3 * g + 1]};
-            return x;
-          }()))
+      if (reason.empty() && rebuilt && expires(du, 1.0))
         reason = "the neighbour list expired again after a rebuild (increment beyond half the skin)";
       rebuilt = false;
       if (!reason.empty()) {
