@@ -9,7 +9,8 @@
 # program is kept (Snakemake's rule); each run's wall time is in out/logs/paper/<scene>.time.tsv
 # (OUT's parent when OUT is not out/paper).
 # Expected wall time on the project's 2-core VM (session 10, 2026-12-17, two halves run at a time):
-# about 23 minutes one scene after another -- 6.1 235 s, 6.2 357 s and its control 425 s, the soft
+# about 23 minutes one scene after another -- 6.1 235 s, 6.2 357 s and its control 425 s (on the
+# denser stiff A of session 10; on session 13's looser one, beside one other job: 383, 651 and 662 s), the soft
 # scenes 14-99 s each, all with the explicit scheme (per scene: the "Run time" line of each models/*.ini).
 # WETGRAIN_SCENES="a b" runs only those scenes (names in workflow/config.yaml), then draws the figures
 # their outputs allow.

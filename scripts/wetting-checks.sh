@@ -11,7 +11,7 @@
 #            (expansion, net change), mu -> 0, EF against AC, D against F, the suction cycles'
 #            steps, and the deviatoric wettings' strains and volume changes
 #   stiff-loose  6.2 (models/collapse.ini) and its control with the quasi-static integrator on a looser
-#            stiff point A (--dilation 1.15, seed 1)
+#            stiff point A (--dilation 1.15, seed 1: the shipped stiff A since session 13, made again here)
 #   liquid-long  AC and AEF with water as state (wetting_AC_liquid.ini, loading_wetting_AEF_liquid.ini)
 #            carried 30 ms past the boundary's flooding by the quasi-static integrator, on the shipped
 #            soft sample and those of seeds 1 and 3: does the front reach the core, and is EF's
