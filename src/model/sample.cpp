@@ -478,7 +478,7 @@ Preparation prepare_quasistatically(GranularModel& m, const GeneratorSettings& g
   how << ", stress ramped 0 -> " << g.preload_fraction << " p in " << g.ramp_time
       << " s by the quasi-static integrator with drag (" << counts.increments << " increments, " << counts.rejected
       << " rejected, " << counts.newton_iterations << " Newton iterations, " << counts.linear_setups
-      << " factorisations by " << (uses_umfpack(g.linear_solver, 3 * g.grains) ? "UMFPACK" : "KLU") << "), at rest at that stress at t = "
+      << " factorisations by " << (quasistatic::uses_umfpack(g.linear_solver, g.grains) ? "UMFPACK" : "KLU") << "), at rest at that stress at t = "
       << t_pre << " s, raised to p in " << g.ramp_time << " s, ";
   out.how = how.str();
   out.stepping = "quasi-static";

@@ -716,6 +716,13 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     build_pattern();
   }
 
+  // The neighbour list rebuilt at the committed positions, with the histories and the pattern.
+  void rebuild_list() {
+    m.update_neighbours(true);
+    build_history();
+    build_pattern();
+  }
+
   // Whether the committed positions moved by factor x du leave the neighbour list's validity.
   bool expires(const std::vector<double>& du, double factor) const {
     std::vector<Vec2> x = m.particles.position;
@@ -747,18 +754,14 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       // A list the predicted increment (with a quarter's margin) would expire is rebuilt now, at the
       // committed state, rather than after a solve that the expiry would reject.
       if (predicted && !rebuilt && expires(du, 1.25)) {
-        m.update_neighbours(true);
-        build_history();
-        build_pattern();
+        rebuild_list();
         rebuilt = true;
       }
       std::string reason = solve_increment(du, t_new - t);
       if (reason.empty() && !rebuilt && expires(du, 1.0)) {
         // Candidates may be missing: rebuild the list at the committed positions and solve again
         // (an increment moves no grain more than the path tolerance, a quarter of the skin).
-        m.update_neighbours(true);
-        build_history();
-        build_pattern();
+        rebuild_list();
         ++stats.rejected;
         note(at_time(t_new) + ": the neighbour list expired within the increment (rebuilt at the committed state)");
         rebuilt = true;
@@ -915,5 +918,7 @@ double QuasiStaticSolver::jacobian_error(const std::vector<double>& du, const Co
   }
   return worst;
 }
+
+bool uses_umfpack(NewtonOptions::LinearSolver choice, int grains) { return wetgrain::uses_umfpack(choice, 3 * grains); }
 
 }  // namespace wetgrain::quasistatic

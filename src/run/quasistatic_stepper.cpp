@@ -6,7 +6,6 @@
 #include <map>
 
 #include "wetgrain/integrators/cvode_integrator.hpp"
-#include "wetgrain/integrators/newton_solver.hpp"
 #include "wetgrain/model/state_checks.hpp"
 #include "wetgrain/system/mechanics_system.hpp"
 #include "wetgrain/run/stepper.hpp"
@@ -60,9 +59,8 @@ QuasiStaticStepper::QuasiStaticStepper(GranularModel& model, const LoadingPath& 
       water_increment_(flow_step_),
       scene_(scene) {
   totals_.dynamics = scene.text("quasistatic.dynamics");
-  // The quasi-static Newton matrix has 3 unknowns per grain; auto chooses the LU by that size.
   totals_.linear_solver =
-      wetgrain::uses_umfpack(options_.linear_solver, 3 * static_cast<int>(model.particles.size())) ? "umfpack" : "klu";
+      quasistatic::uses_umfpack(options_.linear_solver, static_cast<int>(model.particles.size())) ? "umfpack" : "klu";
 }
 
 QuasiStaticStepper::~QuasiStaticStepper() = default;

@@ -192,4 +192,8 @@ class QuasiStaticSolver {
   std::unique_ptr<Impl> impl_;
 };
 
+// Whether the solver of `grains` grains (3 unknowns each) factorises its Newton matrix with
+// UMFPACK under `choice` (auto decides by the size; otherwise KLU).
+bool uses_umfpack(NewtonOptions::LinearSolver choice, int grains);
+
 }  // namespace wetgrain::quasistatic
