@@ -4,9 +4,11 @@
 #   scripts/same-outputs.sh run BINARY OUT [quick|full]   run the reference cases with BINARY into OUT
 #   scripts/same-outputs.sh compare REF NEW              compare two such directories file by file
 #
-# The cases: tests/data/small_loading.ini and bench/wetting_40.ini (liquid and full water) with both
-# integrators, and test 6.1 (models/isotropic_loading.ini) with the explicit scheme. `quick` runs 6.1
-# over its first 30 us only (about 20 s); `full` runs the whole scene (about 7 minutes).
+# The cases: tests/data/small_loading.ini and bench/wetting_40.ini (liquid and full water) with the
+# explicit, CVODE and quasi-static integrators; the first 1 kPa of test 6.1's loading with the
+# quasi-static one (the menisci at a uniform suction); and test 6.1 (models/isotropic_loading.ini)
+# with the explicit scheme: `quick` runs it over its first 30 us only (about 20 s), `full` the whole
+# scene (about 7 minutes).
 # Every output file must be identical except the wall-clock fields: run.json is compared without its
 # pid/started/updated/command lines and stats.json with its wall_seconds values blanked.
 set -euo pipefail
@@ -24,8 +26,9 @@ run)
   cd "$here"
   go small_loading_explicit tests/data/small_loading.ini --set integrator=explicit
   go small_loading_cvode tests/data/small_loading.ini --set integrator=cvode
+  go small_loading_quasistatic tests/data/small_loading.ini --set integrator=quasistatic
   for w in liquid full; do
-    for i in explicit cvode; do
+    for i in explicit cvode quasistatic; do
       go "wetting_40_${w}_$i" bench/wetting_40.ini --set water.mode=$w --set integrator=$i
     done
   done
@@ -35,6 +38,10 @@ run)
     go isotropic_loading_explicit_30us models/isotropic_loading.ini --set integrator=explicit \
       --set "path.segment=hold 10us min=10us" --set "path.segment=ramp 20us p=4kPa"
   fi
+  # The quasi-static integrator with the menisci at a uniform suction (the point-A preparation's
+  # water): test 6.1's first 1 kPa of loading.
+  go isotropic_loading_quasistatic_1kPa models/isotropic_loading.ini --set integrator=quasistatic \
+    --set "path.segment=hold 10us min=10us" --set "path.segment=ramp 50us p=3kPa"
   echo "same-outputs: cases written to $out"
   ;;
 compare)

@@ -164,7 +164,8 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
   // (fixed within an increment: the water moves between increments, GranularModel's flow step); a
   // meniscus that formed empty (pending its water from the next flow step) pulls nothing.
   // out (optional): volume, filling angle psi1, suction.
-  bool bridge(const Contact& c, double gap, double& force, double& dforce, double* out) const {
+  bool bridge(std::size_t k, double gap, double& force, double& dforce, double* out) const {
+    const Contact& c = m.contacts[k];
     if (!load.capillarity) return false;
     capillary::PairGeometry g = geometry(c);
     if (!(gap > -0.5 * std::min(g.r1, g.r2))) {
@@ -181,17 +182,45 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       if (out != nullptr) out[0] = out[1] = out[2] = 0.0;
       return true;
     }
-    try {
-      const capillary::BridgeState b = load.liquid ? capillary::toroidal_from_volume(g, c.meniscus_volume, &d, c.psi_hint)
-                                                   : capillary::toroidal_from_suction(g, load.suction, &d, c.psi_hint);
-      if (gap > capillary::lian_rupture_distance(b.volume, g.contact_angle)) return false;
-      force = b.force;
-      dforce = load.liquid ? d.dforce_dgap_at_volume : d.dforce_dgap_at_suction;
-      if (out != nullptr) out[0] = b.volume, out[1] = b.psi1, out[2] = b.suction;
-      return true;
-    } catch (const capillary::NoBridge&) {
-      return false;
+    // The residual, the Jacobian and the commit each ask for the bridge at the same gap: the
+    // last answer per pair is kept (the same inputs give the same bits, so outputs do not change).
+    const double held = load.liquid ? c.meniscus_volume : load.suction;
+    BridgeMemo& memo = bridge_memo(k);
+    if (!(memo.i == c.i && memo.j == c.j && memo.gap == gap && memo.held == held && memo.hint == c.psi_hint &&
+          memo.liquid == load.liquid && memo.angle == g.contact_angle && memo.tension == g.surface_tension)) {
+      memo = BridgeMemo{c.i, c.j, gap, held, c.psi_hint, load.liquid, g.contact_angle, g.surface_tension};
+      try {
+        const capillary::BridgeState b = load.liquid ? capillary::toroidal_from_volume(g, c.meniscus_volume, &d, c.psi_hint)
+                                                     : capillary::toroidal_from_suction(g, load.suction, &d, c.psi_hint);
+        memo.exists = !(gap > capillary::lian_rupture_distance(b.volume, g.contact_angle));
+        memo.force = b.force;
+        memo.dforce = load.liquid ? d.dforce_dgap_at_volume : d.dforce_dgap_at_suction;
+        memo.out = {b.volume, b.psi1, b.suction};
+      } catch (const capillary::NoBridge&) {
+        memo.exists = false;
+      }
     }
+    if (!memo.exists) return false;
+    force = memo.force;
+    dforce = memo.dforce;
+    if (out != nullptr) std::copy(memo.out.begin(), memo.out.end(), out);
+    return true;
+  }
+
+  // One pair's last bridge (bridge() above): its inputs, then what they gave.
+  struct BridgeMemo {
+    int i = -1, j = -1;
+    double gap = 0.0, held = 0.0, hint = 0.0;
+    bool liquid = false;
+    double angle = 0.0, tension = 0.0;
+    bool exists = false;
+    double force = 0.0, dforce = 0.0;
+    std::array<double, 3> out{};
+  };
+  mutable std::vector<BridgeMemo> memos;  // per model contact (keyed by its grains: a new list misses)
+  BridgeMemo& bridge_memo(std::size_t k) const {
+    if (memos.size() != m.contacts.size()) memos.assign(m.contacts.size(), BridgeMemo{});
+    return memos[k];
   }
 
   template <typename T>
@@ -200,7 +229,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     const Vec2 branch = m.particles.position[c.j] - m.particles.position[c.i];
     auto cap = [&](const T& gap, T& f) {
       double value = 0.0, slope = 0.0;
-      if (!bridge(c, math::value_of(gap), value, slope, nullptr)) return false;
+      if (!bridge(k, math::value_of(gap), value, slope, nullptr)) return false;
       f = math::function_of(gap, value, slope);
       return true;
     };
@@ -330,6 +359,33 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     values[at] += v;
   }
 
+  // Where a pair's 6 x 6 block lies in the pattern's values: start[row grain][column grain][row
+  // unknown] is the entry of that row's first unknown of the column grain (the pattern holds each
+  // neighbour's three unknowns side by side). Found once per pattern and pair, not per entry.
+  struct PairSlots {
+    int i = -1, j = -1;
+    std::int64_t start[2][2][3];
+  };
+  mutable std::vector<PairSlots> slots;  // per model contact; cleared when the pattern changes
+  const PairSlots& pair_slots(std::size_t k) const {
+    if (slots.size() != m.contacts.size()) slots.assign(m.contacts.size(), PairSlots{});
+    PairSlots& s = slots[k];
+    const Contact& c = m.contacts[k];
+    if (s.i == c.i && s.j == c.j) return s;
+    s.i = c.i;
+    s.j = c.j;
+    const int grain[2] = {c.i, c.j};
+    for (int r = 0; r < 2; ++r)
+      for (int q = 0; q < 2; ++q)
+        for (int a = 0; a < 3; ++a) {
+          const std::int64_t at = pat.find(3 * grain[r] + a, 3 * grain[q]);
+          if (at < 0 || pat.find(3 * grain[r] + a, 3 * grain[q] + 2) != at + 2)
+            throw std::logic_error("QuasiStaticSolver: a Jacobian entry outside the pattern");
+          s.start[r][q][a] = at;
+        }
+    return s;
+  }
+
   int jacobian(const double* u, double* values) override {
     std::fill(values, values + pat.nonzeros(), 0.0);
     wild_trial = false;
@@ -340,13 +396,15 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       for (int a = 0; a < 6; ++a) du[a] = D6::variable(u[col[a]], a);
       const PairTrial<D6> p = pair(k, du);
       if (!p.touching && !p.meniscus) continue;
+      const PairSlots& at = pair_slots(k);
       for (int a = 0; a < 6; ++a) {
-        add(values, col[0], col[a], p.fx_i.d(a));
-        add(values, col[1], col[a], p.fy_i.d(a));
-        add(values, col[2], col[a], p.torque_i.d(a));
-        add(values, col[3], col[a], -p.fx_i.d(a));
-        add(values, col[4], col[a], -p.fy_i.d(a));
-        add(values, col[5], col[a], p.torque_j.d(a));
+        const int block = a < 3 ? 0 : 1, b = a % 3;  // the column's grain (i, j) and its unknown
+        values[at.start[0][block][0] + b] += p.fx_i.d(a);
+        values[at.start[0][block][1] + b] += p.fy_i.d(a);
+        values[at.start[0][block][2] + b] += p.torque_i.d(a);
+        values[at.start[1][block][0] + b] -= p.fx_i.d(a);
+        values[at.start[1][block][1] + b] -= p.fy_i.d(a);
+        values[at.start[1][block][2] + b] += p.torque_j.d(a);
       }
     }
     if (wild_trial) return 1;
@@ -407,6 +465,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
     }
     const bool changed = !(p == pat);
     pat = std::move(p);
+    slots.clear();
     if (changed && newton) {
       newton->pattern_changed();
       ++stats.pattern_changes;
@@ -682,7 +741,7 @@ struct QuasiStaticSolver::Impl : NonlinearSystem {
       if (!p.touching && p.overlap < 0.0) c.submerged = false;  // parted: a new contact may form one again
       if (p.meniscus) {
         double force = 0.0, slope = 0.0, state[3] = {0.0, 0.0, 0.0};
-        bridge(c, -p.overlap, force, slope, state);
+        bridge(k, -p.overlap, force, slope, state);
         if (!load.liquid) c.meniscus_volume = state[0];  // liquid: the volume is the state, untouched
         if (state[1] > 0.0) c.psi_hint = state[1];
         c.suction = load.liquid ? state[2] : load.suction;
