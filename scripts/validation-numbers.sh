@@ -50,6 +50,16 @@ if [ -f "$out/collapse/states.csv" ]; then
     t=$(awk -F, -v l="$1" '$1 == l { print $2 }' "$out/collapse/states.csv")
     echo "$1 (t = $t s): solid contacts $(column_at collapse solid_contacts "$t"), coordination $(column_at collapse coordination "$t"), mean suction $(column_at collapse mean_suction "$t") Pa, negative share $(column_at collapse negative_normal_fraction "$t")"
   done
+  # The contacts Figure 16 draws (above 15 % of the largest force): loaded, the end of the 10 kPa
+  # stage and the end; the control at its end.
+  tb=$(awk -F, '$1 == "B" { print $2 }' "$out/collapse/states.csv")
+  t10=$(awk -F, '$1 == "end" { print $2 }' "$out/collapse/states.csv")
+  tend=$(awk -F, '/^#/ { next } !h { for (k = 1; k <= NF; ++k) c[$k] = k; h = 1; next } { t = $c["t"] } END { print t }' \
+    "$out/collapse/timeseries.csv")
+  echo "force network (scripts/force-network.py: t, solid contacts, largest force, contacts drawn above 15 % of it):"
+  scripts/force-network.py "$out/collapse" "$tb" "$t10" "$tend" | tail -n +2 | sed 's/^/  wetted  /'
+  [ -f "$out/collapse_control/snapshot.pvd" ] &&
+    scripts/force-network.py "$out/collapse_control" "$tb" "$tend" | tail -n +2 | sed 's/^/  control /'
   last=$(ls "$out"/collapse/forces_[0-9][0-9][0-9].svg | tail -1)
   echo "largest force after wetting ($(basename "$last")): $(grep -o 'Maximum force: [0-9.e+-]* N' "$last")"
   awk -F, '/^#/ { next } !h { for (k = 1; k <= NF; ++k) c[$k] = k; h = 1; next }
