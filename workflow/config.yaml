@@ -40,6 +40,9 @@ other_integrators:
 # The paper's figures (scripts/paper-figures.sh) and the numbers docs/validation.md quotes
 # (scripts/validation-numbers.sh), from the runs above.
 paper_figures: true
+# The numbers of the run docs/validation.md quotes: a run of the paper's tests is checked against
+# them (rule validation_check, OUT/paper/validation-check.txt); empty for no check.
+validation_reference: docs/figures/validation-numbers.txt
 
 # The benchmark studies of docs/benchmarks.md (what scripts/bench-all.sh ran one after another):
 # `wetgrain bench KIND --out OUT/bench/<name> ARGS`, each point its own job.
