@@ -18,8 +18,13 @@
 # collapse.ini's (~6-8 minutes) and wetting_AC_liquid.ini's from session 5's runs).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-bin=$(readlink -f "${1:?usage: scripts/check-headers.sh BINARY [SCENE.ini ...]}")
+usage="usage: scripts/check-headers.sh BINARY [SCENE.ini ...]"
+bin=$(readlink -f "${1:?$usage}")
+[ -f "$bin" ] && [ -x "$bin" ] || { echo "check-headers: BINARY '$1' is not an executable file ($usage)" >&2; exit 2; }
 shift
+for scene in "$@"; do
+  [ -f "$scene" ] || { echo "check-headers: SCENE '$scene' is not a file ($usage)" >&2; exit 2; }
+done
 if [ $# -eq 0 ]; then
   set -- $(grep -l '^# Check: ' "$here"/models/*.ini)
 fi
