@@ -283,6 +283,29 @@ TEST_CASE("40 grains: the system's Jacobian (contacts, menisci, boundary tractio
   CHECK(solver.jacobian_error(du, c) <= 1e-6);
 }
 
+TEST_CASE("40 grains: a solver's kept meniscus answers never outlive the suction or the gap they were for",
+          "[quasistatic]") {
+  // The solver keeps each pair's last bridge (the residual, the Jacobian and the commit ask for it
+  // at the same gap). Asked again at another suction, or at the same suction after another gap, its
+  // residual must be the one a fresh solver computes there, to the bit.
+  GranularModel m = sample_model();
+  QuasiStaticSolver solver(m);
+  const Controls wet{4e3, 0.2, 10e3, 0.5}, dry{4e3, 0.2, kSuction, 0.5};
+  std::vector<double> du(3 * m.particles.size(), 0.0), moved(du.size());
+  for (std::size_t k = 0; k < du.size(); ++k) moved[k] = (k % 3 == 2 ? 1e-7 : 1e-11) * std::cos(2.0 + static_cast<double>(k));
+  const auto fresh = [&](const std::vector<double>& u, const Controls& c) {
+    GranularModel copy = sample_model();
+    return QuasiStaticSolver(copy).residual(u, c);
+  };
+  const std::vector<double> first = solver.residual(du, dry);
+  CHECK(first == fresh(du, dry));
+  const std::vector<double> at_wet = solver.residual(du, wet);
+  CHECK(at_wet == fresh(du, wet));
+  CHECK(at_wet != first);  // the menisci pull less at 10 kPa: the kept answers were not reused
+  CHECK(solver.residual(moved, dry) == fresh(moved, dry));
+  CHECK(solver.residual(du, dry) == first);
+}
+
 namespace {
 
 struct RunState {
