@@ -82,6 +82,9 @@ add_test(NAME signals_stop_runs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/s
 # A benchmark study's points planned, run apart and collected, as the workflow runs them (tests/bench_points.sh).
 add_test(NAME bench_points_apart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/bench_points.sh $<TARGET_FILE:wetgrain>
          ${CMAKE_CURRENT_SOURCE_DIR})
+# The scripts behind docs/validation.md's numbers: the force network and the workflow's check (tests/paper_scripts.sh).
+add_test(NAME paper_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/paper_scripts.sh $<TARGET_FILE:wetgrain>
+         ${CMAKE_CURRENT_SOURCE_DIR})
 # Checkpoint and resume from outside the process, every water mode, both integrators (tests/resume.sh).
 foreach(part explicit cvode quasistatic other)
   add_test(NAME resume_${part} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.sh $<TARGET_FILE:wetgrain>
