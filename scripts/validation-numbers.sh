@@ -54,8 +54,7 @@ if [ -f "$out/collapse/states.csv" ]; then
   # stage and the end; the control at its end.
   tb=$(awk -F, '$1 == "B" { print $2 }' "$out/collapse/states.csv")
   t10=$(awk -F, '$1 == "end" { print $2 }' "$out/collapse/states.csv")
-  tend=$(awk -F, '/^#/ { next } !h { for (k = 1; k <= NF; ++k) c[$k] = k; h = 1; next } { t = $c["t"] } END { print t }' \
-    "$out/collapse/timeseries.csv")
+  tend=$(column_at collapse t 1e99)  # the last row's time
   echo "force network (scripts/force-network.py: t, solid contacts, largest force, contacts drawn above 15 % of it):"
   scripts/force-network.py "$out/collapse" "$tb" "$t10" "$tend" | tail -n +2 | sed 's/^/  wetted  /'
   [ -f "$out/collapse_control/snapshot.pvd" ] &&
