@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 out=${1:-out/paper}
 section() { printf '\n== %s\n' "$1"; }
 states() {  # run: label porosity l11 l22, and the change of each from the previous state
-  [ -f "$out/$1/states.csv" ] || { echo "($1: no states.csv; run scripts/paper-figures.sh $out)"; return; }
+  [ -f "$out/$1/states.csv" ] || { echo "($1: no states.csv; scripts/paper-figures.sh writes one for a run with named states)"; return; }
   awk -F, 'NR == 1 { print "label,t_ms,p_kPa,s_kPa,phi_deg,porosity,l11_mm,l22_mm,d_porosity,e11,e22"; next }
     { dn = (NR > 2) ? sprintf("%+.5f", $6 - n) : ""; e1 = (NR > 2) ? sprintf("%+.5f", ($7 - a) / a) : ""
       e2 = (NR > 2) ? sprintf("%+.5f", ($8 - b) / b) : ""
