@@ -84,12 +84,16 @@ bench:
   wp_cluster_quasistatic:
     kind: work-precision
     args: [--scene, bench/scenes/cluster_30.ini, --integrators, "explicit,cvode,quasistatic"]
-  # Every integrator from 100 to 10 000 grains (docs/benchmarks.md, "Session 11"): CVODE and IDA at
-  # 10 000 grains take hours each with their default restarts at every event.
+  # Every integrator from 100 to 10 000 grains as shipped (docs/benchmarks.md, "Session 15"); IDA
+  # to 3 000 grains: at 10 000 its restart at every branch switch takes hours (scaling_carry has it).
   scaling:
     kind: scaling
-    args: [--grains, "100,300,1000,3000,10000"]
-    runtime: 600
+    args: [--grains, "100,300,1000,3000,10000", --ida-grains, "100,300,1000,3000"]
+    runtime: 120
+  scaling_events:   # CVODE with every branch switch an event (the default below 1 000 grains)
+    kind: scaling
+    args: [--grains, "100,300,1000,3000", --integrators, cvode, --set, cvode.normal_branch=events]
+    runtime: 60
   scaling_carry:
     kind: scaling
     args: [--grains, "100,300,1000,3000,10000", --integrators, "cvode,ida", --set, cvode.restart_after_switches=false]

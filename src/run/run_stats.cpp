@@ -287,6 +287,7 @@ std::string RunStats::to_json() const {
         << ", \"worst_event_air_change\": " << e.worst_event_air_change << "}"
         << ",\n  \"saturation_rule\": {\"menisci_submerged\": " << cvode->menisci_submerged
         << ", \"menisci_formed\": " << cvode->menisci_formed << "}";
+    if (!cvode->normal_branch.empty()) out << ",\n  \"cvode_normal_branch\": " << io::json_string(cvode->normal_branch);
   }
   if (quasistatic) write_quasistatic(out, *quasistatic);
   out << "\n}\n";
@@ -349,6 +350,7 @@ RunStats RunStats::from_json(const std::string& text, const std::string& origin)
     e.worst_event_air_change = j.number("cvode_events.worst_event_air_change");
     c.menisci_submerged = j.count("saturation_rule.menisci_submerged");
     c.menisci_formed = j.count("saturation_rule.menisci_formed");
+    if (j.has("cvode_normal_branch")) c.normal_branch = j.string("cvode_normal_branch");
     s.cvode = c;
   }
   if (j.has_object("quasistatic")) s.quasistatic = read_quasistatic(j);

@@ -811,6 +811,13 @@ std::vector<std::pair<int, int>> MechanicsSystem::kinematic_pairs() const {
   return pairs;
 }
 
+bool MechanicsSystem::normal_branch_by_state(const std::string& choice, int grains, bool inertia_free) {
+  if (choice == "events") return false;
+  if (choice == "error_control") return true;
+  if (choice == "auto") return !inertia_free && grains >= normal_branch_by_state_from;
+  throw std::invalid_argument("cvode.normal_branch = '" + choice + "': expected auto, events or error_control");
+}
+
 void MechanicsSystem::set_normal_branch_by_state(bool by_state) {
   // tau_p: a thousandth of the fastest contact's time scale sqrt(m / 2 K_D), so that delta_max
   // lags delta by ~1e-3 of an overlap's change over that time.

@@ -13,10 +13,12 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "wetgrain/run/run_stats.hpp"
+#include "wetgrain/system/mechanics_system.hpp"
 
 namespace {
 
@@ -243,6 +245,8 @@ TEST_CASE("the explicit scheme and CVODE agree on the 40-grain loading", "[scene
   REQUIRE(sc.integrator == "cvode");
   REQUIRE(sc.cvode.has_value());
   CHECK(sc.steps == sc.cvode->totals.steps);
+  CHECK(sc.cvode->normal_branch == "events");  // auto, below 1 000 grains: every branch switch an event
+  CHECK(sc.cvode->events.unloadings + sc.cvode->events.reloadings > 0);
   CHECK(sc.simulated_time == Approx(se.simulated_time).epsilon(1e-12));
   CHECK(10 * sc.steps < se.steps);
   CHECK(10 * sc.rhs_evaluations < se.rhs_evaluations);
@@ -604,4 +608,60 @@ TEST_CASE("a blow-up the jump test misses is caught by the energy audit: exit 1,
   CHECK_FALSE(exists(dir + "/timeseries.csv"));
   CHECK_FALSE(exists(dir + "/stats.json"));
   CHECK(read(dir + "/run.json").find("\"status\": \"failed\"") != std::string::npos);
+}
+
+TEST_CASE("from 1 000 grains CVODE leaves the normal law's kink to error control, and still agrees with the explicit "
+          "scheme", "[scene][run][cvode]") {
+  // cvode.normal_branch = auto: events below 1 000 grains, the branch read from the state from
+  // 1 000 on, where one event and restart per contact switch costs N^2.5 per simulated second.
+  using wetgrain::MechanicsSystem;
+  // (IDA keeps events: its algebraic force balance's Newton iteration fails at the kink.)
+  CHECK_FALSE(MechanicsSystem::normal_branch_by_state("auto", 999, false));
+  CHECK(MechanicsSystem::normal_branch_by_state("auto", 1000, false));
+  CHECK_FALSE(MechanicsSystem::normal_branch_by_state("auto", 100000, true));
+  CHECK_FALSE(MechanicsSystem::normal_branch_by_state("events", 100000, false));
+  CHECK(MechanicsSystem::normal_branch_by_state("error_control", 2, true));
+  CHECK_THROWS_AS(MechanicsSystem::normal_branch_by_state("both", 10, false), std::invalid_argument);
+  // A relaxed lattice of 1 000 stiff grains loaded by 2.5 % in 0.5 us (the cost-scaling path of
+  // `wetgrain bench scaling`, shortened): every contact reloads, and in event mode CVODE finds
+  // 176 branch switches and restarts at each (337 factorisations, 15 times the CPU: measured).
+  const std::string dir = temp_dir();
+  const std::string err = dir + "/make-sample.err";
+  REQUIRE(std::system((std::string(WETGRAIN_BINARY) + " bench make-sample --grains 1000 --out " + dir +
+                       "/lattice.sample >/dev/null 2>" + err).c_str()) == 0);
+  {
+    std::ofstream ini(dir + "/lattice.ini");
+    ini << "title = 1 000 grains\nsample = lattice.sample\nmaterial = stiff\n[water]\nmode = uniform\n[path]\n"
+           "initial_p = 2kPa\ninitial_suction = 90kPa\nsegment = ramp 0.5us p=2.05kPa\n[output]\ninterval = 0.1us\n"
+           "snapshot_interval = 0\n";
+  }
+  const BothRuns both = run_both(dir + "/lattice.ini");
+  const wetgrain::run::RunStats sc = wetgrain::run::RunStats::from_json(read(both.cvode_dir + "/stats.json"));
+  REQUIRE(sc.cvode.has_value());
+  CHECK(sc.cvode->normal_branch == "error_control");
+  CHECK(sc.cvode->events.unloadings + sc.cvode->events.reloadings == 0);
+  CHECK(sc.cvode->totals.reinitialisations == 0);
+  // Measured: the final positions 1.6e-12 m from the explicit scheme's at its 2.5 ns step (event
+  // mode: 1.0e-12 m) while the grains move by up to 2.4e-11 m, the porosity 2.3e-9 apart (event
+  // mode the same). Bounds: 5e-12 m, three times the measured and a fifth of the motion, and
+  // 1e-7 of the porosity, four times the measured.
+  const auto pa = positions(read(both.explicit_dir + "/final.sample"));
+  const auto pb = positions(read(both.cvode_dir + "/final.sample"));
+  REQUIRE(pa.size() == 1000);
+  REQUIRE(pb.size() == 1000);
+  double largest = 0.0;
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    largest = std::max(largest, std::hypot(pa[k].first - pb[k].first, pa[k].second - pb[k].second));
+  }
+  CHECK(largest < 5e-12);
+  const std::size_t n = column(both.header, "porosity");
+  CHECK(both.cvode_rows.back()[n] == Approx(both.explicit_rows.back()[n]).epsilon(1e-7));
+  // and the loading moved the grains by far more than that bound: the test can tell.
+  const auto p0 = positions(read(dir + "/lattice.sample"));
+  REQUIRE(p0.size() == 1000);
+  double moved = 0.0;
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    moved = std::max(moved, std::hypot(pa[k].first - p0[k].first, pa[k].second - p0[k].second));
+  }
+  CHECK(moved > 4 * 5e-12);
 }

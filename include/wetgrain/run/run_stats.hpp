@@ -32,6 +32,9 @@ struct CvodeRunStats {
   long pore_geometry_refreshes = 0;
   // The uniform mode's saturation rule at segment starts (GranularModel::apply_saturation_rule).
   long menisci_submerged = 0, menisci_formed = 0;
+  // The normal law's branch: "events" or "error_control" (cvode.normal_branch; auto decides by
+  // size); empty for the water's CVODE of the quasi-static integrator, which has no contacts.
+  std::string normal_branch;
 };
 
 // One dynamic episode of the quasi-static integrator: where equilibrium was lost, why, and what the

@@ -156,7 +156,7 @@ def main():
         override(f'range_{key.replace(".", "_")}_{value.replace("-", "m").replace(".", "p")}', key, value, 'out of range')
     # booleans and choices
     override('bool_word', 'explicit.allow_unstable', 'maybe', 'expected true or false')
-    override('choice_normal_branch', 'cvode.normal_branch', 'both', 'expected one of events, error_control')
+    override('choice_normal_branch', 'cvode.normal_branch', 'both', 'expected one of auto, events, error_control')
     override('choice_refine', 'cvode.refine_solves', 'sometimes', 'expected one of auto, true, false')
     override('unknown_key', 'water.moed', 'dry', 'unknown key')
     case('set_no_equals', 2, 'expected key=value', "run {bad}/scenes/base.ini --quiet --out {out} --set water.mode")
