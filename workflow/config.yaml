@@ -85,7 +85,8 @@ bench:
     kind: work-precision
     args: [--scene, bench/scenes/cluster_30.ini, --integrators, "explicit,cvode,quasistatic"]
   # Every integrator from 100 to 10 000 grains as shipped (docs/benchmarks.md, "Session 15"); IDA
-  # to 3 000 grains: at 10 000 its restart at every branch switch takes hours (scaling_carry has it).
+  # to 3 000 grains (at 10 000 it had not reached 1 us of the 2 after 7 CPU minutes; scaling_carry
+  # has it there).
   scaling:
     kind: scaling
     args: [--grains, "100,300,1000,3000,10000", --ida-grains, "100,300,1000,3000"]
