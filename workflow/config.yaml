@@ -97,7 +97,8 @@ bench:
     runtime: 60
   scaling_carry:
     kind: scaling
-    args: [--grains, "100,300,1000,3000,10000", --integrators, "cvode,ida", --set, cvode.restart_after_switches=false]
+    args: [--grains, "100,300,1000,3000,10000", --integrators, "cvode,ida", --set, cvode.restart_after_switches=false,
+           --set, cvode.normal_branch=events]
     runtime: 60
   scaling_qs_umfpack:   # the quasi-static integrator with UMFPACK (benchmarks.md, "Session 12")
     kind: scaling
