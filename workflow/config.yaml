@@ -85,7 +85,7 @@ bench:
     kind: work-precision
     args: [--scene, bench/scenes/cluster_30.ini, --integrators, "explicit,cvode,quasistatic"]
   # Every integrator from 100 to 10 000 grains as shipped (docs/benchmarks.md, "Session 15"); IDA
-  # to 3 000 grains (at 10 000 it had not reached 1 us of the 2 after 7 CPU minutes; scaling_carry
+  # to 3 000 grains: with a restart at every branch switch it takes hours at 10 000 (scaling_carry
   # has it there).
   scaling:
     kind: scaling

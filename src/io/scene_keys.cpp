@@ -143,9 +143,10 @@ std::vector<SceneKey> declare_keys() {
           "excess over mu N relaxing back in this time, with no stick/slip events (an option to compare, not the model)."),
       Declare("cvode.normal_branch", Kind::choice).defaults("auto").choices({"auto", "events", "error_control"}).doc(
           "The normal law's loading/unloading switch (CVODE and IDA): a mode changed by root-found events, or read from "
-          "the state (delta < delta_max) with its kink left to the error control. auto: events below 1 000 grains, "
-          "error_control from 1 000 (every contact's switch an event and a restart costs N^2.5 per simulated second: "
-          "hours at 10 000 grains; docs/benchmarks.md, \"Session 15\")."),
+          "the state (delta < delta_max) with its kink left to the error control. auto: with CVODE events below 1 000 "
+          "grains and error_control from 1 000 (every contact's switch an event and a restart costs N^2.5 per simulated "
+          "second: hours at 10 000 grains; docs/benchmarks.md, \"Session 15\"); with IDA events at every size (its "
+          "Newton iteration on the algebraic force balance fails at the kink: 3.5 times the CPU at 1 000 grains)."),
       Declare("cvode.water_jacobian", Kind::choice).defaults("exact").choices({"exact", "volumes"}).doc(
           "Liquid water: the Newton matrix keeps all the film flow's derivatives (exact), or only those with "
           "respect to the meniscus volumes (volumes: less KLU fill; the same solution, a modified Newton iteration)."),

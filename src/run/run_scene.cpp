@@ -843,8 +843,8 @@ void announce(const Inputs& in, const GranularModel& model, bool explicit_run, d
     std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, explicit dt = %.3g s, critical step %.3g s\n",
                  name, model.particles.size(), in.law.name.c_str(), in.mode_name.c_str(), dt, critical);
   } else {
-    const bool by_state = MechanicsSystem::normal_branch_by_state(in.scene.text("cvode.normal_branch"),
-                                                                  static_cast<int>(model.particles.size()));
+    const bool by_state = MechanicsSystem::normal_branch_by_state(
+        in.scene.text("cvode.normal_branch"), static_cast<int>(model.particles.size()), in.scene.text("integrator") == "ida");
     std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, %s rtol = %.3g, normal branch %s\n", name,
                  model.particles.size(), in.law.name.c_str(), in.mode_name.c_str(),
                  in.scene.text("integrator") == "ida" ? "IDA (inertia-free DAE)" : "CVODE", in.scene.quantity("cvode.rtol"),

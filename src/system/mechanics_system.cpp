@@ -811,10 +811,10 @@ std::vector<std::pair<int, int>> MechanicsSystem::kinematic_pairs() const {
   return pairs;
 }
 
-bool MechanicsSystem::normal_branch_by_state(const std::string& choice, int grains) {
+bool MechanicsSystem::normal_branch_by_state(const std::string& choice, int grains, bool inertia_free) {
   if (choice == "events") return false;
   if (choice == "error_control") return true;
-  if (choice == "auto") return grains >= normal_branch_by_state_from;
+  if (choice == "auto") return !inertia_free && grains >= normal_branch_by_state_from;
   throw std::invalid_argument("cvode.normal_branch = '" + choice + "': expected auto, events or error_control");
 }
 

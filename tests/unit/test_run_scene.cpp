@@ -615,11 +615,13 @@ TEST_CASE("from 1 000 grains CVODE leaves the normal law's kink to error control
   // cvode.normal_branch = auto: events below 1 000 grains, the branch read from the state from
   // 1 000 on, where one event and restart per contact switch costs N^2.5 per simulated second.
   using wetgrain::MechanicsSystem;
-  CHECK_FALSE(MechanicsSystem::normal_branch_by_state("auto", 999));
-  CHECK(MechanicsSystem::normal_branch_by_state("auto", 1000));
-  CHECK_FALSE(MechanicsSystem::normal_branch_by_state("events", 100000));
-  CHECK(MechanicsSystem::normal_branch_by_state("error_control", 2));
-  CHECK_THROWS_AS(MechanicsSystem::normal_branch_by_state("both", 10), std::invalid_argument);
+  // (IDA keeps events: its Newton iteration on the algebraic force balance fails at the kink.)
+  CHECK_FALSE(MechanicsSystem::normal_branch_by_state("auto", 999, false));
+  CHECK(MechanicsSystem::normal_branch_by_state("auto", 1000, false));
+  CHECK_FALSE(MechanicsSystem::normal_branch_by_state("auto", 100000, true));
+  CHECK_FALSE(MechanicsSystem::normal_branch_by_state("events", 100000, false));
+  CHECK(MechanicsSystem::normal_branch_by_state("error_control", 2, true));
+  CHECK_THROWS_AS(MechanicsSystem::normal_branch_by_state("both", 10, false), std::invalid_argument);
   // A relaxed lattice of 1 000 stiff grains loaded by 2.5 % in 0.5 us (the cost-scaling path of
   // `wetgrain bench scaling`, shortened): every contact reloads, and in event mode CVODE finds
   // 176 branch switches and restarts at each (337 factorisations, 15 times the CPU: measured).

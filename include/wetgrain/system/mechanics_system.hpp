@@ -93,14 +93,15 @@ class MechanicsSystem : public System {
   // delta_max pulled up to delta in tau_p = 1e-3 sqrt(m_min / 2 K_D) while loading.
   void set_normal_branch_by_state(bool by_state);
   // The scene's cvode.normal_branch for a sample of `grains`: "events" or "error_control" as
-  // given; "auto" is error_control from normal_branch_by_state_from grains on. There the branch
-  // switches of a loaded sample grow with N, each a restart with a new factorisation, so that
-  // located one by one they cost N^2.5 per simulated second, while the kink under error control
-  // costs what the steps cost (docs/benchmarks.md, "Session 15"). The same for IDA, whose Newton
-  // iteration on the algebraic force balance stumbles at the kink: 1.2 times the event mode's
-  // CPU at 1 000 grains, a third of it at 3 000 (measured).
+  // given; "auto" is error_control with CVODE from normal_branch_by_state_from grains on. There
+  // the branch switches of a loaded sample grow with N, each a restart with a new factorisation,
+  // so that located one by one they cost N^2.5 per simulated second, while the kink under error
+  // control costs what the steps cost (docs/benchmarks.md, "Session 15"). With IDA
+  // (inertia_free) auto is events at every size: its Newton iteration on the algebraic force
+  // balance fails at a kink read from the state (639 convergence failures on the 1 000-grain
+  // cost-scaling ramp, 3.5 times the event mode's CPU: measured).
   static constexpr int normal_branch_by_state_from = 1000;
-  static bool normal_branch_by_state(const std::string& choice, int grains);
+  static bool normal_branch_by_state(const std::string& choice, int grains, bool inertia_free);
   // Stick <-> slip and loading <-> unloading events with nothing else: the modes switch at the
   // root-found time as always, but the state is left as it is and CVODE carries on without a
   // re-initialisation (true), or restarts as after any event (false, the default). A point on
