@@ -1145,9 +1145,11 @@ int scaling(int argc, char** argv) {
   io::make_directories(out + "/runs");
   std::ostringstream csv;
   csv << "# wetgrain bench scaling: lattice samples (wetgrain bench make-sample), uniform water s = 90 kPa, path '" << segment
-      << "'\n# cpu_seconds: getrusage of the child run; peak_rss_kb: its ru_maxrss; one run each on a shared 2-core machine\n";
+      << "'\n# cpu_seconds: getrusage of the child run; peak_rss_kb: its ru_maxrss; one run each on a shared 2-core machine;"
+         " normal_branch: CVODE's and IDA's (stats.json cvode_normal_branch: events or error_control)\n";
   csv << "integrator,grains,cpu_seconds,wall_seconds,steps,rhs_evaluations,simulated_time,cpu_per_simulated_second,"
-         "wall_per_simulated_second,cpu_per_step,peak_rss_kb,rss_per_grain_kb,contacts,status,run_dir,message\n";
+         "wall_per_simulated_second,cpu_per_step,peak_rss_kb,rss_per_grain_kb,contacts,normal_branch,status,run_dir,"
+         "message\n";
   struct Row {
     double grains, cpu_per_step, cpu_per_second, rss;
   };
@@ -1180,8 +1182,9 @@ int scaling(int argc, char** argv) {
       csv << integrator << ',' << grains << ',' << fmt(r.cpu_seconds) << ',' << fmt(r.wall_seconds) << ',' << fmt(steps) << ','
           << fmt(r.count(&run::RunStats::rhs_evaluations)) << ',' << fmt(simulated) << ',' << fmt(r.cpu_seconds / simulated) << ','
           << fmt(r.wall_seconds / simulated) << ',' << fmt(r.cpu_seconds / steps) << ',' << fmt(r.peak_rss_kb) << ','
-          << fmt(r.peak_rss_kb / grains) << ',' << loaded.contacts.size() << ',' << status_of(r) << ',' << dir << ','
-          << csv_text(r.message) << "\n";
+          << fmt(r.peak_rss_kb / grains) << ',' << loaded.contacts.size() << ','
+          << (r.stats && r.stats->cvode ? r.stats->cvode->normal_branch : std::string()) << ',' << status_of(r) << ','
+          << dir << ',' << csv_text(r.message) << "\n";
       if (r.ok()) rows[integrator].push_back({n, r.cpu_seconds / steps, r.cpu_seconds / simulated, r.peak_rss_kb});
     }
   }

@@ -180,3 +180,29 @@ TEST_CASE("bench make-sample: a lattice of touching grains, labelled as not a po
   }
   CHECK(std::system(("rm -rf " + dir).c_str()) == 0);
 }
+
+TEST_CASE("bench scaling: each size and integrator a row with its cost per simulated second and its normal branch",
+          "[cli][bench]") {
+  const std::string dir = temp_dir();
+  const Result r = run("bench scaling --out " + dir + " --grains 30,60 --integrators explicit,cvode,ida "
+                       "--segment 'ramp 0.2us p=2.02kPa' --plots /nonexistent");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto rows = read_rows(dir + "/scaling.csv");
+  REQUIRE(rows.size() == 6);
+  std::map<std::string, int> per_integrator;
+  for (const auto& row : rows) {
+    INFO(row.at("integrator") << " " << row.at("grains") << ": " << row.at("status"));
+    CHECK(row.at("status") == "ok");
+    ++per_integrator[row.at("integrator")];
+    // The whole 0.2 us ramp ran, and the cost is per simulated second of it.
+    CHECK(std::stod(row.at("simulated_time")) == Approx(2e-7).epsilon(1e-9));
+    CHECK(std::stod(row.at("cpu_per_simulated_second")) ==
+          Approx(std::stod(row.at("cpu_seconds")) / 2e-7).epsilon(1e-6));
+    // Below 1 000 grains every integrator with events keeps them (cvode.normal_branch = auto);
+    // the explicit scheme has no such choice.
+    CHECK(row.at("normal_branch") == (row.at("integrator") == "explicit" ? "" : "events"));
+  }
+  CHECK(per_integrator == std::map<std::string, int>{{"cvode", 2}, {"explicit", 2}, {"ida", 2}});
+  CHECK(exists(dir + "/exponents.csv"));
+}
