@@ -102,6 +102,16 @@ std::vector<std::pair<double, double>> positions(const std::string& text) {
   return out;
 }
 
+// The largest distance between the same grain in two lists of centres (the same grains, in order).
+double largest_shift(const std::vector<std::pair<double, double>>& a, const std::vector<std::pair<double, double>>& b) {
+  REQUIRE(a.size() == b.size());
+  double largest = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    largest = std::max(largest, std::hypot(a[k].first - b[k].first, a[k].second - b[k].second));
+  }
+  return largest;
+}
+
 const std::string scene = std::string(WETGRAIN_SOURCE_DIR) + "/tests/data/small_loading.ini";
 
 // One command run by both integrators: as given (the scene's explicit scheme), then with
@@ -206,11 +216,7 @@ TEST_CASE("the explicit scheme and CVODE agree on the 40-grain loading", "[scene
   // The explicit scheme at dt and dt/5 differs by ~3e-12 m here, CVODE at rtol 1e-6 by ~6e-12 m
   // (measured): 1e-10 m is 0.5 % of a typical overlap (2e-8 m) and still catches any real
   // difference in the model.
-  double largest = 0.0;
-  for (std::size_t k = 0; k < pa.size(); ++k) {
-    largest = std::max(largest, std::hypot(pa[k].first - pb[k].first, pa[k].second - pb[k].second));
-  }
-  CHECK(largest < 1e-10);
+  CHECK(largest_shift(pa, pb) < 1e-10);
   const std::vector<std::string>& ha = both.header;
   const auto& ta = both.explicit_rows;
   const auto& tb = both.cvode_rows;
@@ -226,11 +232,7 @@ TEST_CASE("the explicit scheme and CVODE agree on the 40-grain loading", "[scene
               .exit_code == 0);
   const auto pc = positions(read(c + "/final.sample"));
   REQUIRE(pc.size() == 40);
-  double largest_c = 0.0;
-  for (std::size_t k = 0; k < pa.size(); ++k) {
-    largest_c = std::max(largest_c, std::hypot(pa[k].first - pc[k].first, pa[k].second - pc[k].second));
-  }
-  CHECK(largest_c < 2e-9);
+  CHECK(largest_shift(pa, pc) < 2e-9);
   std::vector<std::string> hc;
   const auto tc = rows(read(c + "/timeseries.csv"), hc);
   CHECK(tc.back()[n] == Approx(ta.back()[n]).epsilon(1e-5));
@@ -649,19 +651,11 @@ TEST_CASE("from 1 000 grains CVODE leaves the normal law's kink to error control
   const auto pb = positions(read(both.cvode_dir + "/final.sample"));
   REQUIRE(pa.size() == 1000);
   REQUIRE(pb.size() == 1000);
-  double largest = 0.0;
-  for (std::size_t k = 0; k < pa.size(); ++k) {
-    largest = std::max(largest, std::hypot(pa[k].first - pb[k].first, pa[k].second - pb[k].second));
-  }
-  CHECK(largest < 5e-12);
+  CHECK(largest_shift(pa, pb) < 5e-12);
   const std::size_t n = column(both.header, "porosity");
   CHECK(both.cvode_rows.back()[n] == Approx(both.explicit_rows.back()[n]).epsilon(1e-7));
   // and the loading moved the grains by far more than that bound: the test can tell.
   const auto p0 = positions(read(dir + "/lattice.sample"));
   REQUIRE(p0.size() == 1000);
-  double moved = 0.0;
-  for (std::size_t k = 0; k < pa.size(); ++k) {
-    moved = std::max(moved, std::hypot(pa[k].first - p0[k].first, pa[k].second - p0[k].second));
-  }
-  CHECK(moved > 4 * 5e-12);
+  CHECK(largest_shift(pa, p0) > 4 * 5e-12);
 }
