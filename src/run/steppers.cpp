@@ -105,9 +105,8 @@ void CvodeStepper::make_system() {
       model_, [&path, &segment](double time) { return path.at(time, segment); }, scene_.quantity("cvode.atol_position"));
   if (scene_.text("cvode.water_jacobian") == "volumes") system_->set_water_jacobian(MechanicsSystem::WaterJacobian::volumes);
   system_->set_friction_relaxation(scene_.quantity("cvode.friction_relaxation_time"));
-  normal_branch_by_state_ =
-      MechanicsSystem::normal_branch_by_state(scene_.text("cvode.normal_branch"), model_.particles.count(), inertia_free_);
-  system_->set_normal_branch_by_state(normal_branch_by_state_);
+  system_->set_normal_branch_by_state(
+      MechanicsSystem::normal_branch_by_state(scene_.text("cvode.normal_branch"), model_.particles.count(), inertia_free_));
   system_->set_continue_after_switches(!scene_.boolean("cvode.restart_after_switches"));
   system_->set_pore_refresh_water_fraction(scene_.quantity("cvode.pore_refresh_water_fraction"));
   if (scene_.quantity("cvode.pore_refresh_distance") > 0.0) {
@@ -167,7 +166,7 @@ void CvodeStepper::report(RunStats& stats) const {
   all.pore_geometry_refreshes += system_->pore_refreshes();
   stats.steps = all.totals.steps;
   stats.rhs_evaluations = all.totals.rhs_evaluations;
-  all.normal_branch = normal_branch_by_state_ ? "error_control" : "events";
+  all.normal_branch = system_->branch_read_from_state() ? "error_control" : "events";
   stats.cvode = all;
 }
 

@@ -121,7 +121,6 @@ class CvodeStepper : public Stepper {
   std::unique_ptr<MechanicsSystem> system_;
   std::unique_ptr<ImplicitIntegrator> cvode_;
   CvodeRunStats totals_;  // of the integrators and systems already replaced
-  bool normal_branch_by_state_ = false;  // cvode.normal_branch for this sample (auto decides by size)
 };
 
 // The quasi-static integrator (`integrator = quasistatic`; docs/theory/integration.md, "The

@@ -92,6 +92,7 @@ class MechanicsSystem : public System {
   // or read from the state (delta < delta_max: unloading), its kink left to error control, with
   // delta_max pulled up to delta in tau_p = 1e-3 sqrt(m_min / 2 K_D) while loading.
   void set_normal_branch_by_state(bool by_state);
+  bool branch_read_from_state() const { return plastic_relaxation_ > 0.0; }
   // The scene's cvode.normal_branch for a sample of `grains`: "events" or "error_control" as
   // given; "auto" is error_control with CVODE from normal_branch_by_state_from grains on. There
   // the branch switches of a loaded sample grow with N, each a restart with a new factorisation,
