@@ -66,6 +66,34 @@ scene_file=$2/models/wetting_AC_liquid.ini segment="ramp 10ms s=0" start term_qu
 sleep 5
 check_stopped term_quasistatic TERM 143 8000
 
+# CVODE and IDA stop at an output row, or inside it once it has taken more than 5 s (one row of
+# 1 ms here is minutes of work on the shipped stiff sample). The time they stop at is a step's, not
+# a row's or a segment's end (those print with few digits: 2e-05). The CVODE run is then resumed
+# from that checkpoint, inside its row, and stopped again further on.
+mid_row=(--set output.interval=1ms --set output.snapshot_interval=0)
+stopped_time() { sed -n 's/.*interrupted by SIG[A-Z]* at t = \([0-9.e+-]*\) s.*/\1/p' "$work/$1.err" | tail -n 1; }
+inside_row() {  # inside_row NAME: stopped at a step inside the first row
+  local t
+  t=$(stopped_time "$1")
+  [[ $t =~ ^[0-9]\.[0-9]{4,}e-0[5-9]$ ]] || fail "$1: stopped at t = '$t', not at a step inside the 1 ms row"
+}
+for integrator in cvode ida; do
+  scene_file=$2/models/isotropic_loading.ini segment="ramp 1ms p=10kPa" start "mid_row_$integrator" \
+    --set integrator=$integrator "${mid_row[@]}"
+  sleep 2
+  check_stopped "mid_row_$integrator" TERM 143 8000
+  inside_row "mid_row_$integrator"
+done
+first=$(stopped_time mid_row_cvode)
+"$bin" run --resume "$work/mid_row_cvode" --quiet >"$work/mid_row_cvode.out" 2>"$work/mid_row_cvode.err" &
+pid=$!
+sleep 2
+check_stopped mid_row_cvode TERM 143 8000
+inside_row mid_row_cvode
+second=$(stopped_time mid_row_cvode)
+awk -v a="$first" -v b="$second" 'BEGIN { exit !(b > a) }' || fail "resumed mid-row run: stopped at $second, not after $first"
+echo "mid_row_cvode resumed from t = $first s, stopped again at t = $second s"
+
 # SIGKILL cannot be caught: run.json stays "running" (the mark of an incomplete run), no result.
 start kill_explicit
 kill -KILL "$pid"

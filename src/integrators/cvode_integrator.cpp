@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <exception>
+#include <functional>
 #include <iostream>
 #include <limits>
 #include <sstream>
@@ -113,6 +114,9 @@ struct CvodeIntegrator::Impl {
   bool restart_pending = true;       // the roots must be looked at before CVODE starts
   bool session_has_stepped = false;  // CVode was called since the last (re)initialisation
   bool stop_requested = false;
+  std::function<bool()> interrupt;         // set_interrupt: asked before every rhs evaluation
+  bool interrupted = false;                // the rhs callback refused, for interrupt
+  bool resume_after_interrupt = false;     // CVODE failed on purpose there: re-initialise first
   double target = 0.0, call_start = 0.0;  // of the current advance_to
   double burst_time = 0.0;
   int burst_events = 0;
@@ -129,7 +133,7 @@ struct CvodeIntegrator::Impl {
   void register_roots();
   void bank_session();
   CvodeStats read_session() const;
-  void reinitialise();
+  void reinitialise(bool from_system = true);
   void reallocate();
   AdvanceResult advance_to(double t_out);
   bool check_roots_at_restart();
@@ -284,13 +288,14 @@ void CvodeIntegrator::Impl::bank_session() {
   session_has_stepped = false;
 }
 
-void CvodeIntegrator::Impl::reinitialise() {
+// from_system: the state is the System's (after an event); otherwise the one in y (after an interrupt).
+void CvodeIntegrator::Impl::reinitialise(bool from_system) {
   // The step in use before the event, to restart near it rather than from CVODE's own estimate
   // (which assumes nothing and starts orders of magnitude smaller).
   double last_step = 0.0;
   if (session_has_stepped && options.restart_step_fraction > 0.0) check(CVodeGetLastStep(cvode, &last_step), "CVodeGetLastStep");
   bank_session();
-  load_state_from_system();
+  if (from_system) load_state_from_system();
   check(CVodeReInit(cvode, t, y), "CVodeReInit");
   check(CVodeSetInitStep(cvode, last_step > 0.0 ? options.restart_step_fraction * last_step : options.initial_step),
         "CVodeSetInitStep");
@@ -366,6 +371,11 @@ AdvanceResult CvodeIntegrator::Impl::advance_to(double t_out) {
   target = t_out;
   call_start = t;
   stop_requested = false;
+  if (resume_after_interrupt) {
+    resume_after_interrupt = false;
+    klu_counters.keep_analysis = true;  // the same pattern: KLU's symbolic analysis still holds
+    reinitialise(false);
+  }
   while (!stop_requested) {
     if (restart_pending && check_roots_at_restart()) continue;
     if (t >= t_out) break;
@@ -384,6 +394,16 @@ AdvanceResult CvodeIntegrator::Impl::advance_to(double t_out) {
     session_has_stepped = true;
     realtype reached = t;
     const int flag = CVode(cvode, t_out, y, &reached, CV_NORMAL);
+    if (flag < 0 && interrupted) {
+      // The rhs callback refused on purpose: CVODE restored its history and returned the last
+      // completed step, (reached, y). It cannot go on from a failure; the next call re-initialises.
+      interrupted = false;
+      resume_after_interrupt = true;
+      cvode_message.clear();
+      t = reached;
+      system.observe(t, N_VGetArrayPointer(y));
+      return AdvanceResult::interrupted;
+    }
     if (flag < 0) {
       std::ostringstream call;
       call.precision(15);
@@ -428,6 +448,10 @@ int CvodeIntegrator::Impl::rhs_callback(realtype t, N_Vector y, N_Vector ydot, v
   auto* self = static_cast<Impl*>(data);
   // No exception may cross CVODE's C frames: keep it and fail the call instead.
   try {
+    if (self->interrupt && self->interrupt()) {
+      self->interrupted = true;
+      return -1;  // unrecoverable: CVode returns at once with the last completed step
+    }
     return self->system.rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
   } catch (...) {
     self->callback_error = std::current_exception();
@@ -487,5 +511,7 @@ std::vector<double> CvodeIntegrator::state() const {
   const double* values = N_VGetArrayPointer(impl_->y);
   return std::vector<double>(values, values + impl_->size);
 }
+
+void CvodeIntegrator::set_interrupt(std::function<bool()> asked) { impl_->interrupt = std::move(asked); }
 
 }  // namespace wetgrain

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <iostream>
 #include <limits>
 #include <sstream>
@@ -77,6 +78,9 @@ struct IdaIntegrator::Impl {
   bool restart_pending = true;
   bool session_has_stepped = false;
   bool stop_requested = false;
+  std::function<bool()> interrupt;      // set_interrupt: asked before every residual evaluation
+  bool interrupted = false;             // the residual callback refused, for interrupt
+  bool resume_after_interrupt = false;  // IDA failed on purpose there: re-initialise first
   double target = 0.0, call_start = 0.0;
   double burst_time = 0.0;
   int burst_events = 0;
@@ -100,7 +104,7 @@ struct IdaIntegrator::Impl {
   void register_roots();
   CvodeStats read_session() const;
   void bank_session();
-  void reinitialise();
+  void reinitialise(bool from_system = true);
   void reallocate();
   AdvanceResult advance_to(double t_out);
   bool restart();
@@ -273,11 +277,12 @@ void IdaIntegrator::Impl::bank_session() {
   session_has_stepped = false;
 }
 
-void IdaIntegrator::Impl::reinitialise() {
+// from_system: the state is the System's (after an event); otherwise the one in y, yp (after an interrupt).
+void IdaIntegrator::Impl::reinitialise(bool from_system) {
   double last_step = 0.0;
   if (session_has_stepped && common.restart_step_fraction > 0.0) check(IDAGetLastStep(ida, &last_step), "IDAGetLastStep");
   bank_session();
-  load_state_from_system();
+  if (from_system) load_state_from_system();
   check(IDAReInit(ida, t, y, yp), "IDAReInit");
   jacobian_kept = false;
   check(IDASetInitStep(ida, last_step > 0.0 ? common.restart_step_fraction * last_step : common.initial_step),
@@ -359,6 +364,7 @@ bool IdaIntegrator::Impl::restart() {
     session_has_stepped = true;
     ++ic_solves;
     const int flag = IDACalcIC(ida, IDA_YA_YDP_INIT, t + span);
+    if (flag < 0 && interrupted) return false;  // y, yp as they were: advance_to returns
     if (flag < 0) {
       std::ostringstream call;
       call.precision(15);
@@ -425,9 +431,26 @@ AdvanceResult IdaIntegrator::Impl::advance_to(double t_out) {
   target = t_out;
   call_start = t;
   stop_requested = false;
+  if (resume_after_interrupt) {
+    resume_after_interrupt = false;
+    klu_counters.keep_analysis = true;  // the same pattern: KLU's symbolic analysis still holds
+    reinitialise(false);
+  }
+  // The residual callback refused on purpose (inside IDACalcIC or a step): IDA left y, yp at the
+  // last completed step (or the restart's state). It cannot go on from a failure; the next call
+  // re-initialises there.
+  const auto interrupted_here = [&](double reached) {
+    interrupted = false;
+    resume_after_interrupt = true;
+    ida_message.clear();
+    t = reached;
+    system.observe(t, N_VGetArrayPointer(y));
+    return AdvanceResult::interrupted;
+  };
   while (!stop_requested) {
     if (t >= t_out) break;
     if (restart_pending && restart()) continue;
+    if (interrupted) return interrupted_here(t);
     if (t_out - t <= 4.0 * machine_epsilon * std::max(std::abs(t), std::abs(t_out))) {
       t = t_out;  // a few ulps: nothing changes measurably (IDA would refuse: IDA_TOO_CLOSE)
       break;
@@ -438,6 +461,7 @@ AdvanceResult IdaIntegrator::Impl::advance_to(double t_out) {
     session_has_stepped = true;
     realtype reached = t;
     const int flag = IDASolve(ida, t_out, &reached, y, yp, IDA_NORMAL);
+    if (flag < 0 && interrupted) return interrupted_here(reached);
     if (flag < 0) {
       std::ostringstream call;
       call.precision(15);
@@ -481,6 +505,10 @@ void IdaIntegrator::Impl::check_solver(int flag, const char* call) const {
 int IdaIntegrator::Impl::residual_callback(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* data) {
   auto* self = static_cast<Impl*>(data);
   try {
+    if (self->interrupt && self->interrupt()) {
+      self->interrupted = true;
+      return -1;  // unrecoverable: IDA returns at once with the last completed step
+    }
     double* rr = N_VGetArrayPointer(r);
     const double* d = N_VGetArrayPointer(yp);
     const int flag = self->system.rhs(t, N_VGetArrayPointer(y), rr);
@@ -572,5 +600,7 @@ std::vector<double> IdaIntegrator::state() const {
 }
 
 long IdaIntegrator::initial_condition_solves() const { return impl_->ic_solves; }
+
+void IdaIntegrator::set_interrupt(std::function<bool()> asked) { impl_->interrupt = std::move(asked); }
 
 }  // namespace wetgrain

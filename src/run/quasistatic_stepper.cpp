@@ -108,19 +108,16 @@ void QuasiStaticStepper::end_episode(double t) {
 double QuasiStaticStepper::advance_to(double t, double target, int segment, Controls& controls,
                                       const std::function<bool()>& stop_requested) {
   const auto path_controls = [this, segment](double time) { return path_.at(time, segment); };
-  // A stop by signal is the driver's, at output rows, so that a resumed run is the uninterrupted
-  // one. An interval that has run longer than this without reaching its row (increments and water
-  // advances crawling) also stops between increments, so that a signal is never ignored for long;
-  // a run resumed from there continues from that state.
-  constexpr double stop_check_after_seconds = 5.0;
-  const double wall_start = wall_now();
-  const auto stop_between_increments = [&]() { return wall_now() - wall_start > stop_check_after_seconds && stop_requested(); };
+  // A stop by signal is the driver's, at output rows; an interval that has run for a while without
+  // reaching its row (increments and water advances crawling) also stops between increments
+  // (stop_after_grace); a run resumed from there continues from that state.
+  const std::function<bool()> stop_between_increments = stop_after_grace(stop_requested);
   while (true) {
     if (dynamics_) {
       // A dynamic episode, checked every return_check_interval for the way back.
       const double next = std::min(target, t + check_interval_);
-      // Only a stepper that stops between its steps asks (the explicit scheme); CVODE's stop is the
-      // driver's, at output rows, and so is the quasi-static one.
+      // The explicit scheme stops between its steps, CVODE inside an interval that has run for a
+      // while (stop_after_grace); either returns the time it reached.
       bool stopped = false;
       t = dynamics_->advance_to(t, next, segment, controls, [&]() { return stopped = stop_requested(); });
       if (stopped) return t;

@@ -41,7 +41,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // SIGINT and SIGTERM ask the run to stop at the next step (the explicit scheme) or the next
-// output row (CVODE): the handler only records the signal.
+// output row (CVODE, IDA, quasi-static; inside the row once it has taken more than
+// stop_inside_interval_after_seconds): the handler only records the signal.
 volatile std::sig_atomic_t stop_signal = 0;
 extern "C" void on_stop_signal(int signal_number) { stop_signal = signal_number; }
 
@@ -735,7 +736,7 @@ void SceneRun::walk_segment() {
       next_output_ += output_interval_;
       if (hold) hold_porosity_.emplace_back(t_, s.boundary.porosity);
       const bool hold_ended = hold && hold_at_equilibrium(s);
-      // Checkpoints and (for CVODE) stops by a signal happen here, at output rows.
+      // Checkpoints, and stops by a signal that came while the stepper was not asking, happen here, at output rows.
       const bool checkpoint_due = checkpoint_interval_ > 0.0 && t_ >= next_checkpoint_ - 0.5 * dt_;
       if (checkpoint_due) {
         while (next_checkpoint_ < t_ + 0.5 * dt_) next_checkpoint_ += checkpoint_interval_;

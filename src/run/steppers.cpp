@@ -1,5 +1,6 @@
 // The explicit and CVODE steppers (stepper.hpp).
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "wetgrain/run/stepper.hpp"
@@ -32,6 +33,15 @@ CvodeRunStats read_cvode_run_stats(const io::CheckpointData& c, const std::strin
   s.menisci_submerged = rule[0];
   s.menisci_formed = rule[1];
   return s;
+}
+
+std::function<bool()> stop_after_grace(const std::function<bool()>& stop_requested) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point start = Clock::now();
+  return [start, &stop_requested]() {
+    return std::chrono::duration<double>(Clock::now() - start).count() > stop_inside_interval_after_seconds &&
+           stop_requested();
+  };
 }
 
 GranularModel::SaturationChanges saturation_rule_at_segment(GranularModel& model, const LoadingPath& path, int k) {
@@ -115,7 +125,7 @@ void CvodeStepper::make_system() {
 }
 
 double CvodeStepper::advance_to(double t, double target, int segment, Controls& controls,
-                                const std::function<bool()>& /*stop_requested: checked by the driver at rows*/) {
+                                const std::function<bool()>& stop_requested) {
   if (!cvode_) {
     system_->refresh_friction_modes(t);  // a friction changed at the breakpoint (path segment)
     if (inertia_free_) {
@@ -127,10 +137,15 @@ double CvodeStepper::advance_to(double t, double target, int segment, Controls& 
       cvode_ = std::make_unique<CvodeIntegrator>(*system_, options_, t);
     }
   }
-  cvode_->advance_to(target);
-  controls = path_.at(target, segment);
+  // Asked before every evaluation of the right-hand side, once the interval has run for a while
+  // (stop_after_grace): the integrator then returns at its last completed step.
+  cvode_->set_interrupt(stop_after_grace(stop_requested));
+  const AdvanceResult result = cvode_->advance_to(target);
+  cvode_->set_interrupt(nullptr);  // the test refers to the caller's stop_requested
+  const double reached = result == AdvanceResult::interrupted ? cvode_->time() : target;
+  controls = path_.at(reached, segment);
   model_.apply_controls(controls);
-  return target;
+  return reached;
 }
 
 // The saturation rule in the uniform mode, applied where a segment begins (the explicit contact

@@ -268,6 +268,59 @@ TEST_CASE("CVODE matches the matrix exponential of a stiff spring-dashpot chain"
   CHECK(s.klu_factorisations == s.linear_setups);
 }
 
+TEST_CASE("An interrupt stops CVODE at its last completed step, and advance_to then carries on", "[cvode]") {
+  // The chain's own state() is always its start: a re-initialisation that read the state from the
+  // System instead of CVODE's would begin again from t = 0 and miss the exact solution below.
+  SpringDashpotChain chain(16);
+  const std::vector<double> y0 = current_state(chain);
+  const Eigen::MatrixXd a = dense_jacobian(chain, 0.0, y0);
+  const Eigen::Map<const Eigen::VectorXd> start(y0.data(), static_cast<Eigen::Index>(y0.size()));
+  // Displacements and velocities apart, relative to each one's largest exact magnitude, as in the
+  // matrix-exponential test above (1e-6 for the global error of rtol 1e-9).
+  const auto check_exact = [&](const std::vector<double>& y, double t) {
+    const Eigen::VectorXd exact = (a * t).exp() * start;
+    for (int parity = 0; parity < 2; ++parity) {
+      double largest = 0.0, error = 0.0;
+      for (int i = parity; i < chain.size(); i += 2) {
+        largest = std::max(largest, std::abs(exact[i]));
+        error = std::max(error, std::abs(y[i] - exact[i]));
+      }
+      INFO("t = " << t << ", " << (parity == 0 ? "displacements" : "velocities") << ": max error " << error << " of "
+                  << largest);
+      CHECK(error <= 1e-6 * largest);
+    }
+  };
+  CvodeOptions options;
+  options.rtol = 1e-9;
+  CvodeIntegrator cvode(chain, options);
+
+  // Asked at once: nothing is integrated, the state is the start.
+  cvode.set_interrupt([]() { return true; });
+  REQUIRE(cvode.advance_to(0.5) == AdvanceResult::interrupted);
+  CHECK(cvode.time() == 0.0);
+  CHECK(cvode.state() == y0);
+
+  // Asked after 300 evaluations of the right-hand side: inside the interval, at a completed step.
+  long evaluations = 0;
+  cvode.set_interrupt([&evaluations]() { return ++evaluations > 300; });
+  REQUIRE(cvode.advance_to(0.5) == AdvanceResult::interrupted);
+  const double stopped_at = cvode.time();
+  CHECK(stopped_at > 0.0);
+  CHECK(stopped_at < 0.5);
+  check_exact(cvode.state(), stopped_at);
+  const long steps_then = cvode.stats().steps;
+  CHECK(steps_then > 10);
+
+  cvode.set_interrupt(nullptr);
+  REQUIRE(cvode.advance_to(0.5) == AdvanceResult::reached_output_time);
+  CHECK(cvode.time() == 0.5);
+  check_exact(cvode.state(), 0.5);
+  const CvodeStats& s = cvode.stats();
+  CHECK(s.steps > steps_then);
+  CHECK(s.reinitialisations == 2);  // once after each interrupt
+  CHECK(s.klu_analyses == 1);
+}
+
 // ---------------------------------------------------------------------------------------------
 // (3) A ball y'' = -g bouncing on y = 0 with restitution e. The root g = y, falling crossings
 // only (or both, the handler ignoring rising ones); each bounce flips the velocity: a restart.

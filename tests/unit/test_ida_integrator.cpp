@@ -129,6 +129,53 @@ TEST_CASE("IDA integrates the inertia-free dashpots: exponential decay at k / c"
   }
 }
 
+TEST_CASE("An interrupt stops IDA at its last completed step, and advance_to then carries on", "[ida]") {
+  // The Dashpots' state() is their start until an event: a re-initialisation that read it from the
+  // System instead of IDA's y, y' would begin the decay again.
+  const std::vector<double> k{1.0, 1e2, 1e4}, c{1.0, 1.0, 1.0};
+  Dashpots system(k, c, 1e-3);
+  IdaOptions options;
+  options.common.rtol = 1e-6;
+  IdaIntegrator ida(system, options);
+  // The tolerances of the decay test above: 20 x the local tolerance while a decay keeps 1 % of
+  // its start; force balance within IDA's Newton tolerance.
+  const auto check_exact = [&](double t) {
+    const std::vector<double> y = ida.state();
+    for (std::size_t i = 0; i < k.size(); ++i) {
+      const double exact = std::exp(-k[i] / c[i] * t);
+      INFO("t = " << t << ", rate " << k[i] / c[i] << ": x = " << y[2 * i] << ", exact " << exact);
+      if (exact >= 1e-2) {
+        CHECK(std::abs(y[2 * i] - exact) <= 20.0 * (options.common.rtol * exact + 1e-12));
+      } else {
+        CHECK(std::abs(y[2 * i]) <= 1e-2);
+      }
+      CHECK(std::abs(k[i] * y[2 * i] + c[i] * y[2 * i + 1]) <= 1e-4 * std::abs(k[i] * y[2 * i]) + 1e-9);
+    }
+  };
+  // Asked at once: inside the consistent-velocity solve, before any step; the state is the start.
+  ida.set_interrupt([]() { return true; });
+  REQUIRE(ida.advance_to(2.0) == AdvanceResult::interrupted);
+  CHECK(ida.time() == 0.0);
+  CHECK(ida.state()[0] == 1.0);
+
+  long evaluations = 0;
+  ida.set_interrupt([&evaluations]() { return ++evaluations > 200; });
+  REQUIRE(ida.advance_to(2.0) == AdvanceResult::interrupted);
+  const double stopped_at = ida.time();
+  CHECK(stopped_at > 0.0);
+  CHECK(stopped_at < 2.0);
+  check_exact(stopped_at);
+  const long steps_then = ida.stats().steps;
+  CHECK(steps_then > 10);
+
+  ida.set_interrupt(nullptr);
+  REQUIRE(ida.advance_to(2.0) == AdvanceResult::reached_output_time);
+  CHECK(ida.time() == 2.0);
+  check_exact(2.0);
+  CHECK(ida.stats().steps > steps_then);
+  CHECK(ida.stats().reinitialisations == 2);
+}
+
 TEST_CASE("IDA resets at a root: event times, restarts and consistent velocities", "[ida]") {
   // x_0 decays at rate 10 from 1; at x_0 = 1/2 the event puts it back to 1 (a state change:
   // IDAReInit, then IDACalcIC makes v_0 consistent again). Events at t_n = n ln 2 / 10.

@@ -20,6 +20,7 @@
 // put a root at zero and moves away from it in an accepted direction is told again; it must
 // switch the mode or the direction. More than max_events_at_same_time events without time
 // advancing is an event storm and throws.
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -97,7 +98,8 @@ struct CvodeStats {
   CvodeStats& operator+=(const CvodeStats& other);
 };
 
-enum class AdvanceResult { reached_output_time, stopped_by_event };
+// interrupted: the caller's interrupt test (ImplicitIntegrator::set_interrupt) turned true.
+enum class AdvanceResult { reached_output_time, stopped_by_event, interrupted };
 
 // What a stepper needs of an implicit integrator of a System: CVODE on the ODE, or IDA on the
 // inertia-free DAE (ida_integrator.hpp). Both report their counters as CvodeStats.
@@ -108,6 +110,13 @@ class ImplicitIntegrator {
   virtual AdvanceResult advance_to(double t_out) = 0;
   virtual const CvodeStats& stats() const = 0;
   virtual std::vector<double> state() const = 0;
+  // A test asked before every evaluation of the System's right-hand side (an empty function: none).
+  // When it returns true the integrator abandons the step it is in and advance_to returns
+  // AdvanceResult::interrupted at the last step it completed: time() and state() are that step's,
+  // and System::observe has been called there. Calling advance_to again re-initialises the
+  // integrator there and carries on. So a stop asked for by a signal waits for one evaluation of the
+  // right-hand side, not for the next output time (which may lie many steps away on a large sample).
+  virtual void set_interrupt(std::function<bool()> asked) = 0;
 };
 
 class CvodeIntegrator : public ImplicitIntegrator {
@@ -132,6 +141,7 @@ class CvodeIntegrator : public ImplicitIntegrator {
   const CvodeStats& stats() const override;  // totals since construction
   CvodeStats session_stats() const;     // CVODE's counters since the last (re)initialisation only
   std::vector<double> state() const override;  // the current state (at time())
+  void set_interrupt(std::function<bool()> asked) override;
 
  private:
   struct Impl;

@@ -62,6 +62,7 @@ class IdaIntegrator : public ImplicitIntegrator {
   // newton_iterations include the consistent-initial-condition solves).
   const CvodeStats& stats() const override;
   std::vector<double> state() const override;
+  void set_interrupt(std::function<bool()> asked) override;  // as CvodeIntegrator's
   long initial_condition_solves() const;  // IDACalcIC calls (one per start and restart)
 
  private:

@@ -30,8 +30,9 @@ struct RunRequest {
   bool quiet = false;                  // no progress line
   std::string program;                 // "wetgrain VERSION": written into run.json and checkpoints, checked on resume
   std::vector<std::string> command;    // the command line, for run.json
-  // SIGINT and SIGTERM stop the run, with a checkpoint, at the next step (explicit) or output row
-  // (CVODE): the handlers are installed once run.json says "running". False: signals are left alone.
+  // SIGINT and SIGTERM stop the run, with a checkpoint, at the next step (explicit), or at the next
+  // output row (CVODE, IDA, quasi-static) unless the row is more than 5 s of work away, then inside
+  // it: the handlers are installed once run.json says "running". False: signals are left alone.
   bool catch_signals = false;
 };
 

@@ -27,6 +27,16 @@
 
 namespace wetgrain::run {
 
+// A stop asked for by a signal is taken at the driver's output rows where it can be, so that a
+// run resumed from its checkpoint is the uninterrupted one (with the checkpoint's re-initialisation).
+// An interval that has run for longer than this without reaching its row stops inside it instead:
+// a signal is never ignored for long, even where one row is hours of work.
+constexpr double stop_inside_interval_after_seconds = 5.0;
+
+// stop_requested, asked only once stop_inside_interval_after_seconds of wall time have passed
+// since this call (before that it answers false without asking).
+std::function<bool()> stop_after_grace(const std::function<bool()>& stop_requested);
+
 class Stepper {
  public:
   virtual ~Stepper() = default;
