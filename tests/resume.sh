@@ -6,7 +6,8 @@
 #   explicit: the same run uninterrupted, without checkpoints (so writing them changes nothing);
 #   CVODE:    the same run uninterrupted with a checkpoint, so a re-initialisation, at every row
 #             (a CVODE stop by signal is taken at an output row).
-# Then the refusals: a checkpoint of a changed scene, of another version, a complete run.
+# Then the workflow's run-or-resume (scripts/run-or-resume.sh) and the refusals: a checkpoint of a
+# changed scene, of another version, a complete run.
 #   quasistatic: the same run uninterrupted with a checkpoint at every row (a new solver, or in a
 #             dynamic episode its integrator's checkpoint).
 #   tests/resume.sh BUILD/wetgrain SOURCE_DIR [explicit|cvode|quasistatic|other]   (default: all; CTest runs them apart)
@@ -128,6 +129,29 @@ code=$?
 [[ $code == 143 ]] || fail "twice: the resumed run was not stopped (exit $code)"
 "$bin" run --resume "$work/twice" --quiet >/dev/null 2>&1 || fail "twice: second resume failed"
 same_outputs "$work/twice.ref" "$work/twice" twice
+
+# The workflow's runs (scripts/run-or-resume.sh): an interrupted run in the directory is resumed
+# (its outputs those of the run never stopped); a checkpoint the program refuses (the scene changed
+# since) gives a fresh run; a finished run is run again afresh.
+ror=$src/scripts/run-or-resume.sh
+stop ror TERM 20 "${long[@]}"
+[[ $code == 143 ]] || fail "run-or-resume: the run was not stopped (exit $code)"
+bash "$ror" "$bin" "$work/ror" "${long[@]}" >"$work/ror.log" 2>&1 || fail "run-or-resume: resume failed: $(cat "$work/ror.log")"
+grep -q 'resuming it' "$work/ror.log" || fail "run-or-resume: did not resume: $(cat "$work/ror.log")"
+same_outputs "$work/twice.ref" "$work/ror" run_or_resume
+cp "$small" "$work/ror_scene.ini"
+cp "$src/tests/data/small_40.sample" "$work/small_40.sample"
+stop ror_changed TERM 10 "$work/ror_scene.ini" --set 'path.segment=ramp 10us p=6kPa' --set 'path.segment=hold 60us min=60us'
+sed -i 's/^title = .*/title = changed after the checkpoint/' "$work/ror_scene.ini"
+bash "$ror" "$bin" "$work/ror_changed" "$work/ror_scene.ini" --set 'path.segment=ramp 10us p=6kPa' \
+  --set 'path.segment=hold 60us min=60us' >"$work/ror_changed.log" 2>&1 || fail "run-or-resume: fresh run failed: $(cat "$work/ror_changed.log")"
+grep -q 'refused (exit 2): starting afresh' "$work/ror_changed.log" || fail "run-or-resume: changed scene: $(cat "$work/ror_changed.log")"
+grep -q '"status": "complete"' "$work/ror_changed/run.json" || fail "run-or-resume: the fresh run is not complete"
+grep -q 'changed after the checkpoint' "$work/ror_changed/timeseries.csv" "$work/ror_changed/scene.ini" 2>/dev/null ||
+  fail "run-or-resume: the fresh run is not of the changed scene"
+bash "$ror" "$bin" "$work/ror" "${long[@]}" >"$work/ror_again.log" 2>&1 || fail "run-or-resume: rerun of a finished run failed"
+grep -q 'resuming' "$work/ror_again.log" && fail "run-or-resume: resumed a finished run"
+same_outputs "$work/twice.ref" "$work/ror" run_or_resume_again
 
 # Refusals, each by name with exit 2.
 cp "$small" "$work/scene.ini"

@@ -114,8 +114,7 @@ struct CvodeIntegrator::Impl {
   bool restart_pending = true;       // the roots must be looked at before CVODE starts
   bool session_has_stepped = false;  // CVode was called since the last (re)initialisation
   bool stop_requested = false;
-  std::function<bool()> interrupt;         // set_interrupt: asked before every rhs evaluation
-  bool interrupted = false;                // the rhs callback refused, for interrupt
+  InterruptTest interrupt;                 // set_interrupt: asked before every rhs evaluation and factorisation
   bool resume_after_interrupt = false;     // CVODE failed on purpose there: re-initialise first
   double target = 0.0, call_start = 0.0;  // of the current advance_to
   double burst_time = 0.0;
@@ -213,6 +212,7 @@ void CvodeIntegrator::Impl::build() {
   // 1.9e6 entries in L+U instead of 3.4e5 and 330 ms per factorisation instead of 30.
   SUNLinSol_KLUGetCommon(klu)->tol = options.klu_pivot_tolerance;
   klu_counters.klu = klu;
+  klu_counters.interrupt = &interrupt;
   klu_counters.min_rgrowth = options.klu_min_rgrowth;
   configure_schur(klu_counters.schur,
                   options.eliminate_positions ? system.kinematic_pairs() : std::vector<std::pair<int, int>>{}, size,
@@ -394,10 +394,10 @@ AdvanceResult CvodeIntegrator::Impl::advance_to(double t_out) {
     session_has_stepped = true;
     realtype reached = t;
     const int flag = CVode(cvode, t_out, y, &reached, CV_NORMAL);
-    if (flag < 0 && interrupted) {
+    if (flag < 0 && interrupt.happened) {
       // The rhs callback refused on purpose: CVODE restored its history and returned the last
       // completed step, (reached, y). It cannot go on from a failure; the next call re-initialises.
-      interrupted = false;
+      interrupt.happened = false;
       resume_after_interrupt = true;
       cvode_message.clear();
       t = reached;
@@ -448,8 +448,7 @@ int CvodeIntegrator::Impl::rhs_callback(realtype t, N_Vector y, N_Vector ydot, v
   auto* self = static_cast<Impl*>(data);
   // No exception may cross CVODE's C frames: keep it and fail the call instead.
   try {
-    if (self->interrupt && self->interrupt()) {
-      self->interrupted = true;
+    if (self->interrupt.ask()) {
       return -1;  // unrecoverable: CVode returns at once with the last completed step
     }
     return self->system.rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
@@ -463,6 +462,7 @@ int CvodeIntegrator::Impl::jacobian_callback(realtype t, N_Vector y, N_Vector, S
                                              N_Vector, N_Vector, N_Vector) {
   auto* self = static_cast<Impl*>(data);
   try {
+    if (self->interrupt.ask()) return -1;  // unrecoverable, as in the rhs callback
     double* values = driver::write_pattern(self->system.pattern(), self->analysed_pattern, jacobian);
     return self->system.jacobian(t, N_VGetArrayPointer(y), values);
   } catch (...) {
@@ -512,6 +512,6 @@ std::vector<double> CvodeIntegrator::state() const {
   return std::vector<double>(values, values + impl_->size);
 }
 
-void CvodeIntegrator::set_interrupt(std::function<bool()> asked) { impl_->interrupt = std::move(asked); }
+void CvodeIntegrator::set_interrupt(std::function<bool()> asked) { impl_->interrupt.asked = std::move(asked); }
 
 }  // namespace wetgrain

@@ -78,8 +78,7 @@ struct IdaIntegrator::Impl {
   bool restart_pending = true;
   bool session_has_stepped = false;
   bool stop_requested = false;
-  std::function<bool()> interrupt;      // set_interrupt: asked before every residual evaluation
-  bool interrupted = false;             // the residual callback refused, for interrupt
+  InterruptTest interrupt;              // set_interrupt: asked before every residual evaluation and factorisation
   bool resume_after_interrupt = false;  // IDA failed on purpose there: re-initialise first
   double target = 0.0, call_start = 0.0;
   double burst_time = 0.0;
@@ -195,6 +194,7 @@ void IdaIntegrator::Impl::build() {
   check_solver(SUNLinSol_KLUSetOrdering(klu, 0), "SUNLinSol_KLUSetOrdering");  // AMD, as for CVODE
   SUNLinSol_KLUGetCommon(klu)->tol = common.klu_pivot_tolerance;
   klu_counters.klu = klu;
+  klu_counters.interrupt = &interrupt;
   klu_counters.min_rgrowth = common.klu_min_rgrowth;
   klu_counters.scaled_rows = positions;
   configure_schur(klu_counters.schur, common.eliminate_positions ? pairs : std::vector<std::pair<int, int>>{}, size,
@@ -364,7 +364,7 @@ bool IdaIntegrator::Impl::restart() {
     session_has_stepped = true;
     ++ic_solves;
     const int flag = IDACalcIC(ida, IDA_YA_YDP_INIT, t + span);
-    if (flag < 0 && interrupted) return false;  // y, yp as they were: advance_to returns
+    if (flag < 0 && interrupt.happened) return false;  // y, yp as they were: advance_to returns
     if (flag < 0) {
       std::ostringstream call;
       call.precision(15);
@@ -440,7 +440,7 @@ AdvanceResult IdaIntegrator::Impl::advance_to(double t_out) {
   // last completed step (or the restart's state). It cannot go on from a failure; the next call
   // re-initialises there.
   const auto interrupted_here = [&](double reached) {
-    interrupted = false;
+    interrupt.happened = false;
     resume_after_interrupt = true;
     ida_message.clear();
     t = reached;
@@ -450,7 +450,7 @@ AdvanceResult IdaIntegrator::Impl::advance_to(double t_out) {
   while (!stop_requested) {
     if (t >= t_out) break;
     if (restart_pending && restart()) continue;
-    if (interrupted) return interrupted_here(t);
+    if (interrupt.happened) return interrupted_here(t);
     if (t_out - t <= 4.0 * machine_epsilon * std::max(std::abs(t), std::abs(t_out))) {
       t = t_out;  // a few ulps: nothing changes measurably (IDA would refuse: IDA_TOO_CLOSE)
       break;
@@ -461,7 +461,7 @@ AdvanceResult IdaIntegrator::Impl::advance_to(double t_out) {
     session_has_stepped = true;
     realtype reached = t;
     const int flag = IDASolve(ida, t_out, &reached, y, yp, IDA_NORMAL);
-    if (flag < 0 && interrupted) return interrupted_here(reached);
+    if (flag < 0 && interrupt.happened) return interrupted_here(reached);
     if (flag < 0) {
       std::ostringstream call;
       call.precision(15);
@@ -505,8 +505,7 @@ void IdaIntegrator::Impl::check_solver(int flag, const char* call) const {
 int IdaIntegrator::Impl::residual_callback(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* data) {
   auto* self = static_cast<Impl*>(data);
   try {
-    if (self->interrupt && self->interrupt()) {
-      self->interrupted = true;
+    if (self->interrupt.ask()) {
       return -1;  // unrecoverable: IDA returns at once with the last completed step
     }
     double* rr = N_VGetArrayPointer(r);
@@ -526,6 +525,7 @@ int IdaIntegrator::Impl::jacobian_callback(realtype t, realtype cj, N_Vector y, 
                                            SUNMatrix jacobian, void* data, N_Vector, N_Vector, N_Vector) {
   auto* self = static_cast<Impl*>(data);
   try {
+    if (self->interrupt.ask()) return -1;  // unrecoverable, as in the rhs callback
     const SparsityPattern& pattern = self->system.pattern();
     const sunindextype nonzeros = pattern.nonzeros();
     double* values = driver::write_pattern(pattern, self->analysed_pattern, jacobian);
@@ -601,6 +601,6 @@ std::vector<double> IdaIntegrator::state() const {
 
 long IdaIntegrator::initial_condition_solves() const { return impl_->ic_solves; }
 
-void IdaIntegrator::set_interrupt(std::function<bool()> asked) { impl_->interrupt = std::move(asked); }
+void IdaIntegrator::set_interrupt(std::function<bool()> asked) { impl_->interrupt.asked = std::move(asked); }
 
 }  // namespace wetgrain

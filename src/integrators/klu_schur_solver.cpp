@@ -186,6 +186,8 @@ int umfpack_setup(KluCounters* counters, SUNMatrix matrix) {
 
 int counting_setup(SUNLinearSolver solver, SUNMatrix matrix) {
   KluCounters* counters = counters_of(solver);
+  // Unrecoverable: the integrator returns at once with its last completed step.
+  if (counters->interrupt != nullptr && counters->interrupt->ask()) return SUNLS_PACKAGE_FAIL_UNREC;
   if (counters->umfpack.enabled) return umfpack_setup(counters, matrix);
   if (counters->schur.enabled) {
     ++counters->factorisations;

@@ -9,6 +9,7 @@
 #include <klu.h>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -50,8 +51,21 @@ struct SchurReduction {
 // Forwards every operation to SUNDIALS' KLU solver (or solves by the Schur reduction above with
 // KLU directly) and counts what CVODE cannot tell: how many setups were symbolic analyses and how
 // many numeric factorisations there were in all.
+// A driver's interrupt test (ImplicitIntegrator::set_interrupt), asked by its callbacks and by the
+// Newton solver's setup before each factorisation (on a large sample the longest stretch of work
+// between two evaluations of the right-hand side); `happened` once it answered true.
+struct InterruptTest {
+  std::function<bool()> asked;
+  bool happened = false;
+  bool ask() {
+    if (asked && asked()) happened = true;
+    return happened;
+  }
+};
+
 struct KluCounters {
   SUNLinearSolver klu = nullptr;
+  InterruptTest* interrupt = nullptr;  // the driver's, or none (KINSOL)
   long analyses = 0;
   long factorisations = 0;
   long full_factorisations = 0;  // klu_factor calls: after an analysis, or when refactoring was unsafe

@@ -110,12 +110,14 @@ class ImplicitIntegrator {
   virtual AdvanceResult advance_to(double t_out) = 0;
   virtual const CvodeStats& stats() const = 0;
   virtual std::vector<double> state() const = 0;
-  // A test asked before every evaluation of the System's right-hand side (an empty function: none).
+  // A test asked before every evaluation of the System's right-hand side or Jacobian and before every
+  // factorisation of the Newton matrix (an empty function: none).
   // When it returns true the integrator abandons the step it is in and advance_to returns
   // AdvanceResult::interrupted at the last step it completed: time() and state() are that step's,
   // and System::observe has been called there. Calling advance_to again re-initialises the
-  // integrator there and carries on. So a stop asked for by a signal waits for one evaluation of the
-  // right-hand side, not for the next output time (which may lie many steps away on a large sample).
+  // integrator there and carries on. So a stop asked for by a signal waits for at most one such
+  // piece of work (on 10 000 grains a factorisation, seconds), not for the next output time (which
+  // may lie many steps away on a large sample).
   virtual void set_interrupt(std::function<bool()> asked) = 0;
 };
 
