@@ -216,7 +216,8 @@ void CvodeIntegrator::Impl::build() {
   klu_counters.min_rgrowth = options.klu_min_rgrowth;
   configure_schur(klu_counters.schur,
                   options.eliminate_positions ? system.kinematic_pairs() : std::vector<std::pair<int, int>>{}, size,
-                  options.refine_solves, options.klu_pivot_tolerance);
+                  options.refine_solves, options.klu_pivot_tolerance, options.umfpack);
+  klu_counters.umfpack.enabled = options.umfpack && !options.eliminate_positions;  // UMFPACK on the whole matrix
   counting_solver = make_counting_solver(context, klu_counters);
   check_linear(CVodeSetLinearSolver(cvode, counting_solver, matrix), "CVodeSetLinearSolver");
   check_linear(CVodeSetJacFn(cvode, jacobian_callback), "CVodeSetJacFn");

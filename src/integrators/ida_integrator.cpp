@@ -198,7 +198,8 @@ void IdaIntegrator::Impl::build() {
   klu_counters.min_rgrowth = common.klu_min_rgrowth;
   klu_counters.scaled_rows = positions;
   configure_schur(klu_counters.schur, common.eliminate_positions ? pairs : std::vector<std::pair<int, int>>{}, size,
-                  common.refine_solves, common.klu_pivot_tolerance);
+                  common.refine_solves, common.klu_pivot_tolerance, common.umfpack);
+  klu_counters.umfpack.enabled = common.umfpack && !common.eliminate_positions;  // UMFPACK on the whole matrix
   counting_solver = make_counting_solver(context, klu_counters);
   check_linear(IDASetLinearSolver(ida, counting_solver, matrix), "IDASetLinearSolver");
   check_linear(IDASetJacFn(ida, jacobian_callback), "IDASetJacFn");

@@ -86,10 +86,27 @@ int schur_setup(KluCounters* counters, SUNMatrix matrix) {
     if (r.target[k] >= 0) r.s_values[r.target[k]] += r.folded[k] ? r.gamma * m[k] : m[k];
   }
   const std::int64_t ns = static_cast<std::int64_t>(r.s_row_start.size()) - 1;
-  // S is in CSR: for KLU, the CSC of its transpose (solved with klu_l_tsolve), as SUNDIALS does.
+  // S is in CSR: for KLU, the CSC of its transpose (solved with klu_l_tsolve), as SUNDIALS does;
+  // for UMFPACK likewise (solved with UMFPACK_At).
   std::int64_t* sp = r.s_row_start.data();
   std::int64_t* si = r.s_columns.data();
   double* sx = r.s_values.data();
+  if (r.umfpack) {
+    double control[UMFPACK_CONTROL];
+    umfpack_dl_defaults(control);
+    control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC;
+    if (r.needs_analysis || r.umfpack_symbolic == nullptr) {
+      r.release();
+      ++counters->analyses;
+      ++counters->full_factorisations;
+      r.umfpack_status = umfpack_dl_symbolic(ns, ns, sp, si, sx, &r.umfpack_symbolic, control, nullptr);
+      if (r.umfpack_status != UMFPACK_OK) return SUNLS_PACKAGE_FAIL_UNREC;
+      r.needs_analysis = false;
+    }
+    if (r.umfpack_numeric != nullptr) umfpack_dl_free_numeric(&r.umfpack_numeric);
+    r.umfpack_status = umfpack_dl_numeric(sp, si, sx, r.umfpack_symbolic, &r.umfpack_numeric, control, nullptr);
+    return r.umfpack_status == UMFPACK_OK ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;  // singular: CVODE retries smaller
+  }
   if (r.needs_analysis || r.symbolic == nullptr) {
     r.release();
     r.symbolic = klu_l_analyze(ns, sp, si, &r.common);
@@ -124,7 +141,18 @@ bool schur_apply(SchurReduction& r, SUNMatrix matrix, const double* bb, double* 
     r.work[row] = v;
   }
   const std::int64_t ns = static_cast<std::int64_t>(r.work.size());
-  if (klu_l_tsolve(r.symbolic, r.numeric, ns, 1, r.work.data(), &r.common) == 0) return false;
+  if (r.umfpack) {
+    double control[UMFPACK_CONTROL];
+    umfpack_dl_defaults(control);
+    control[UMFPACK_IRSTEP] = 0;  // refinement, where asked for, is on the whole M (schur_solve)
+    r.umfpack_x.resize(static_cast<std::size_t>(ns));
+    r.umfpack_status = umfpack_dl_solve(UMFPACK_At, r.s_row_start.data(), r.s_columns.data(), r.s_values.data(),
+                                        r.umfpack_x.data(), r.work.data(), r.umfpack_numeric, control, nullptr);
+    if (r.umfpack_status != UMFPACK_OK) return false;
+    std::copy(r.umfpack_x.begin(), r.umfpack_x.end(), r.work.begin());
+  } else if (klu_l_tsolve(r.symbolic, r.numeric, ns, 1, r.work.data(), &r.common) == 0) {
+    return false;
+  }
   for (sunindextype i = 0; i < n; ++i) {
     if (r.reduced[i] >= 0) xx[i] = r.work[r.reduced[i]];
   }
@@ -272,8 +300,8 @@ int counting_free(SUNLinearSolver solver) {
 }  // namespace
 
 std::string lu_status(const KluCounters& counters) {
-  if (counters.umfpack.enabled) {
-    const long status = counters.umfpack.last_status;
+  if (counters.umfpack.enabled || (counters.schur.enabled && counters.schur.umfpack)) {
+    const long status = counters.umfpack.enabled ? counters.umfpack.last_status : counters.schur.umfpack_status;
     const char* meaning = status == UMFPACK_OK                        ? "ok"
                           : status == UMFPACK_WARNING_singular_matrix ? "singular matrix"
                           : status == UMFPACK_ERROR_out_of_memory     ? "out of memory"
@@ -293,15 +321,23 @@ std::string lu_status(const KluCounters& counters) {
   return "KLU status " + std::to_string(status) + " (" + meaning + ")";
 }
 
+void SchurReduction::release() {
+  if (numeric != nullptr) klu_l_free_numeric(&numeric, &common);
+  if (symbolic != nullptr) klu_l_free_symbolic(&symbolic, &common);
+  if (umfpack_numeric != nullptr) umfpack_dl_free_numeric(&umfpack_numeric);
+  if (umfpack_symbolic != nullptr) umfpack_dl_free_symbolic(&umfpack_symbolic);
+}
+
 void KluCounters::Umfpack::release() {
   if (numeric != nullptr) umfpack_dl_free_numeric(&numeric);
   if (symbolic != nullptr) umfpack_dl_free_symbolic(&symbolic);
 }
 
 void configure_schur(SchurReduction& r, const std::vector<std::pair<int, int>>& pairs, int size, bool refine,
-                     double pivot_tolerance) {
+                     double pivot_tolerance, bool umfpack) {
   r.enabled = !pairs.empty();
   r.refine = refine;
+  r.umfpack = umfpack;
   r.needs_analysis = true;
   r.release();
   if (r.enabled) {

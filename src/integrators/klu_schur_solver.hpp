@@ -41,11 +41,15 @@ struct SchurReduction {
   klu_l_common common;
   klu_l_symbolic* symbolic = nullptr;
   klu_l_numeric* numeric = nullptr;
+  // S factorised by UMFPACK instead of KLU (CvodeOptions::umfpack): every setup a numeric
+  // factorisation with its own pivot search, the symbolic analysis redone where KLU's would be.
+  bool umfpack = false;
+  void* umfpack_symbolic = nullptr;
+  void* umfpack_numeric = nullptr;
+  long umfpack_status = 0;  // of the last UMFPACK call
+  std::vector<double> umfpack_x;
   ~SchurReduction() { release(); }
-  void release() {
-    if (numeric != nullptr) klu_l_free_numeric(&numeric, &common);
-    if (symbolic != nullptr) klu_l_free_symbolic(&symbolic, &common);
-  }
+  void release();
 };
 
 // Forwards every operation to SUNDIALS' KLU solver (or solves by the Schur reduction above with
@@ -101,8 +105,9 @@ struct KluCounters {
 
 // Sets the Schur reduction up for a system of `size` entries whose kinematic pairs (position,
 // velocity) are `pairs` (none: KLU on the whole matrix), with KLU's pivot tolerance.
+// `umfpack`: S is factorised by UMFPACK, not KLU.
 void configure_schur(SchurReduction& r, const std::vector<std::pair<int, int>>& pairs, int size, bool refine,
-                     double pivot_tolerance);
+                     double pivot_tolerance, bool umfpack = false);
 
 // A SUNLinearSolver whose content is `counters` (which must outlive it) and whose operations
 // forward to counters.klu or solve by counters.schur. Freeing it leaves counters.klu alone.

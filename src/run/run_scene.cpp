@@ -847,9 +847,11 @@ void announce(const Inputs& in, const GranularModel& model, bool explicit_run, d
     const bool ida = in.scene.text("integrator") == "ida";
     const bool by_state = MechanicsSystem::normal_branch_by_state(in.scene.text("cvode.normal_branch"),
                                                                   static_cast<int>(model.particles.size()), ida);
-    std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, %s rtol = %.3g, normal branch %s\n", name,
+    const bool umfpack =
+        CvodeStepper::umfpack_by_choice(in.scene.text("cvode.linear_solver"), static_cast<int>(model.particles.size()));
+    std::fprintf(stderr, "wetgrain run %s: %zu grains, %s grains, water %s, %s rtol = %.3g, normal branch %s, %s\n", name,
                  model.particles.size(), in.law.name.c_str(), in.mode_name.c_str(), ida ? "IDA (inertia-free DAE)" : "CVODE",
-                 in.scene.quantity("cvode.rtol"), by_state ? "by error control" : "by events");
+                 in.scene.quantity("cvode.rtol"), by_state ? "by error control" : "by events", umfpack ? "UMFPACK" : "KLU");
   }
   if (explicit_run && dt > critical) {
     std::fprintf(stderr, "wetgrain run: warning: the step %.3g s is %.2f x the estimated critical step %.3g s "

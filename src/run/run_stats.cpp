@@ -288,6 +288,7 @@ std::string RunStats::to_json() const {
         << ",\n  \"saturation_rule\": {\"menisci_submerged\": " << cvode->menisci_submerged
         << ", \"menisci_formed\": " << cvode->menisci_formed << "}";
     if (!cvode->normal_branch.empty()) out << ",\n  \"cvode_normal_branch\": " << io::json_string(cvode->normal_branch);
+    if (!cvode->linear_solver.empty()) out << ",\n  \"cvode_linear_solver\": " << io::json_string(cvode->linear_solver);
   }
   if (quasistatic) write_quasistatic(out, *quasistatic);
   out << "\n}\n";
@@ -351,6 +352,7 @@ RunStats RunStats::from_json(const std::string& text, const std::string& origin)
     c.menisci_submerged = j.count("saturation_rule.menisci_submerged");
     c.menisci_formed = j.count("saturation_rule.menisci_formed");
     if (j.has("cvode_normal_branch")) c.normal_branch = j.string("cvode_normal_branch");
+    if (j.has("cvode_linear_solver")) c.linear_solver = j.string("cvode_linear_solver");
     s.cvode = c;
   }
   if (j.has_object("quasistatic")) s.quasistatic = read_quasistatic(j);

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "wetgrain/run/stepper.hpp"
 
@@ -99,6 +100,7 @@ CvodeStepper::CvodeStepper(GranularModel& model, const LoadingPath& path, const 
   options_.delta_gamma_max_setup = scene.quantity("cvode.setup_gamma_change");
   options_.max_order = static_cast<int>(scene.integer("cvode.max_order"));
   options_.stability_limit_detection = scene.boolean("cvode.stability_limit_detection");
+  options_.umfpack = CvodeStepper::umfpack_by_choice(scene.text("cvode.linear_solver"), model.particles.count());
   const std::string refine = scene.text("cvode.refine_solves");
   const WaterMode mode = model.settings.water_mode;
   options_.refine_solves = refine == "true" || (refine == "auto" && (mode == WaterMode::liquid || mode == WaterMode::full));
@@ -106,6 +108,13 @@ CvodeStepper::CvodeStepper(GranularModel& model, const LoadingPath& path, const 
 }
 
 CvodeStepper::~CvodeStepper() = default;
+
+bool CvodeStepper::umfpack_by_choice(const std::string& choice, int grains) {
+  if (choice == "klu") return false;
+  if (choice == "umfpack") return true;
+  if (choice == "auto") return grains > umfpack_above_grains;
+  throw std::invalid_argument("cvode.linear_solver = '" + choice + "': expected auto, klu or umfpack");
+}
 
 // The implicit system, made from the model: at the start, and again after every checkpoint.
 void CvodeStepper::make_system() {
@@ -182,6 +191,7 @@ void CvodeStepper::report(RunStats& stats) const {
   stats.steps = all.totals.steps;
   stats.rhs_evaluations = all.totals.rhs_evaluations;
   all.normal_branch = system_->branch_read_from_state() ? "error_control" : "events";
+  all.linear_solver = options_.umfpack ? "umfpack" : "klu";
   stats.cvode = all;
 }
 

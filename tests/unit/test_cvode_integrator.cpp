@@ -241,31 +241,39 @@ TEST_CASE("CVODE matches the matrix exponential of a stiff spring-dashpot chain"
   const double t_end = 0.5;
   const Eigen::VectorXd exact = (a * t_end).exp() * start;
 
-  CvodeOptions options;
-  options.rtol = 1e-9;
-  CvodeIntegrator cvode(chain, options);
-  REQUIRE(cvode.advance_to(0.1) == AdvanceResult::reached_output_time);
-  REQUIRE(cvode.advance_to(t_end) == AdvanceResult::reached_output_time);
-  const std::vector<double> y = cvode.state();
+  // KLU and UMFPACK, each on the Schur complement (positions eliminated) and on the whole matrix.
+  for (const bool umfpack : {false, true}) {
+    for (const bool eliminate : {true, false}) {
+      INFO((umfpack ? "UMFPACK" : "KLU") << (eliminate ? " on the Schur complement" : " on the whole matrix"));
+      CvodeOptions options;
+      options.rtol = 1e-9;
+      options.umfpack = umfpack;
+      options.eliminate_positions = eliminate;
+      CvodeIntegrator cvode(chain, options);
+      REQUIRE(cvode.advance_to(0.1) == AdvanceResult::reached_output_time);
+      REQUIRE(cvode.advance_to(t_end) == AdvanceResult::reached_output_time);
+      const std::vector<double> y = cvode.state();
 
-  // Separately for displacements and velocities (different units), relative to each one's
-  // largest exact magnitude: the slow modes still oscillate at t_end (~1.5 periods), so the
-  // global error of a 1e-9 local tolerance grows to ~1e-7 there.
-  for (int parity = 0; parity < 2; ++parity) {
-    double largest = 0.0, error = 0.0;
-    for (int i = parity; i < chain.size(); i += 2) {
-      largest = std::max(largest, std::abs(exact[i]));
-      error = std::max(error, std::abs(y[i] - exact[i]));
+      // Separately for displacements and velocities (different units), relative to each one's
+      // largest exact magnitude: the slow modes still oscillate at t_end (~1.5 periods), so the
+      // global error of a 1e-9 local tolerance grows to ~1e-7 there.
+      for (int parity = 0; parity < 2; ++parity) {
+        double largest = 0.0, error = 0.0;
+        for (int i = parity; i < chain.size(); i += 2) {
+          largest = std::max(largest, std::abs(exact[i]));
+          error = std::max(error, std::abs(y[i] - exact[i]));
+        }
+        INFO((parity == 0 ? "displacements" : "velocities") << ": max error " << error << " of " << largest);
+        CHECK(error <= 1e-6 * largest);
+      }
+      const CvodeStats& s = cvode.stats();
+      INFO(s.to_json());
+      // The grounded dashpot's rate is 1e5 /s: an explicit scheme would need > 1e4 steps here.
+      CHECK(s.steps < 3000);
+      CHECK(s.klu_analyses == 1);
+      CHECK(s.klu_factorisations == s.linear_setups);
     }
-    INFO((parity == 0 ? "displacements" : "velocities") << ": max error " << error << " of " << largest);
-    CHECK(error <= 1e-6 * largest);
   }
-  const CvodeStats& s = cvode.stats();
-  INFO(s.to_json());
-  // The grounded dashpot's rate is 1e5 /s: an explicit scheme would need > 1e4 steps here.
-  CHECK(s.steps < 3000);
-  CHECK(s.klu_analyses == 1);
-  CHECK(s.klu_factorisations == s.linear_setups);
 }
 
 TEST_CASE("An interrupt stops CVODE at its last completed step, and advance_to then carries on", "[cvode]") {

@@ -91,41 +91,45 @@ TEST_CASE("IDA integrates the inertia-free dashpots: exponential decay at k / c"
   // Rates k / c from 1 to 1e6 per second: stiff. The masses (1e-3) give an inertial time
   // sqrt(m / k) far below the decay time, which the DAE does not resolve at all.
   const std::vector<double> k{1.0, 1e2, 1e4, 1e6}, c{1.0, 1.0, 1.0, 1.0};
-  for (const bool eliminate : {true, false}) {
-    Dashpots system(k, c, 1e-3);
-    IdaOptions options;
-    options.common.rtol = 1e-6;
-    options.common.eliminate_positions = eliminate;
-    IdaIntegrator ida(system, options);
-    for (const double t_out : {1e-7, 1e-5, 1e-3, 0.1, 1.0, 3.0}) {
-      REQUIRE(ida.advance_to(t_out) == AdvanceResult::reached_output_time);
-      REQUIRE(ida.time() == t_out);
-      const std::vector<double> y = ida.state();
-      for (std::size_t i = 0; i < k.size(); ++i) {
-        const double rate = k[i] / c[i], exact = std::exp(-rate * t_out);
-        INFO("eliminate positions " << eliminate << ", t = " << t_out << ", rate " << rate << ": x = " << y[2 * i]
-                                    << ", exact " << exact);
-        // While a decay keeps 1 % of its start, the global error is within 20 x the local
-        // tolerance (BDF's error over a few time constants; measured up to 6.8 x); beyond, within
-        // the absolute tolerance's order.
-        if (exact >= 1e-2) {
-          CHECK(std::abs(y[2 * i] - exact) <= 20.0 * (options.common.rtol * exact + 1e-12));
-        } else {
-          CHECK(std::abs(y[2 * i]) <= 1e-2);
+  for (const bool umfpack : {false, true}) {
+    for (const bool eliminate : {true, false}) {
+      Dashpots system(k, c, 1e-3);
+      IdaOptions options;
+      options.common.rtol = 1e-6;
+      options.common.eliminate_positions = eliminate;
+      options.common.umfpack = umfpack;  // the LU: KLU or UMFPACK
+      INFO((umfpack ? "UMFPACK" : "KLU"));
+      IdaIntegrator ida(system, options);
+      for (const double t_out : {1e-7, 1e-5, 1e-3, 0.1, 1.0, 3.0}) {
+        REQUIRE(ida.advance_to(t_out) == AdvanceResult::reached_output_time);
+        REQUIRE(ida.time() == t_out);
+        const std::vector<double> y = ida.state();
+        for (std::size_t i = 0; i < k.size(); ++i) {
+          const double rate = k[i] / c[i], exact = std::exp(-rate * t_out);
+          INFO("eliminate positions " << eliminate << ", t = " << t_out << ", rate " << rate << ": x = " << y[2 * i]
+                                      << ", exact " << exact);
+          // While a decay keeps 1 % of its start, the global error is within 20 x the local
+          // tolerance (BDF's error over a few time constants; measured up to 6.8 x); beyond, within
+          // the absolute tolerance's order.
+          if (exact >= 1e-2) {
+            CHECK(std::abs(y[2 * i] - exact) <= 20.0 * (options.common.rtol * exact + 1e-12));
+          } else {
+            CHECK(std::abs(y[2 * i]) <= 1e-2);
+          }
+          // The velocity is algebraic: force balance -k x - c v = 0 holds to IDA's Newton
+          // tolerance on the differential entries (relative 1e-4 of |k x|; measured 2.5e-8 while
+          // x keeps 1 % of its start, 4.5e-9 absolute after).
+          CHECK(std::abs(k[i] * y[2 * i] + c[i] * y[2 * i + 1]) <= 1e-4 * std::abs(k[i] * y[2 * i]) + 1e-9);
         }
-        // The velocity is algebraic: force balance -k x - c v = 0 holds to IDA's Newton
-        // tolerance on the differential entries (relative 1e-4 of |k x|; measured 2.5e-8 while
-        // x keeps 1 % of its start, 4.5e-9 absolute after).
-        CHECK(std::abs(k[i] * y[2 * i] + c[i] * y[2 * i + 1]) <= 1e-4 * std::abs(k[i] * y[2 * i]) + 1e-9);
       }
+      const CvodeStats& s = ida.stats();
+      // Adaptive steps: the whole decay (7 decades of time, 4 rates) in under a thousand steps
+      // (measured 659 and 646), where explicit Euler would need 1.5e6 at its stability limit 2 c / k.
+      CHECK(s.steps > 10);
+      CHECK(s.steps < 1000);
+      CHECK(s.klu_factorisations == s.linear_setups);
+      CHECK(ida.initial_condition_solves() == 1);
     }
-    const CvodeStats& s = ida.stats();
-    // Adaptive steps: the whole decay (7 decades of time, 4 rates) in under a thousand steps
-    // (measured 659 and 646), where explicit Euler would need 1.5e6 at its stability limit 2 c / k.
-    CHECK(s.steps > 10);
-    CHECK(s.steps < 1000);
-    CHECK(s.klu_factorisations == s.linear_setups);
-    CHECK(ida.initial_condition_solves() == 1);
   }
 }
 

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "wetgrain/run/run_stats.hpp"
+#include "wetgrain/run/stepper.hpp"
 #include "wetgrain/system/mechanics_system.hpp"
 
 namespace {
@@ -658,4 +659,27 @@ TEST_CASE("from 1 000 grains CVODE leaves the normal law's kink to error control
   const auto p0 = positions(read(dir + "/lattice.sample"));
   REQUIRE(p0.size() == 1000);
   CHECK(largest_shift(pa, p0) > 4 * 5e-12);
+
+  // cvode.linear_solver = auto: KLU up to 1 000 grains, UMFPACK above (the faster from about 1 500:
+  // benchmarks.md, "Session 16"). UMFPACK on the same run solves the same Newton systems with
+  // another pivot order: the same steps, positions apart by rounding only. Measured: 4.8e-26 m (a
+  // grain near the origin; the others agree to the last bit); bound 1e-15 m, far below the
+  // integrator's own 5e-12 m from the explicit run, so any difference of substance fails.
+  CHECK(sc.cvode->linear_solver == "klu");
+  CHECK_FALSE(wetgrain::run::CvodeStepper::umfpack_by_choice("auto", 1000));
+  CHECK(wetgrain::run::CvodeStepper::umfpack_by_choice("auto", 1001));
+  CHECK(wetgrain::run::CvodeStepper::umfpack_by_choice("umfpack", 2));
+  CHECK_FALSE(wetgrain::run::CvodeStepper::umfpack_by_choice("klu", 100000));
+  CHECK_THROWS_AS(wetgrain::run::CvodeStepper::umfpack_by_choice("lu", 10), std::invalid_argument);
+  const std::string umfpack_dir = temp_dir();
+  REQUIRE(run(dir + "/lattice.ini --set integrator=cvode --set cvode.linear_solver=umfpack --out " + umfpack_dir)
+              .exit_code == 0);
+  const wetgrain::run::RunStats su = wetgrain::run::RunStats::from_json(read(umfpack_dir + "/stats.json"));
+  REQUIRE(su.cvode.has_value());
+  CHECK(su.cvode->linear_solver == "umfpack");
+  CHECK(su.cvode->totals.steps == sc.cvode->totals.steps);
+  const auto pu = positions(read(umfpack_dir + "/final.sample"));
+  REQUIRE(pu.size() == 1000);
+  INFO("UMFPACK against KLU: " << largest_shift(pu, pb) << " m");
+  CHECK(largest_shift(pu, pb) < 1e-15);
 }

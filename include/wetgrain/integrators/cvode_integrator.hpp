@@ -50,6 +50,10 @@ struct CvodeOptions {
   // each solve (a residual and a second solve), so that the solve's rounding does not break the
   // system's linear invariants (docs/theory/integration.md).
   bool refine_solves = false;
+  // Factorise the Newton matrix (its Schur complement with eliminate_positions) with UMFPACK
+  // (multifrontal, dense fronts through BLAS) instead of KLU: the faster on large samples, where
+  // KLU's refactorisations dominate (docs/benchmarks.md, "Session 16").
+  bool umfpack = false;
   // KLU's partial-pivoting threshold (klu_common.tol): a diagonal pivot is kept unless it is
   // below this fraction of its column's largest entry. KLU's default is 1e-3; see the .cpp.
   double klu_pivot_tolerance = 1e-6;

@@ -35,6 +35,8 @@ struct CvodeRunStats {
   // The normal law's branch: "events" or "error_control" (cvode.normal_branch; auto decides by
   // size); empty for the water's CVODE of the quasi-static integrator, which has no contacts.
   std::string normal_branch;
+  // The LU of the Newton matrix: "klu" or "umfpack" (cvode.linear_solver); empty as normal_branch.
+  std::string linear_solver;
 };
 
 // One dynamic episode of the quasi-static integrator: where equilibrium was lost, why, and what the
