@@ -1146,9 +1146,10 @@ int scaling(int argc, char** argv) {
   std::ostringstream csv;
   csv << "# wetgrain bench scaling: lattice samples (wetgrain bench make-sample), uniform water s = 90 kPa, path '" << segment
       << "'\n# cpu_seconds: getrusage of the child run; peak_rss_kb: its ru_maxrss; one run each on a shared 2-core machine;"
-         " normal_branch: CVODE's and IDA's (stats.json cvode_normal_branch: events or error_control)\n";
+         " normal_branch: CVODE's and IDA's (stats.json cvode_normal_branch: events or error_control); linear_solver: their LU"
+         " (stats.json cvode_linear_solver: klu or umfpack)\n";
   csv << "integrator,grains,cpu_seconds,wall_seconds,steps,rhs_evaluations,simulated_time,cpu_per_simulated_second,"
-         "wall_per_simulated_second,cpu_per_step,peak_rss_kb,rss_per_grain_kb,contacts,normal_branch,status,run_dir,"
+         "wall_per_simulated_second,cpu_per_step,peak_rss_kb,rss_per_grain_kb,contacts,normal_branch,linear_solver,status,run_dir,"
          "message\n";
   struct Row {
     double grains, cpu_per_step, cpu_per_second, rss;
@@ -1183,7 +1184,8 @@ int scaling(int argc, char** argv) {
           << fmt(r.count(&run::RunStats::rhs_evaluations)) << ',' << fmt(simulated) << ',' << fmt(r.cpu_seconds / simulated) << ','
           << fmt(r.wall_seconds / simulated) << ',' << fmt(r.cpu_seconds / steps) << ',' << fmt(r.peak_rss_kb) << ','
           << fmt(r.peak_rss_kb / grains) << ',' << loaded.contacts.size() << ','
-          << (r.stats && r.stats->cvode ? r.stats->cvode->normal_branch : std::string()) << ',' << status_of(r) << ','
+          << (r.stats && r.stats->cvode ? r.stats->cvode->normal_branch : std::string()) << ','
+          << (r.stats && r.stats->cvode ? r.stats->cvode->linear_solver : std::string()) << ',' << status_of(r) << ','
           << dir << ',' << csv_text(r.message) << "\n";
       if (r.ok()) rows[integrator].push_back({n, r.cpu_seconds / steps, r.cpu_seconds / simulated, r.peak_rss_kb});
     }

@@ -202,6 +202,8 @@ TEST_CASE("bench scaling: each size and integrator a row with its cost per simul
     // Below 1 000 grains every integrator with events keeps them (cvode.normal_branch = auto);
     // the explicit scheme has no such choice.
     CHECK(row.at("normal_branch") == (row.at("integrator") == "explicit" ? "" : "events"));
+    // and KLU (cvode.linear_solver = auto: UMFPACK above 1 000 grains).
+    CHECK(row.at("linear_solver") == (row.at("integrator") == "explicit" ? "" : "klu"));
   }
   CHECK(per_integrator == std::map<std::string, int>{{"cvode", 2}, {"explicit", 2}, {"ida", 2}});
   CHECK(exists(dir + "/exponents.csv"));
