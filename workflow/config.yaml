@@ -122,6 +122,10 @@ scripts:
     script: bench/generator_scaling.sh
     args: ["{dir}", "1000 3000 10000", "large_umfpack large_skin", "5400"]
     runtime: 400
+  cvode_lu:            # CVODE's Newton-matrix LU, KLU against UMFPACK, 1 000 to 10 000 grains (benchmarks.md, "Session 16")
+    script: bench/cvode_lu.sh
+    args: ["{dir}", "1000,1500,2000,3000,10000", cvode]
+    runtime: 30
   linear_solvers:      # the quasi-static Newton matrix's LU (benchmarks.md, "Session 12")
     script: bench/linear_solvers.sh
     args: ["{dir}"]
