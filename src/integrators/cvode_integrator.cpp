@@ -372,11 +372,7 @@ AdvanceResult CvodeIntegrator::Impl::advance_to(double t_out) {
   target = t_out;
   call_start = t;
   stop_requested = false;
-  if (resume_after_interrupt) {
-    resume_after_interrupt = false;
-    klu_counters.keep_analysis = true;  // the same pattern: KLU's symbolic analysis still holds
-    reinitialise(false);
-  }
+  driver::reinitialise_after_interrupt(*this);
   while (!stop_requested) {
     if (restart_pending && check_roots_at_restart()) continue;
     if (t >= t_out) break;
@@ -395,16 +391,8 @@ AdvanceResult CvodeIntegrator::Impl::advance_to(double t_out) {
     session_has_stepped = true;
     realtype reached = t;
     const int flag = CVode(cvode, t_out, y, &reached, CV_NORMAL);
-    if (flag < 0 && interrupt.happened) {
-      // The rhs callback refused on purpose: CVODE restored its history and returned the last
-      // completed step, (reached, y). It cannot go on from a failure; the next call re-initialises.
-      interrupt.happened = false;
-      resume_after_interrupt = true;
-      cvode_message.clear();
-      t = reached;
-      system.observe(t, N_VGetArrayPointer(y));
-      return AdvanceResult::interrupted;
-    }
+    // A callback refused on purpose: CVODE restored its history and returned the last completed step.
+    if (flag < 0 && interrupt.happened) return driver::interrupted_at(*this, reached, cvode_message);
     if (flag < 0) {
       std::ostringstream call;
       call.precision(15);

@@ -2,6 +2,7 @@
 // What the CVODE and IDA drivers share (internal to src/integrators): naming a state entry, the
 // wall clock of a call, SUNDIALS' malloc'd flag names, and the failure report that carries an
 // exception the System threw inside a SUNDIALS callback.
+#include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include <algorithm>
@@ -220,6 +221,27 @@ void reanalyse_pattern(Driver& d, const char* who) {
   d.check_solver(SUNLinSol_KLUReInit(d.klu, d.matrix, pattern.nonzeros(), SUNKLU_REINIT_FULL), "SUNLinSol_KLUReInit");
   d.klu_counters.schur.needs_analysis = true;
   d.analysed_pattern = pattern;
+}
+
+// The interrupt protocol (ImplicitIntegrator::set_interrupt). A callback refused on purpose and
+// SUNDIALS returned with the last completed step, (reached, d.y): the driver stands there, tells
+// the System, and forgets SUNDIALS' failure message. SUNDIALS cannot go on from a failure, so the
+// next advance_to re-initialises there first (reinitialise_after_interrupt).
+template <class Driver>
+AdvanceResult interrupted_at(Driver& d, double reached, std::string& failure_message) {
+  d.interrupt.happened = false;
+  d.resume_after_interrupt = true;
+  failure_message.clear();
+  d.t = reached;
+  d.system.observe(d.t, N_VGetArrayPointer(d.y));
+  return AdvanceResult::interrupted;
+}
+template <class Driver>
+void reinitialise_after_interrupt(Driver& d) {
+  if (!d.resume_after_interrupt) return;
+  d.resume_after_interrupt = false;
+  d.klu_counters.keep_analysis = true;  // the same pattern: the LU's symbolic analysis still holds
+  d.reinitialise(false);                // from the state in y, not the System's
 }
 
 // What the driver redoes after System::handle_events: reallocate on a layout change; otherwise

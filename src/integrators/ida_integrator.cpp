@@ -432,26 +432,12 @@ AdvanceResult IdaIntegrator::Impl::advance_to(double t_out) {
   target = t_out;
   call_start = t;
   stop_requested = false;
-  if (resume_after_interrupt) {
-    resume_after_interrupt = false;
-    klu_counters.keep_analysis = true;  // the same pattern: KLU's symbolic analysis still holds
-    reinitialise(false);
-  }
-  // The residual callback refused on purpose (inside IDACalcIC or a step): IDA left y, yp at the
-  // last completed step (or the restart's state). It cannot go on from a failure; the next call
-  // re-initialises there.
-  const auto interrupted_here = [&](double reached) {
-    interrupt.happened = false;
-    resume_after_interrupt = true;
-    ida_message.clear();
-    t = reached;
-    system.observe(t, N_VGetArrayPointer(y));
-    return AdvanceResult::interrupted;
-  };
+  driver::reinitialise_after_interrupt(*this);
   while (!stop_requested) {
     if (t >= t_out) break;
     if (restart_pending && restart()) continue;
-    if (interrupt.happened) return interrupted_here(t);
+    // A callback refused on purpose inside IDACalcIC: y, yp are the restart's state.
+    if (interrupt.happened) return driver::interrupted_at(*this, t, ida_message);
     if (t_out - t <= 4.0 * machine_epsilon * std::max(std::abs(t), std::abs(t_out))) {
       t = t_out;  // a few ulps: nothing changes measurably (IDA would refuse: IDA_TOO_CLOSE)
       break;
@@ -462,7 +448,8 @@ AdvanceResult IdaIntegrator::Impl::advance_to(double t_out) {
     session_has_stepped = true;
     realtype reached = t;
     const int flag = IDASolve(ida, t_out, &reached, y, yp, IDA_NORMAL);
-    if (flag < 0 && interrupt.happened) return interrupted_here(reached);
+    // or inside a step: IDA returned the last completed step's y, yp.
+    if (flag < 0 && interrupt.happened) return driver::interrupted_at(*this, reached, ida_message);
     if (flag < 0) {
       std::ostringstream call;
       call.precision(15);
