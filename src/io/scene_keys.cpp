@@ -150,7 +150,7 @@ std::vector<SceneKey> declare_keys() {
       Declare("cvode.linear_solver", Kind::choice).defaults("auto").choices({"auto", "klu", "umfpack"}).doc(
           "The sparse LU of CVODE's and IDA's Newton matrix (its Schur complement on the velocities and the water): "
           "klu (left-looking, the faster on the paper's 592 grains), umfpack (multifrontal, dense fronts through "
-          "BLAS: 2.5 times faster at 3 000 grains, 3.9 times at 10 000), or auto: umfpack above 1 000 grains, else klu "
+          "BLAS: 1.9 times faster at 3 000 grains, 3.5 times at 10 000), or auto: umfpack above 1 000 grains, else klu "
           "(docs/benchmarks.md, \"Session 16\")."),
       Declare("cvode.water_jacobian", Kind::choice).defaults("exact").choices({"exact", "volumes"}).doc(
           "Liquid water: the Newton matrix keeps all the film flow's derivatives (exact), or only those with "

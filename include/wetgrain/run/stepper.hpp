@@ -109,8 +109,8 @@ class CvodeStepper : public Stepper {
   std::string name() const override { return inertia_free_ ? "ida" : "cvode"; }
   // cvode.linear_solver: whether the Newton matrix is factorised by UMFPACK (klu, umfpack, or
   // auto: above umfpack_above_grains grains; std::invalid_argument for another choice). CVODE on
-  // the cost-scaling ramp: KLU 2.9 s against 3.3 s at 1 000 grains, UMFPACK 6.4 s against 9.9 s at
-  // 1 500, 36 s against 91 s at 3 000, 47 s against 185 s at 10 000 (benchmarks.md, "Session 16").
+  // the cost-scaling ramp (bench/cvode_lu.sh): even at 1 000 grains (within the noise), UMFPACK
+  // 1.4 times faster at 1 500, 3.5 times at 10 000; KLU the faster below (benchmarks.md, "Session 16").
   static constexpr int umfpack_above_grains = 1000;
   static bool umfpack_by_choice(const std::string& choice, int grains);
   double advance_to(double t, double target, int segment, Controls& controls,
