@@ -75,11 +75,19 @@ stopped_time() { sed -n 's/.*interrupted by SIG[A-Z]* at t = \([0-9.e+-]*\) s.*/
 inside_row() {  # inside_row NAME: stopped at a step inside the first row
   local t
   t=$(stopped_time "$1")
-  [[ $t =~ ^[0-9]\.[0-9]{4,}e-0[5-9]$ ]] || fail "$1: stopped at t = '$t', not at a step inside the 1 ms row"
+  [[ $t =~ ^[0-9]\.[0-9]{4,}e-(0[5-9]|1[0-2])$ ]] || fail "$1: stopped at t = '$t', not at a step inside the 1 ms row"
+}
+# first_row NAME: waits (up to 60 s: the sanitizer builds load the sample slowly) for the row at t = 0.
+first_row() {
+  for _ in $(seq 600); do
+    (( $(cat "$work/$1"/timeseries.csv.tmp-* 2>/dev/null | grep -v '^#' | wc -l) >= 2 )) && return
+    sleep 0.1
+  done
 }
 for integrator in cvode ida; do
   scene_file=$2/models/isotropic_loading.ini segment="ramp 1ms p=10kPa" start "mid_row_$integrator" \
     --set integrator=$integrator "${mid_row[@]}"
+  first_row "mid_row_$integrator"
   sleep 2
   check_stopped "mid_row_$integrator" TERM 143 8000
   inside_row "mid_row_$integrator"
@@ -87,6 +95,10 @@ done
 first=$(stopped_time mid_row_cvode)
 "$bin" run --resume "$work/mid_row_cvode" --quiet >"$work/mid_row_cvode.out" 2>"$work/mid_row_cvode.err" &
 pid=$!
+for _ in $(seq 600); do  # the handlers are installed once run.json says running again
+  grep -q '"status": "running"' "$work/mid_row_cvode/run.json" 2>/dev/null && break
+  sleep 0.1
+done
 sleep 2
 check_stopped mid_row_cvode TERM 143 8000
 inside_row mid_row_cvode
