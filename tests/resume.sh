@@ -134,14 +134,37 @@ same_outputs "$work/twice.ref" "$work/twice" twice
 # (its outputs those of the run never stopped); a checkpoint the program refuses (the scene changed
 # since) gives a fresh run; a finished run is run again afresh.
 ror=$src/scripts/run-or-resume.sh
-stop ror TERM 20 "${long[@]}"
+# stop_ror NAME ROWS SCENE ARGS...: started by the script, as the workflow does (it records its
+# arguments beside the run), and stopped by SIGTERM once the run has ROWS rows.
+stop_ror() {
+  local name=$1 rows=$2
+  shift 2
+  bash "$ror" "$bin" "$work/$name" "$@" >/dev/null 2>&1 &
+  local rpid=$! n=0
+  for _ in $(seq 400); do
+    n=$(cat "$work/$name"/timeseries.csv.tmp-* 2>/dev/null | grep -vc '^#')
+    (( n > rows )) && break
+    sleep 0.02
+  done
+  kill -TERM $rpid
+  wait $rpid
+  code=$?
+}
+stop_ror ror 20 "${long[@]}"
 [[ $code == 143 ]] || fail "run-or-resume: the run was not stopped (exit $code)"
+# The same run asked for with other arguments is not resumed (it would keep the checkpoint's).
+cp -r "$work/ror" "$work/ror_other"
+cp "$work/ror.args" "$work/ror_other.args"
+bash "$ror" "$bin" "$work/ror_other" "${long[@]}" --set output.interval=2us >"$work/ror_other.log" 2>&1 ||
+  fail "run-or-resume: the run of other arguments failed: $(cat "$work/ror_other.log")"
+grep -q 'of other arguments: starting afresh' "$work/ror_other.log" || fail "run-or-resume: other arguments: $(cat "$work/ror_other.log")"
+grep -q '"output.interval=2us"' "$work/ror_other/run.json" || fail "run-or-resume: the fresh run is not of the new arguments"
 bash "$ror" "$bin" "$work/ror" "${long[@]}" >"$work/ror.log" 2>&1 || fail "run-or-resume: resume failed: $(cat "$work/ror.log")"
 grep -q 'resuming it' "$work/ror.log" || fail "run-or-resume: did not resume: $(cat "$work/ror.log")"
 same_outputs "$work/twice.ref" "$work/ror" run_or_resume
 cp "$small" "$work/ror_scene.ini"
 cp "$src/tests/data/small_40.sample" "$work/small_40.sample"
-stop ror_changed TERM 10 "$work/ror_scene.ini" --set 'path.segment=ramp 10us p=6kPa' --set 'path.segment=hold 60us min=60us'
+stop_ror ror_changed 10 "$work/ror_scene.ini" --set 'path.segment=ramp 10us p=6kPa' --set 'path.segment=hold 60us min=60us'
 sed -i 's/^title = .*/title = changed after the checkpoint/' "$work/ror_scene.ini"
 bash "$ror" "$bin" "$work/ror_changed" "$work/ror_scene.ini" --set 'path.segment=ramp 10us p=6kPa' \
   --set 'path.segment=hold 60us min=60us' >"$work/ror_changed.log" 2>&1 || fail "run-or-resume: fresh run failed: $(cat "$work/ror_changed.log")"
