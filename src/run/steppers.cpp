@@ -110,10 +110,15 @@ CvodeStepper::CvodeStepper(GranularModel& model, const LoadingPath& path, const 
 CvodeStepper::~CvodeStepper() = default;
 
 bool CvodeStepper::umfpack_by_choice(const std::string& choice, int grains) {
-  if (choice == "klu") return false;
-  if (choice == "umfpack") return true;
-  if (choice == "auto") return grains > umfpack_above_grains;
-  throw std::invalid_argument("cvode.linear_solver = '" + choice + "': expected auto, klu or umfpack");
+  // The names are the quasi-static solver's (quasistatic.linear_solver); the threshold is CVODE's own.
+  using LinearSolver = NewtonOptions::LinearSolver;
+  LinearSolver named = LinearSolver::automatic;
+  try {
+    named = wetgrain::linear_solver_named(choice);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("cvode.linear_solver = ") + e.what());
+  }
+  return named == LinearSolver::umfpack || (named == LinearSolver::automatic && grains > umfpack_above_grains);
 }
 
 // The implicit system, made from the model: at the start, and again after every checkpoint.
