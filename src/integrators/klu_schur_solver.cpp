@@ -92,20 +92,14 @@ int schur_setup(KluCounters* counters, SUNMatrix matrix) {
   std::int64_t* si = r.s_columns.data();
   double* sx = r.s_values.data();
   if (r.umfpack) {
-    double control[UMFPACK_CONTROL];
-    umfpack_dl_defaults(control);
-    control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC;
-    if (r.needs_analysis || r.umfpack_symbolic == nullptr) {
-      r.release();
+    bool analysed = false;
+    const int flag = r.umfpack_lu.factor(ns, sp, si, sx, r.needs_analysis, analysed);
+    if (analysed) {
       ++counters->analyses;
       ++counters->full_factorisations;
-      r.umfpack_status = umfpack_dl_symbolic(ns, ns, sp, si, sx, &r.umfpack_symbolic, control, nullptr);
-      if (r.umfpack_status != UMFPACK_OK) return SUNLS_PACKAGE_FAIL_UNREC;
       r.needs_analysis = false;
     }
-    if (r.umfpack_numeric != nullptr) umfpack_dl_free_numeric(&r.umfpack_numeric);
-    r.umfpack_status = umfpack_dl_numeric(sp, si, sx, r.umfpack_symbolic, &r.umfpack_numeric, control, nullptr);
-    return r.umfpack_status == UMFPACK_OK ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;  // singular: CVODE retries smaller
+    return flag;
   }
   if (r.needs_analysis || r.symbolic == nullptr) {
     r.release();
@@ -142,14 +136,10 @@ bool schur_apply(SchurReduction& r, SUNMatrix matrix, const double* bb, double* 
   }
   const std::int64_t ns = static_cast<std::int64_t>(r.work.size());
   if (r.umfpack) {
-    double control[UMFPACK_CONTROL];
-    umfpack_dl_defaults(control);
-    control[UMFPACK_IRSTEP] = 0;  // refinement, where asked for, is on the whole M (schur_solve)
-    r.umfpack_x.resize(static_cast<std::size_t>(ns));
-    r.umfpack_status = umfpack_dl_solve(UMFPACK_At, r.s_row_start.data(), r.s_columns.data(), r.s_values.data(),
-                                        r.umfpack_x.data(), r.work.data(), r.umfpack_numeric, control, nullptr);
-    if (r.umfpack_status != UMFPACK_OK) return false;
-    std::copy(r.umfpack_x.begin(), r.umfpack_x.end(), r.work.begin());
+    // Refinement, where asked for, is on the whole M (schur_solve).
+    if (!r.umfpack_lu.solve(r.s_row_start.data(), r.s_columns.data(), r.s_values.data(), r.work.data(), r.work.data())) {
+      return false;
+    }
   } else if (klu_l_tsolve(r.symbolic, r.numeric, ns, 1, r.work.data(), &r.common) == 0) {
     return false;
   }
@@ -187,29 +177,19 @@ int schur_solve(KluCounters* counters, SUNMatrix matrix, N_Vector x, N_Vector b)
   return SUNLS_SUCCESS;
 }
 
-// UMFPACK on the CSR matrix read as the CSC matrix of its transpose (solves use UMFPACK_At).
+// UMFPACK on the whole Newton matrix.
 int umfpack_setup(KluCounters* counters, SUNMatrix matrix) {
   KluCounters::Umfpack& u = counters->umfpack;
-  const sunindextype n = SUNSparseMatrix_NP(matrix);
-  sunindextype* p = SUNSparseMatrix_IndexPointers(matrix);
-  sunindextype* i = SUNSparseMatrix_IndexValues(matrix);
-  double* x = SUNSparseMatrix_Data(matrix);
-  double control[UMFPACK_CONTROL];
-  umfpack_dl_defaults(control);
-  control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC;
   ++counters->factorisations;
-  if (u.needs_symbolic || u.symbolic == nullptr) {
-    u.release();
+  bool analysed = false;
+  u.last_flag = u.lu.factor(SUNSparseMatrix_NP(matrix), SUNSparseMatrix_IndexPointers(matrix),
+                            SUNSparseMatrix_IndexValues(matrix), SUNSparseMatrix_Data(matrix), u.needs_symbolic, analysed);
+  if (analysed) {
     ++counters->analyses;
     ++counters->full_factorisations;
-    u.last_status = umfpack_dl_symbolic(n, n, p, i, x, &u.symbolic, control, nullptr);
-    if (u.last_status != UMFPACK_OK) return u.last_flag = SUNLS_PACKAGE_FAIL_UNREC;
     u.needs_symbolic = false;
   }
-  if (u.numeric != nullptr) umfpack_dl_free_numeric(&u.numeric);
-  u.last_status = umfpack_dl_numeric(p, i, x, u.symbolic, &u.numeric, control, nullptr);
-  // Singular (UMFPACK_WARNING_singular_matrix): recoverable, KINSOL retries or fails the solve.
-  return u.last_flag = u.last_status == UMFPACK_OK ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
+  return u.last_flag;
 }
 
 int counting_setup(SUNLinearSolver solver, SUNMatrix matrix) {
@@ -267,18 +247,9 @@ int counting_solve(SUNLinearSolver solver, SUNMatrix matrix, N_Vector x, N_Vecto
   if (counters->schur.enabled) return schur_solve(counters, matrix, x, b);
   if (counters->umfpack.enabled) {
     KluCounters::Umfpack& u = counters->umfpack;
-    const sunindextype n = SUNSparseMatrix_NP(matrix);
-    u.x.resize(static_cast<std::size_t>(n));
-    double control[UMFPACK_CONTROL];
-    umfpack_dl_defaults(control);
-    control[UMFPACK_IRSTEP] = 0;
-    u.last_status =
-        umfpack_dl_solve(UMFPACK_At, SUNSparseMatrix_IndexPointers(matrix), SUNSparseMatrix_IndexValues(matrix),
-                         SUNSparseMatrix_Data(matrix), u.x.data(), N_VGetArrayPointer(b), u.numeric, control, nullptr);
-    if (u.last_status != UMFPACK_OK) return u.last_flag = SUNLS_PACKAGE_FAIL_REC;
-    u.last_flag = SUNLS_SUCCESS;
-    std::copy(u.x.begin(), u.x.end(), N_VGetArrayPointer(x));
-    return SUNLS_SUCCESS;
+    const bool ok = u.lu.solve(SUNSparseMatrix_IndexPointers(matrix), SUNSparseMatrix_IndexValues(matrix),
+                               SUNSparseMatrix_Data(matrix), N_VGetArrayPointer(b), N_VGetArrayPointer(x));
+    return u.last_flag = ok ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
   }
   return SUNLinSolSolve(counters->klu, matrix, x, b, tol);
 }
@@ -301,7 +272,7 @@ int counting_free(SUNLinearSolver solver) {
 
 std::string lu_status(const KluCounters& counters) {
   if (counters.umfpack.enabled || (counters.schur.enabled && counters.schur.umfpack)) {
-    const long status = counters.umfpack.enabled ? counters.umfpack.last_status : counters.schur.umfpack_status;
+    const long status = counters.umfpack.enabled ? counters.umfpack.lu.status : counters.schur.umfpack_lu.status;
     const char* meaning = status == UMFPACK_OK                        ? "ok"
                           : status == UMFPACK_WARNING_singular_matrix ? "singular matrix"
                           : status == UMFPACK_ERROR_out_of_memory     ? "out of memory"
@@ -324,11 +295,39 @@ std::string lu_status(const KluCounters& counters) {
 void SchurReduction::release() {
   if (numeric != nullptr) klu_l_free_numeric(&numeric, &common);
   if (symbolic != nullptr) klu_l_free_symbolic(&symbolic, &common);
-  if (umfpack_numeric != nullptr) umfpack_dl_free_numeric(&umfpack_numeric);
-  if (umfpack_symbolic != nullptr) umfpack_dl_free_symbolic(&umfpack_symbolic);
+  umfpack_lu.release();
 }
 
-void KluCounters::Umfpack::release() {
+int UmfpackLu::factor(std::int64_t n, const std::int64_t* row_start, const std::int64_t* columns, const double* values,
+                      bool analyse, bool& analysed) {
+  double control[UMFPACK_CONTROL];
+  umfpack_dl_defaults(control);
+  control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC;
+  analysed = analyse || symbolic == nullptr || n != size;
+  size = n;
+  if (analysed) {
+    release();
+    status = umfpack_dl_symbolic(n, n, row_start, columns, values, &symbolic, control, nullptr);
+    if (status != UMFPACK_OK) return SUNLS_PACKAGE_FAIL_UNREC;
+  }
+  if (numeric != nullptr) umfpack_dl_free_numeric(&numeric);
+  status = umfpack_dl_numeric(row_start, columns, values, symbolic, &numeric, control, nullptr);
+  return status == UMFPACK_OK ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
+}
+
+bool UmfpackLu::solve(const std::int64_t* row_start, const std::int64_t* columns, const double* values, const double* b,
+                      double* out) {
+  double control[UMFPACK_CONTROL];
+  umfpack_dl_defaults(control);
+  control[UMFPACK_IRSTEP] = 0;
+  x.resize(static_cast<std::size_t>(size));
+  status = umfpack_dl_solve(UMFPACK_At, row_start, columns, values, x.data(), b, numeric, control, nullptr);
+  if (status != UMFPACK_OK) return false;
+  std::copy(x.begin(), x.end(), out);
+  return true;
+}
+
+void UmfpackLu::release() {
   if (numeric != nullptr) umfpack_dl_free_numeric(&numeric);
   if (symbolic != nullptr) umfpack_dl_free_symbolic(&symbolic);
 }

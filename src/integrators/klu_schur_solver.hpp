@@ -16,6 +16,33 @@
 
 namespace wetgrain {
 
+// UMFPACK (multifrontal, its dense fronts through BLAS) on a CSR matrix, which it reads as the CSC
+// matrix of the transpose: it factors A^T and solves with UMFPACK_At, so the solution is A's.
+// Used for CVODE's and IDA's whole Newton matrix (KluCounters::umfpack) and for its Schur
+// complement (SchurReduction::umfpack_lu).
+struct UmfpackLu {
+  void* symbolic = nullptr;
+  void* numeric = nullptr;
+  long status = 0;  // UMFPACK's status of the last symbolic, numeric or solve call (UMFPACK_OK = 0)
+  std::int64_t size = 0;  // of the matrix factored last
+  std::vector<double> x;
+  // Factors the n x n CSR matrix (row_start, columns, values) with a pivot search, after a
+  // symbolic analysis when `analyse` or when there is none yet (`analysed` says which). Returns
+  // SUNLS_SUCCESS, SUNLS_PACKAGE_FAIL_UNREC if the analysis failed, or SUNLS_PACKAGE_FAIL_REC if
+  // the numeric factorisation did (a singular matrix: the integrator retries with a smaller step).
+  int factor(std::int64_t n, const std::int64_t* row_start, const std::int64_t* columns, const double* values,
+             bool analyse, bool& analysed);
+  // Solves A out = b with the factors of the last factor() of this matrix, without iterative
+  // refinement; `out` may be `b`. False if UMFPACK failed (status says why).
+  bool solve(const std::int64_t* row_start, const std::int64_t* columns, const double* values, const double* b,
+             double* out);
+  void release();
+  UmfpackLu() = default;
+  UmfpackLu(const UmfpackLu&) = delete;
+  UmfpackLu& operator=(const UmfpackLu&) = delete;
+  ~UmfpackLu() { release(); }
+};
+
 // The Newton matrix M = I - gamma J of a system whose position rows are exactly x' = v (declared by
 // System::kinematic_pairs) has position rows [1 at x, -gamma at v] and nothing else. Eliminating
 // them leaves the Schur complement on the other entries,
@@ -44,10 +71,7 @@ struct SchurReduction {
   // S factorised by UMFPACK instead of KLU (CvodeOptions::umfpack): every setup a numeric
   // factorisation with its own pivot search, the symbolic analysis redone where KLU's would be.
   bool umfpack = false;
-  void* umfpack_symbolic = nullptr;
-  void* umfpack_numeric = nullptr;
-  long umfpack_status = 0;  // of the last UMFPACK call
-  std::vector<double> umfpack_x;
+  UmfpackLu umfpack_lu;
   ~SchurReduction() { release(); }
   void release();
 };
@@ -87,13 +111,8 @@ struct KluCounters {
   struct Umfpack {
     bool enabled = false;
     bool needs_symbolic = true;
-    void* symbolic = nullptr;
-    void* numeric = nullptr;
-    long last_status = 0;  // UMFPACK's status of the last symbolic, numeric or solve call (UMFPACK_OK = 0)
-    int last_flag = 0;     // the SUNLinearSolver flag it gave
-    std::vector<double> x;
-    ~Umfpack() { release(); }
-    void release();
+    UmfpackLu lu;
+    int last_flag = 0;  // the SUNLinearSolver flag of the last setup or solve
   } umfpack;
   // IDA's Newton matrix cj dF/dy' + dF/dy has position rows [cj at x, -1 at v]. Its driver writes
   // them divided by cj -- the form [1, -gamma] of CVODE's I - gamma J, with gamma = 1/cj, which
