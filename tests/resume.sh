@@ -41,22 +41,28 @@ same_outputs() {  # same_outputs A B NAME
   [[ $bad == 0 ]] && echo "$3: resumed run byte-identical to the reference ($(ls "$1" | wc -l) files)"
 }
 
-# stop NAME SIGNAL ROWS ARGS...: starts a run, sends SIGNAL once its time series has ROWS rows
-# (and, for KILL, once a checkpoint exists), waits for it.
+# signal_when PID DIR SIGNAL ROWS: sends SIGNAL to PID once the time series being written in DIR
+# has more than ROWS rows (and, for KILL, once DIR has a checkpoint) or once PID has ended; waits
+# for it and sets code to its exit status.
+signal_when() {
+  local pid=$1 dir=$2 signal=$3 rows=$4 n=0
+  for _ in $(seq 400); do
+    n=$(cat "$dir"/timeseries.csv.tmp-* 2>/dev/null | grep -vc '^#')
+    if (( n > rows )) && { [[ $signal != KILL ]] || [[ -f "$dir/checkpoint.wgc" ]]; }; then break; fi
+    kill -0 "$pid" 2>/dev/null || break
+    sleep 0.02
+  done
+  kill -"$signal" "$pid" 2>/dev/null
+  wait "$pid"
+  code=$?
+}
+
+# stop NAME SIGNAL ROWS ARGS...: starts a run and stops it by SIGNAL (signal_when).
 stop() {
   local name=$1 signal=$2 rows=$3
   shift 3
   "$bin" run "$@" --quiet --out "$work/$name" >/dev/null 2>"$work/$name.err" &
-  local pid=$! n=0
-  for _ in $(seq 400); do
-    n=$(cat "$work/$name"/timeseries.csv.tmp-* 2>/dev/null | grep -vc '^#')
-    if (( n > rows )) && { [[ $signal != KILL ]] || [[ -f "$work/$name/checkpoint.wgc" ]]; }; then break; fi
-    kill -0 $pid 2>/dev/null || break
-    sleep 0.02
-  done
-  kill -"$signal" $pid 2>/dev/null
-  wait $pid
-  code=$?
+  signal_when $! "$work/$name" "$signal" "$rows"
 }
 
 # case NAME REFERENCE-EXTRA-SETS -- RUN-ARGS...
@@ -117,15 +123,7 @@ long=("$small" --set 'path.segment=ramp 10us p=6kPa' --set 'path.segment=hold 60
 stop twice TERM 20 "${long[@]}"
 first=$(cat "$work/twice"/timeseries.csv.tmp-* | grep -vc '^#')
 "$bin" run --resume "$work/twice" --quiet >/dev/null 2>/dev/null &
-pid=$!
-for _ in $(seq 400); do
-  n=$(cat "$work/twice"/timeseries.csv.tmp-* 2>/dev/null | grep -vc '^#')
-  (( n > first + 20 )) && break
-  sleep 0.02
-done
-kill -TERM $pid
-wait $pid
-code=$?
+signal_when $! "$work/twice" TERM $((first + 20))
 [[ $code == 143 ]] || fail "twice: the resumed run was not stopped (exit $code)"
 "$bin" run --resume "$work/twice" --quiet >/dev/null 2>&1 || fail "twice: second resume failed"
 same_outputs "$work/twice.ref" "$work/twice" twice
@@ -140,15 +138,7 @@ stop_ror() {
   local name=$1 rows=$2
   shift 2
   bash "$ror" "$bin" "$work/$name" "$@" >/dev/null 2>&1 &
-  local rpid=$! n=0
-  for _ in $(seq 400); do
-    n=$(cat "$work/$name"/timeseries.csv.tmp-* 2>/dev/null | grep -vc '^#')
-    (( n > rows )) && break
-    sleep 0.02
-  done
-  kill -TERM $rpid
-  wait $rpid
-  code=$?
+  signal_when $! "$work/$name" TERM "$rows"
 }
 stop_ror ror 20 "${long[@]}"
 [[ $code == 143 ]] || fail "run-or-resume: the run was not stopped (exit $code)"
