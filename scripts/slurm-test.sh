@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The workflow through a real Slurm, against the same workflow run locally (issue 16).
-#   usage: scripts/slurm-test.sh [WORK]        (default WORK: a new directory under /tmp)
+#   usage: scripts/slurm-test.sh [WORK]        (default WORK: a new directory under /tmp, removed if
+#          the test passes unless KEEP is set; a WORK given is kept)
 # Needs root (the daemons run as root here), Debian's snakemake, slurm-wlm and munge
 # (scripts/install-deps.sh --workflow), and a built build/wetgrain. It
 #   1. starts munged (unless one is running), then slurmctld and slurmd with a minimal one-node
@@ -16,6 +17,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
+own_work=$([ -z "${1:-}" ] && echo yes || echo no)  # a directory of our own is removed on success
 work=${1:-$(mktemp -d /tmp/wetgrain-slurm-test.XXXXXX)}
 mkdir -p "$work"
 work=$(cd "$work" && pwd)
@@ -128,4 +130,10 @@ say "Slurm run: $submitted jobs submitted, $done_jobs completed in slurmctld's l
 [ "$done_jobs" -ge "$submitted" ] || fail "slurmctld completed $done_jobs of $submitted jobs ($conf/slurmctld.log)"
 
 python3 scripts/compare-outputs.py "$work/local" "$work/slurm-out" || fail "the Slurm run's results differ from the local run's"
-say "passed ($work)"
+if [ "$own_work" = yes ] && [ -z "${KEEP:-}" ]; then
+  stop_daemons  # before their directory goes
+  rm -rf "$work"
+  say "passed (its directory removed; KEEP=1 keeps it)"
+else
+  say "passed ($work)"
+fi

@@ -16,6 +16,8 @@
 #include <map>
 #include <sstream>
 #include <string>
+
+#include "temp_dir.hpp"
 #include <vector>
 
 namespace {
@@ -42,11 +44,7 @@ Result run(const std::string& args) {
   return r;
 }
 
-std::string temp_dir() {
-  char name[] = "/tmp/wetgrain-bench-XXXXXX";
-  REQUIRE(mkdtemp(name) != nullptr);
-  return name;
-}
+std::string temp_dir() { return wetgrain::testing::temp_dir("bench"); }
 
 bool exists(const std::string& path) {
   struct stat st {};

@@ -15,6 +15,7 @@
 
 #include <Eigen/Dense>
 
+#include "temp_dir.hpp"
 #include "wetgrain/capillary/toroidal_bridge.hpp"
 #include "wetgrain/model/granular_model.hpp"
 #include "wetgrain/model/loading_path.hpp"
@@ -401,7 +402,7 @@ TEST_CASE("40 grains: the first ramp of small_loading (p 2 -> 6 kPa, hold) again
   CHECK(s.rejected == 0);
   WARN("point A re-equilibrated: largest move " << largest_distance(at_a, start) << " m");
 
-  const std::string dir = (std::filesystem::temp_directory_path() / "wetgrain_qs_ramp").string();
+  const std::string dir = wetgrain::testing::temp_dir("qs-ramp");
   const RunState ex = dynamic_run("explicit", dir, "10us");
   const RunState cv = dynamic_run("cvode", dir, "10us");
   const double spread = largest_distance(ex.sample.particles, cv.sample.particles);
@@ -591,7 +592,7 @@ TEST_CASE("40 grains: the whole small_loading path (loading and unloading) again
     touching += c.touching();
   }
   const double qs_porosity = m.measure().boundary.porosity;
-  const std::string dir = (std::filesystem::temp_directory_path() / "wetgrain_qs_full").string();
+  const std::string dir = wetgrain::testing::temp_dir("qs-full");
   const RunState ex = dynamic_run("explicit", dir, "10us", "10us");
   const RunState cv = dynamic_run("cvode", dir, "10us", "10us");
   const RunState slow = dynamic_run("cvode", dir + "/slow", "1ms", "1ms");

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "temp_dir.hpp"
 #include "wetgrain/model/contacts.hpp"
 #include "wetgrain/model/sample.hpp"
 #include "wetgrain/run/run_scene.hpp"
@@ -20,8 +21,7 @@ using namespace wetgrain::run;
 namespace {
 
 RunResult run_with(const std::string& scene, const std::vector<std::string>& overrides) {
-  char name[] = "/tmp/wetgrain-idarun-XXXXXX";
-  REQUIRE(mkdtemp(name) != nullptr);
+  const std::string name = wetgrain::testing::temp_dir("idarun");
   RunRequest r;
   r.scene_path = std::string(WETGRAIN_SOURCE_DIR) + "/" + scene;
   r.overrides = overrides;

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "temp_dir.hpp"
 #include "wetgrain/run/run_scene.hpp"
 #include "wetgrain/run/run_stats.hpp"
 
@@ -17,11 +18,7 @@ using namespace wetgrain::run;
 
 namespace {
 
-std::string temp_dir() {
-  char name[] = "/tmp/wetgrain-runlib-XXXXXX";
-  REQUIRE(mkdtemp(name) != nullptr);
-  return name;
-}
+std::string temp_dir() { return wetgrain::testing::temp_dir("runlib"); }
 
 std::string read(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

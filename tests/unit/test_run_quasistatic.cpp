@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "temp_dir.hpp"
 #include "wetgrain/model/sample.hpp"
 #include "wetgrain/model/contacts.hpp"
 #include "wetgrain/run/run_scene.hpp"
@@ -20,11 +21,7 @@ using namespace wetgrain::run;
 
 namespace {
 
-std::string temp_dir() {
-  char name[] = "/tmp/wetgrain-qsrun-XXXXXX";
-  REQUIRE(mkdtemp(name) != nullptr);
-  return name;
-}
+std::string temp_dir() { return wetgrain::testing::temp_dir("qsrun"); }
 
 RunResult run_small(const std::vector<std::string>& overrides) {
   RunRequest r;

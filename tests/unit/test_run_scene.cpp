@@ -17,17 +17,14 @@
 #include <string>
 #include <vector>
 
+#include "temp_dir.hpp"
 #include "wetgrain/run/run_stats.hpp"
 #include "wetgrain/run/stepper.hpp"
 #include "wetgrain/system/mechanics_system.hpp"
 
 namespace {
 
-std::string temp_dir() {
-  char name[] = "/tmp/wetgrain-scene-XXXXXX";
-  REQUIRE(mkdtemp(name) != nullptr);
-  return name;
-}
+std::string temp_dir() { return wetgrain::testing::temp_dir("scene"); }
 
 struct Outcome {
   int exit_code;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "temp_dir.hpp"
 #include "wetgrain/io/scene_file.hpp"
 #include "wetgrain/physics/constants.hpp"
 
@@ -22,22 +23,9 @@ using wetgrain::SceneKey;
 namespace {
 
 // One fresh directory per test run, removed at exit, so parallel runs cannot collide.
-struct ScratchDirectory {
-  std::string path;
-  ScratchDirectory() {
-    char pattern[] = "/tmp/wetgrain_scene_test_XXXXXX";
-    if (mkdtemp(pattern) == nullptr) throw std::runtime_error("cannot create a directory under /tmp");
-    path = pattern;
-  }
-  ~ScratchDirectory() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path, ignored);
-  }
-};
-
 const std::string& scratch_directory() {
-  static const ScratchDirectory directory;
-  return directory.path;
+  static const std::string directory = wetgrain::testing::temp_dir("scene-test");
+  return directory;
 }
 
 std::string write_file(const std::string& name, const std::string& content) {
