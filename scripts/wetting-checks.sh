@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The measurements behind docs/develop/decisions.md, "Session 4: the wetting collapse".
-#   usage: scripts/wetting-checks.sh [dt|rolling|seeds|consolidation|all] [OUT]
+#   usage: scripts/wetting-checks.sh [dt|rolling|seeds|acceptance|stiff-loose|liquid-long|cycles|consolidation|all] [OUT]
 #            (default: all, out/wetting-checks)
 #   dt       the explicit step with rolling free: a 200 us hold of the old soft point A and a 40 us
 #            hold of the old stiff one at several steps (final porosity, unbalanced force)
@@ -16,6 +16,8 @@
 #            carried 30 ms past the boundary's flooding by the quasi-static integrator, on the shipped
 #            soft sample and those of seeds 1 and 3: does the front reach the core, and is EF's
 #            collapse still the smaller? (seed 3's AC crawls: docs/develop/next-steps.md)
+#   cycles   6.5's suction cycles carried to five (the scene has three) on the shipped soft sample
+#            and those of seeds 1 and 3: the steps of the wet and the dry states
 #   consolidation  the share of contacts on the virgin branch (scripts/virgin-share.py): the shipped
 #            samples, the session-9 ones (git history), and the shipped stiff A loaded
 #            quasi-statically to 2.2, 3, 4 and 10 kPa (decisions.md section 8)
@@ -152,6 +154,31 @@ if [ "$what" = liquid-long ] || [ "$what" = all ]; then
         END { printf "%s: before wetting %.5f (core %.5f); 3 ms after %.5f (core %.5f); 30 ms after %.5f (core %.5f); flooded pores %s, mean meniscus suction %.0f Pa\n",
                 name, n0, q0, n3, q3, n, q, f, s }' "$out/$name/timeseries.csv"
     done
+  done
+fi
+if [ "$what" = cycles ] || [ "$what" = all ]; then
+  # 6.5 carried to five cycles (the scene has three), on the shipped soft sample and on those of
+  # seeds 1 and 3 (made as `seeds` makes them): do the steps of the wet and the dry states shrink?
+  cyc=(--set "path.segment=hold 50us min=20us")
+  labels="A:1"
+  for k in 1 2 3 4 5; do
+    cyc+=(--set "path.segment=ramp 500us s=1kPa" --set "path.segment=step s=0" --set "path.segment=hold 3ms min=500us"
+          --set "path.segment=step s=1kPa" --set "path.segment=ramp 500us s=90kPa" --set "path.segment=hold 1ms min=100us")
+    labels="$labels W$k:$((6 * k - 2)) D$k:$((6 * k + 1))"
+  done
+  for seed in 1 3; do
+    smp="$abs/soft_seed$seed.sample"
+    [ -f "$smp" ] || "$w" generate-sample --grains 592 --seed "$seed" --material soft --out "$smp" >/dev/null 2>&1
+  done
+  for smp in models/samples/point_a_soft.sample "$abs/soft_seed1.sample" "$abs/soft_seed3.sample"; do
+    name=$(basename "$smp" .sample)
+    run "$out/cycles5_$name" models/suction_cycles.ini --set sample="$(cd "$(dirname "$smp")" && pwd)/$(basename "$smp")" \
+      --set output.snapshot_interval=0 "${cyc[@]}"
+    scripts/path-states.sh "$out/cycles5_$name" "$labels" >/dev/null
+    awk -F, -v name="$name" 'NR > 1 { v[$1] = $6 }
+      END { w = sprintf("%s five cycles: wet %.5f", name, v["W1"]); d = sprintf("dry %.5f", v["D1"])
+            for (k = 2; k <= 5; ++k) { w = w sprintf(" %+.5f", v["W" k] - v["W" (k - 1)]); d = d sprintf(" %+.5f", v["D" k] - v["D" (k - 1)]) }
+            printf "%s; %s (the first state, then each step)\n", w, d }' "$out/cycles5_$name/states.csv"
   done
 fi
 if [ "$what" = consolidation ] || [ "$what" = all ]; then

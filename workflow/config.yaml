@@ -140,8 +140,8 @@ scripts:
     runtime: 60
   # The measurements of decisions.md, "Session 4: the wetting collapse", and validation.md's
   # checks on other seeds: scripts/wetting-checks.sh, one job per check, all in one shared
-  # directory ({bench}/wetting_checks; the results are each job's log). acceptance and
-  # liquid-long read the samples of seeds 1 and 3 that `seeds` makes.
+  # directory ({bench}/wetting_checks; the results are each job's log). acceptance,
+  # liquid-long and cycles read the samples of seeds 1 and 3 that `seeds` makes.
   wetting_checks_dt:   {script: scripts/wetting-checks.sh, args: [dt, "{bench}/wetting_checks"], runtime: 30}
   wetting_checks_rolling: {script: scripts/wetting-checks.sh, args: [rolling, "{bench}/wetting_checks"], runtime: 30}
   wetting_checks_seeds: {script: scripts/wetting-checks.sh, args: [seeds, "{bench}/wetting_checks"], runtime: 30}
@@ -156,6 +156,11 @@ scripts:
     args: [liquid-long, "{bench}/wetting_checks"]
     needs: [wetting_checks_seeds]
     runtime: 120
+  wetting_checks_cycles:
+    script: scripts/wetting-checks.sh
+    args: [cycles, "{bench}/wetting_checks"]
+    needs: [wetting_checks_seeds]
+    runtime: 30
   wetting_checks_consolidation: {script: scripts/wetting-checks.sh, args: [consolidation, "{bench}/wetting_checks"], runtime: 30}
   # Needs Debian's lammps (apt-get install lammps), which the build never does: uncomment to run.
   # lammps:
