@@ -1,6 +1,7 @@
 #include "cli.hpp"
 
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,20 @@ double quantity_option(const po::variables_map& vm, const std::string& name,
   } catch (const units::UnitError& e) {
     throw CliError("--" + name + ": " + e.what());
   }
+}
+
+std::string option_text(const po::variables_map& vm, const std::string& name) {
+  const boost::any& value = vm[name].value();
+  if (const auto* text = boost::any_cast<std::string>(&value)) return *text;
+  std::ostringstream out;
+  if (const auto* d = boost::any_cast<double>(&value)) {
+    out << *d;
+  } else if (const auto* i = boost::any_cast<int>(&value)) {
+    out << *i;
+  } else {
+    out << "(a value)";
+  }
+  return out.str();
 }
 
 bool parse_options(int argc, char** argv, const po::options_description& options,

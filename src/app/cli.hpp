@@ -21,6 +21,9 @@ class CliError : public std::runtime_error {
 // The value of option --name parsed as a quantity of `dimension`; CliError naming the option.
 double quantity_option(const boost::program_options::variables_map& vm, const std::string& name,
                        units::Dimension dimension);
+// The value of option `name` as an error message shows it: a string option as given ("2kPa"), a
+// number in its shortest form ("0.5", "1e-05"; std::to_string would print "0.500000").
+std::string option_text(const boost::program_options::variables_map& vm, const std::string& name);
 
 // Parses argv into vm; unknown options and malformed ones become CliError. Negative numbers
 // ("--gap -0.2um") read as values: there are no short options. With --help (which `options`

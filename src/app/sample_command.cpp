@@ -56,7 +56,7 @@ int generate_sample_command(int argc, char** argv) {
   GeneratorSettings g;
   g.grains = vm["grains"].as<int>();
   if (g.grains < 3 || g.grains > 100000) {
-    throw CliError("--grains " + std::to_string(g.grains) + ": expected at least 3 and at most 100000");
+    throw CliError("--grains " + option_text(vm, "grains") + ": expected at least 3 and at most 100000");
   }
   {
     // Boost reads "-1" as the unsigned 4294967295; a seed is written as digits only.
@@ -70,8 +70,8 @@ int generate_sample_command(int argc, char** argv) {
   if (vm["out"].as<std::string>().empty()) throw CliError("--out '': expected the name of the sample file to write");
   g.p = quantity_option(vm, "p", units::Dimension::pressure);
   g.suction = quantity_option(vm, "suction", units::Dimension::pressure);
-  if (!(g.p > 0.0)) throw CliError("--p: expected a positive pressure");
-  if (!(g.suction >= 0.0)) throw CliError("--suction: expected a non-negative pressure");
+  if (!(g.p > 0.0)) throw CliError("--p " + option_text(vm, "p") + ": expected a positive pressure");
+  if (!(g.suction >= 0.0)) throw CliError("--suction " + option_text(vm, "suction") + ": expected a non-negative pressure");
   const std::string protocol = vm["protocol"].as<std::string>();
   if (protocol == "membrane") {
     g.protocol = GeneratorSettings::Protocol::membrane;
@@ -83,12 +83,12 @@ int generate_sample_command(int argc, char** argv) {
   g.placement_fraction = vm["placement-fraction"].as<double>();
   g.dilation = vm["dilation"].as<double>();
   g.ramp_time = quantity_option(vm, "ramp-time", units::Dimension::time);
-  if (!(g.ramp_time > 0.0 && g.ramp_time <= 1e-2)) throw CliError("--ramp-time: expected a time in (0, 10 ms]");
+  if (!(g.ramp_time > 0.0 && g.ramp_time <= 1e-2)) throw CliError("--ramp-time " + option_text(vm, "ramp-time") + ": expected a time in (0, 10 ms]");
   if (!(g.dilation == 0.0 || (g.dilation >= 1.0 && g.dilation <= 3.0))) {
-    throw CliError("--dilation " + std::to_string(g.dilation) + ": expected 0 or a factor in [1, 3]");
+    throw CliError("--dilation " + option_text(vm, "dilation") + ": expected 0 or a factor in [1, 3]");
   }
   if (!(g.placement_fraction > 0.0 && g.placement_fraction <= 0.55)) {
-    throw CliError("--placement-fraction " + std::to_string(g.placement_fraction) + ": expected a value in (0, 0.55]");
+    throw CliError("--placement-fraction " + option_text(vm, "placement-fraction") + ": expected a value in (0, 0.55]");
   }
   const std::string integrator = vm["integrator"].as<std::string>();
   if (integrator == "quasistatic") {
@@ -103,20 +103,20 @@ int generate_sample_command(int argc, char** argv) {
   }
   g.preload_fraction = vm["preload-fraction"].as<double>();
   if (!(g.preload_fraction >= 0.5 && g.preload_fraction < 1.0)) {
-    throw CliError("--preload-fraction " + std::to_string(g.preload_fraction) + ": expected a fraction in [0.5, 1)");
+    throw CliError("--preload-fraction " + option_text(vm, "preload-fraction") + ": expected a fraction in [0.5, 1)");
   }
   g.path_tolerance = vm["path-tolerance"].as<double>();
   if (!(g.path_tolerance > 0.0 && g.path_tolerance <= 0.45)) {
-    throw CliError("--path-tolerance " + std::to_string(g.path_tolerance) +
+    throw CliError("--path-tolerance " + option_text(vm, "path-tolerance") +
                    ": expected a fraction of the skin in (0, 0.45] (an increment must leave the neighbour list valid)");
   }
   g.skin = vm["skin"].as<double>();
   if (!(g.skin > 0.0 && g.skin <= 0.5)) {
-    throw CliError("--skin " + std::to_string(g.skin) + ": expected a fraction of the mean diameter in (0, 0.5]");
+    throw CliError("--skin " + option_text(vm, "skin") + ": expected a fraction of the mean diameter in (0, 0.5]");
   }
   g.rest_chunk = vm["rest-chunk"].as<double>();
   if (!(g.rest_chunk > 0.0 && g.rest_chunk <= 1.0)) {
-    throw CliError("--rest-chunk " + std::to_string(g.rest_chunk) + ": expected a fraction of the creep window in (0, 1]");
+    throw CliError("--rest-chunk " + option_text(vm, "rest-chunk") + ": expected a fraction of the creep window in (0, 1]");
   }
   // The parsers' messages name the value and the choices; the option is named here.
   try {
