@@ -75,7 +75,10 @@ stopped_time() { sed -n 's/.*interrupted by SIG[A-Z]* at t = \([0-9.e+-]*\) s.*/
 inside_row() {  # inside_row NAME: stopped at a step inside the first row
   local t
   t=$(stopped_time "$1")
-  [[ $t =~ ^[0-9]\.[0-9]{4,}e-(0[5-9]|1[0-2])$ ]] || fail "$1: stopped at t = '$t', not at a step inside the 1 ms row"
+  # How far a run has come when the signal arrives depends on the machine's load (under the
+  # sanitizers beside other jobs IDA had reached 8.5e-14 s): any step time in (0, 1 ms) will do.
+  [[ $t =~ ^[0-9]\.[0-9]{4,}e-[0-9]+$ ]] && awk -v t="$t" 'BEGIN { exit !(t > 0 && t < 1e-3) }' ||
+    fail "$1: stopped at t = '$t', not at a step inside the 1 ms row"
 }
 # first_row NAME: waits (up to 60 s: the sanitizer builds load the sample slowly) for the row at t = 0.
 first_row() {
